@@ -19,6 +19,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_mesh_surface.h"
 #include "fix_neighlist_mesh.h"
@@ -90,7 +91,8 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
       totals_step(-1),
       atoms_last_step(0.0),
       outputs_generation(0),
-      outputs_stale(true) {
+      outputs_stale(true),
+      atoms_left(false) {
   if (!atom->sphere_flag || !atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
     error->all(FLERR, "Fix liquidbridge needs atom_style sphere (radius, mass, omega, torque)");
   if (atom->map_style == 0)
@@ -351,32 +353,92 @@ void FixLiquidBridge::post_force(int) {
   MPI_Allreduce(&count, &natoms, 1, MPI_DOUBLE, MPI_SUM, world);
   const bool deleted = natoms < atoms_last_step;
   if (advance) atoms_last_step = natoms;
-  shares.clear();
   // Setup passes book nothing: the deleted atoms wait for the first advancing step.
   const int n_removed = advance ? static_cast<int>(removed_tags.size()) : 0;
   wetdem_fix_step_begin(core, n_removed ? &removed_tags[0] : NULL, n_removed ? &removed_liquid[0] : NULL, n_removed,
-                        &tag_is_local, &tag_exists, atom, deleted ? 1 : 0);
+                        &tag_is_local, &tag_exists, atom, atoms_left ? 1 : 0, deleted ? 1 : 0);
+  atoms_left = false;
   if (advance) {
     removed_tags.clear();
     removed_liquid.clear();
   }
 
-  pair_contacts();
+  pair_bridges();
+  pair_formations();
   wall_contacts();
-  apply_shares();
   if (advance) finish_step();
   refresh_outputs();
 }
 
-void FixLiquidBridge::pair_contacts() {
+// Contact i-j as the core sees it (gap in tag order: the same rounding on every rank).
+void FixLiquidBridge::fill_pair_contact(int i, int j, WetdemContact &c) {
   double **x = atom->x, **v = atom->v, **omega = atom->omega;
   double *radius = atom->radius;
-  int *tag = atom->tag, *type = atom->type, *mask = atom->mask;
-  const int nlocal = atom->nlocal;
+  int *tag = atom->tag, *type = atom->type;
+  const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
+  const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  c.tag_i = tag[i];
+  c.partner = tag[j];
+  c.type_i = type[i];
+  c.type_j = type[j];
+  c.element = 0;
+  c.r_i = radius[i];
+  c.r_j = radius[j];
+  c.liquid_i = liquid[i];
+  c.liquid_j = liquid[j];
+  c.gap = tag[i] < tag[j] ? dist - radius[i] - radius[j] : dist - radius[j] - radius[i];
+  for (int k = 0; k < 3; k++) {
+    c.n[k] = d[k] / dist;
+    c.v[k] = v[i][k] - v[j][k];
+    c.w_s[k] = radius[i] * omega[i][k] + radius[j] * omega[j][k];
+  }
+}
 
+// Every bridge of this rank, found through the atom map rather than a neighbour list, in the
+// core's key order: each atom's sum runs over its partners in tag order, whatever the rank
+// count. A bridge whose partner is not here is left unpresented (the core reports it as lost).
+void FixLiquidBridge::pair_bridges() {
+  double **f = atom->f, **torque = atom->torque;
+  const int nlocal = atom->nlocal;
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  const WetdemBridgeRef *bridges = NULL;
+  const int n = wetdem_fix_bridges(core, &bridges);
   WetdemContact c;
   WetdemOutcome out;
-  c.element = 0;
+  for (int k = 0; k < n && !bridges[k].wall; k++) {
+    int a = atom->map(bridges[k].tag), b = atom->map(bridges[k].partner);
+    if (a < 0 || b < 0) continue;
+    if (periodic) {
+      if (a < nlocal)
+        b = domain->closest_image(a, b);
+      else
+        a = domain->closest_image(b, a);
+    }
+    fill_pair_contact(a, b, c);
+    wetdem_fix_pair(core, &c, &out);
+    if (!out.acts) continue;
+    // newton off: the rank owning a ghost applies that atom's part itself.
+    if (a < nlocal) {
+      for (int d = 0; d < 3; d++) {
+        f[a][d] += out.force_i[d];
+        torque[a][d] += out.torque_i[d];
+      }
+    }
+    if (b < nlocal) {
+      for (int d = 0; d < 3; d++) {
+        f[b][d] -= out.force_i[d];
+        torque[b][d] += out.torque_j[d];
+      }
+    }
+  }
+}
+
+// Pairs of the neighbour list whose films touch and that hold no bridge: possible formations.
+void FixLiquidBridge::pair_formations() {
+  double **x = atom->x;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  WetdemContact c;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     if (!(mask[i] & groupbit)) continue;
@@ -385,76 +447,19 @@ void FixLiquidBridge::pair_contacts() {
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       if (!(mask[j] & groupbit)) continue;
-      double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
-      const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-      // In tag order, as the core orders a pair: the same rounding on every rank.
-      const double gap = tag[i] < tag[j] ? dist - radius[i] - radius[j] : dist - radius[j] - radius[i];
-      // No bridge between them (one of them has none) and their films do not touch: nothing to
-      // do, whatever the laws (formation needs at least touching films).
-      if ((nbridges[i] == 0.0 || nbridges[j] == 0.0) && gap > film[i] + film[j]) continue;
-      c.tag_i = tag[i];
-      c.partner = tag[j];
-      c.type_i = type[i];
-      c.type_j = type[j];
-      c.r_i = radius[i];
-      c.r_j = radius[j];
-      c.liquid_i = liquid[i];
-      c.liquid_j = liquid[j];
-      c.gap = gap;
-      for (int k = 0; k < 3; k++) {
-        c.n[k] = d[k] / dist;
-        c.v[k] = v[i][k] - v[j][k];
-        c.w_s[k] = radius[i] * omega[i][k] + radius[j] * omega[j][k];
-      }
-      wetdem_fix_pair(core, &c, &out);
-      if (!out.acts) continue;
-      const double minus[3] = {-out.force_i[0], -out.force_i[1], -out.force_i[2]};
-      add_share(i, tag[j], out.force_i, out.torque_i);
-      // newton off: the rank owning a ghost j applies j's share itself.
-      if (j < nlocal) add_share(j, tag[i], minus, out.torque_j);
+      const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1], dz = x[j][2] - x[i][2];
+      const double touch = radius[i] + radius[j] + film[i] + film[j];
+      if (dx * dx + dy * dy + dz * dz > touch * touch) continue;
+      fill_pair_contact(i, j, c);
+      wetdem_fix_form(core, &c);
     }
   }
 }
 
-void FixLiquidBridge::add_share(int i, double partner, const double *force, const double *torque) {
-  Share s;
-  s.i = i;
-  s.partner = partner;
-  for (int k = 0; k < 3; k++) {
-    s.force[k] = force[k];
-    s.torque[k] = torque[k];
-  }
-  shares.push_back(s);
-}
-
-void FixLiquidBridge::apply_shares() {
-  if (shares.empty()) return;
-  // Bucketed by atom, then each atom's few shares sorted by partner; indices move, not shares.
-  const int nlocal = atom->nlocal;
-  first_share.assign(nlocal + 1, 0);
-  for (size_t k = 0; k < shares.size(); k++) first_share[shares[k].i + 1]++;
-  for (int i = 0; i < nlocal; i++) first_share[i + 1] += first_share[i];
-  share_order.resize(shares.size());
-  next_share.assign(first_share.begin(), first_share.end() - 1);
-  for (size_t k = 0; k < shares.size(); k++) share_order[next_share[shares[k].i]++] = static_cast<int>(k);
-  const ByPartner by_partner = {&shares};
-  for (int i = 0; i < nlocal; i++) {
-    std::vector<int>::iterator begin = share_order.begin() + first_share[i], end = share_order.begin() + first_share[i + 1];
-    if (end - begin > 1 && !std::is_sorted(begin, end, by_partner)) std::sort(begin, end, by_partner);
-  }
-  double **f = atom->f, **torque = atom->torque;
-  for (size_t k = 0; k < share_order.size(); k++) {
-    const Share &s = shares[share_order[k]];
-    for (int d = 0; d < 3; d++) {
-      f[s.i][d] += s.force[d];
-      torque[s.i][d] += s.torque[d];
-    }
-  }
-}
-
+// Each atom's wall bridges act after its particle bridges, in wall order.
 void FixLiquidBridge::wall_contacts() {
   if (walls.empty()) return;
-  double **x = atom->x, **v = atom->v, **omega = atom->omega;
+  double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
   double *radius = atom->radius;
   int *tag = atom->tag, *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
@@ -539,7 +544,11 @@ void FixLiquidBridge::wall_contacts() {
         c.w_s[k] = radius[i] * omega[i][k];
       }
       wetdem_fix_wall(core, &c, &out);
-      if (out.acts) add_share(i, -(static_cast<double>(w) + 1.0), out.force_i, out.torque_i);
+      if (!out.acts) continue;
+      for (int d = 0; d < 3; d++) {
+        f[i][d] += out.force_i[d];
+        torque[i][d] += out.torque_i[d];
+      }
     }
   }
 }
@@ -629,8 +638,8 @@ void FixLiquidBridge::finish_step() {
   if (lost > 0.0) {
     char msg[300];
     snprintf(msg, sizeof(msg),
-             "Fix liquidbridge: %.0f bridge(s) left the neighbour list before rupturing; raise the fix's 'reach' "
-             "(now %g) or the neighbor skin",
+             "Fix liquidbridge: %.0f bridge(s) lost their partner before rupturing (a particle beyond the ghost "
+             "cutoff, a wall beyond its neighbour list); raise the fix's 'reach' (now %g) or the neighbor skin",
              lost, reach);
     error->all(FLERR, msg);
   }
@@ -660,12 +669,25 @@ void FixLiquidBridge::refresh_outputs() {
   // arrives here; they travel with the atom when LIGGGHTS reorders its arrays.
   const uint64_t generation = wetdem_fix_bridge_generation(core);
   if (outputs_stale || generation != outputs_generation) {
-    bridge_liquid.resize(nlocal > 0 ? nlocal : 1);
-    wetdem_fix_bridge_outputs(core, atom->tag, nlocal, nbridges, &bridge_liquid[0]);
-    for (int i = 0; i < nlocal; i++) {
-      outputs[i][2] = nbridges[i];
-      outputs[i][3] = bridge_liquid[i];
+    for (int i = 0; i < nlocal; i++) outputs[i][2] = outputs[i][3] = 0.0;
+    // In key order: each atom's sum runs over its partners in tag order, then its walls.
+    const WetdemBridgeRef *bridges = NULL;
+    const int n = wetdem_fix_bridges(core, &bridges);
+    for (int k = 0; k < n; k++) {
+      const WetdemBridgeRef &b = bridges[k];
+      const int i = atom->map(b.tag);
+      const double share = b.wall ? b.volume : 0.5 * b.volume;
+      if (i >= 0 && i < nlocal) {
+        outputs[i][2] += 1.0;
+        outputs[i][3] += share;
+      }
+      const int j = b.wall ? -1 : atom->map(b.partner);
+      if (j >= 0 && j < nlocal) {
+        outputs[j][2] += 1.0;
+        outputs[j][3] += share;
+      }
     }
+    for (int i = 0; i < nlocal; i++) nbridges[i] = outputs[i][2];
     outputs_generation = generation;
     outputs_stale = false;
   }
@@ -753,6 +775,7 @@ void FixLiquidBridge::set_arrays(int i) {
 
 int FixLiquidBridge::pack_exchange(int i, double *buf) {
   exported = i;
+  atoms_left = true;
   buf[0] = liquid[i];
   // The bridges stay here too: a partner of this rank still needs them; the next step forgets
   // those left with no atom here.

@@ -46,18 +46,6 @@ class FixLiquidBridge : public Fix {
   double memory_usage();
 
  private:
-  // One bridge's action on one local atom. Applied in (atom, partner) order, so that an atom's
-  // sums do not depend on the order of the neighbour list, which differs between rank counts.
-  struct Share {
-    int i;
-    double partner;  // atom tag, or -(wall index + 1)
-    double force[3], torque[3];
-  };
-  // Orders one atom's share indices by partner.
-  struct ByPartner {
-    const std::vector<Share> *shares;
-    bool operator()(int a, int b) const { return (*shares)[a].partner < (*shares)[b].partner; }
-  };
   // One element's area, gathered from all ranks and summed in element-id order.
   struct WallEvent {
     double tag, wall, gain, demand;
@@ -76,10 +64,10 @@ class FixLiquidBridge : public Fix {
   void find_walls();
   void decide_charge_film();
   void initialise_new_liquid();
-  void pair_contacts();
+  void fill_pair_contact(int i, int j, WetdemContact &c);
+  void pair_bridges();
+  void pair_formations();
   void wall_contacts();
-  void add_share(int i, double partner, const double *force, const double *torque);
-  void apply_shares();
   std::vector<WallEvent> gather_sorted(const std::vector<WallEvent> &events);
   std::vector<double> gather(const std::vector<double> &mine);
   void compute_wall_areas();
@@ -106,9 +94,6 @@ class FixLiquidBridge : public Fix {
   double *nbridges;  // bridges held at the start of the step (ghosts: forwarded)
   double **outputs;  // liquid volume, film thickness, number of bridges, liquid in its bridges
 
-  std::vector<Share> shares;
-  std::vector<int> first_share, next_share, share_order;
-  std::vector<double> bridge_liquid;  // per local atom, from the core, for outputs
   std::vector<WallContact> closest;  // per local atom: its closest element of the current wall
   std::vector<char> reached;         // per local atom: has a candidate element of that wall
   std::vector<int> touched;          // atoms with reached set
@@ -120,6 +105,7 @@ class FixLiquidBridge : public Fix {
   double atoms_last_step;
   uint64_t outputs_generation;  // the store's generation when the bridge outputs were filled
   bool outputs_stale;           // an atom arrived or was created since
+  bool atoms_left;              // an atom left this rank (exchange) since the last step
   double totals[7];
 };
 

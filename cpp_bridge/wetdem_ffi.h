@@ -26,6 +26,14 @@ typedef struct {
   double w_s[3];    /* r_i w_i + r_j w_j (walls: r_i w_i) */
 } WetdemContact;
 
+/* One bridge of this rank: particles tag < partner, or a particle and a wall (partner = wall index). */
+typedef struct {
+  int tag;
+  int partner;
+  int wall;
+  double volume;
+} WetdemBridgeRef;
+
 typedef struct {
   int acts;          /* a bridge acts this step */
   double force_i[3]; /* j gets -force_i */
@@ -58,16 +66,24 @@ double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
 
 /* One step (crate::liquid's recipe for ranks with newton off):
    step_begin books the atoms this rank deleted since the last step (tags and liquid), forgets
-   bridges with no atom of this rank and, when atoms were deleted, ends the bridges of partners
-   that no longer exist; then pair/wall for every contact
-   (records formations and ruptures, returns the acting forces); owner_scales for the local
+   bridges with no atom of this rank when atoms left it (exchange) and, when atoms were deleted,
+   ends the bridges of partners that no longer exist; then pair for every particle bridge of this rank (bridges:
+   holds or ruptures it, returns the acting forces), form for every pair with touching films
+   and no bridge, and wall for every atom and the closest element of each wall within reach
+   (any of the three records formations and ruptures); owner_scales for the local
    atoms, forwarded to ghosts; wall_requests of all ranks to set_wall_requests; finish_step
    (returns how many bridges no contact presented: a neighbour list too short for them);
    change_* for the local atoms; wall_changes of all ranks to apply_wall_changes. Wall records
    are 4 doubles each. */
 void wetdem_fix_step_begin(WetdemFix *fix, const int *removed_tags, const double *removed_liquid, int n_removed,
-                           int (*is_local)(void *, int), int (*exists)(void *, int), void *ctx, int atoms_deleted);
+                           int (*is_local)(void *, int), int (*exists)(void *, int), void *ctx, int atoms_left,
+                           int atoms_deleted);
+/* This rank's bridges in key order, particle pairs first (by tag, then partner tag), then wall
+   bridges (by tag, then wall); valid until the store changes (the next step_begin, finish_step,
+   unpack_bridges). Returns how many. */
+int wetdem_fix_bridges(WetdemFix *fix, const WetdemBridgeRef **bridges);
 void wetdem_fix_pair(WetdemFix *fix, const WetdemContact *c, WetdemOutcome *out);
+void wetdem_fix_form(WetdemFix *fix, const WetdemContact *c);
 void wetdem_fix_wall(WetdemFix *fix, const WetdemContact *c, WetdemOutcome *out);
 void wetdem_fix_owner_scales(const WetdemFix *fix, const int *tags, const double *holdings, int n, double *scales);
 int wetdem_fix_wall_request_count(const WetdemFix *fix);
@@ -84,9 +100,6 @@ void wetdem_fix_apply_wall_changes(WetdemFix *fix, const double *all, int n);
 int wetdem_fix_bridge_count(const WetdemFix *fix, int tag);
 /* Changes whenever a bridge is formed, ended or moved in or out of the store. */
 uint64_t wetdem_fix_bridge_generation(const WetdemFix *fix);
-/* For each of n atoms: its bridge count, and the liquid in its bridges attributed to it (half of
-   each particle bridge, all of a wall one). */
-void wetdem_fix_bridge_outputs(const WetdemFix *fix, const int *tags, int n, double *counts, double *liquid);
 /* One atom's bridges as a flat f64 buffer (count first), for exchange and restart; the store
    keeps them. pack returns the doubles written, or -1 if over cap. */
 int wetdem_fix_packed_size(const WetdemFix *fix, int tag);

@@ -20,13 +20,14 @@ mod liggghts_support;
 mod cross {
     use super::liggghts_support::{run_ok, thermo};
     use std::path::Path;
+    use wetdem::bridge::transfer::TransferTables;
     use wetdem::dem::contact::{contact_time, RollingModel};
     use wetdem::dem::engine::{Engine, Particles, Settings};
     use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
     use wetdem::dem::mesh::Mesh;
     use wetdem::dem::stl;
     use wetdem::dem::wall::{Wall, WallSize, Walls};
-    use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Tables, Wet};
+    use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
     use wetdem::dem::Vec3;
     use wetdem::liquid::Liquid;
     use wetdem::post::Snapshot;
@@ -354,9 +355,7 @@ mod cross {
             .iter()
             .map(|w| (theta, site_size(w.size)))
             .collect();
-        let type_shapes: Vec<(f64, f64)> = types.iter().map(|t| (t.radius, theta)).collect();
-        let transfer =
-            Tables::build(&Wet::shapes(&type_shapes, &wall_sites), TRANSFER_POINTS).unwrap();
+        let transfer = TransferTables::new(TRANSFER_POINTS).unwrap();
         let mut store = Liquid::new();
         register_walls(&mut store, &walls);
         let liquid = particles

@@ -1,6 +1,7 @@
 //! The native engine with liquid: a pull test against the bridge core's own force curve, and
 //! liquid conservation over a moist screening run.
 
+use wetdem::bridge::transfer::TransferTables;
 use wetdem::bridge::{CapillaryModel, Pair};
 use wetdem::dem::contact::RollingModel;
 use wetdem::dem::engine::{Engine, Particles, Settings};
@@ -8,7 +9,7 @@ use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, Particle
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::screening::{run, Options, Progress};
 use wetdem::dem::wall::{Shape, Wall, WallSize, Walls};
-use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Tables, Wet};
+use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
 use wetdem::dem::Vec3;
 use wetdem::liquid::Liquid;
 
@@ -43,7 +44,7 @@ fn engine_with(particles: Particles, walls: Walls, capillary: &str, liquid: Vec<
         .iter()
         .map(|w| (45f64.to_radians(), site_size(w.size)))
         .collect();
-    let transfer = Tables::build(&Wet::shapes(&[(R, theta)], &wall_sites), 51).unwrap();
+    let transfer = TransferTables::new(51).unwrap();
     let mut store = Liquid::new();
     register_walls(&mut store, &walls);
     let wet = Wet {

@@ -1,6 +1,6 @@
 //! The small wet scene (liggghts_inputs/wet_box.in) in Debian's LIGGGHTS with the liquidbridge
-//! fix: liquid conserved, the same dumps on one and two MPI ranks, bridges never lost by the
-//! neighbour lists, and LIGGGHTS-style errors for bad fix arguments.
+//! fix: liquid conserved, the same dumps on one and two MPI ranks, no bridge lost within
+//! the fix's reach, and LIGGGHTS-style errors for bad fix arguments.
 
 #[cfg(not(wetdem_liggghts))]
 #[test]
@@ -96,10 +96,11 @@ mod scene {
         );
     }
 
-    /// The fix stops the run when a bridge leaves its neighbour list without rupturing: with a
-    /// reach of 1 (contact) and a 10 um skin the wet scene's bridges stretch past the list.
+    /// The fix stops the run when a bridge loses its partner without rupturing: with a reach of
+    /// 1 (contact) and a 10 um skin the wet scene's wall bridges stretch past the walls'
+    /// neighbour lists.
     #[test]
-    fn a_bridge_beyond_the_neighbour_reach_is_an_error() {
+    fn a_bridge_beyond_the_reach_is_an_error() {
         let dir = tempfile::tempdir().unwrap();
         let out = run(
             dir.path(),
@@ -115,7 +116,7 @@ mod scene {
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(!out.status.success());
         assert!(
-            text.contains("left the neighbour list before rupturing; raise the fix's 'reach'"),
+            text.contains("bridge(s) lost their partner before rupturing"),
             "{text}"
         );
     }

@@ -14,12 +14,15 @@
 //! a wire, the second sphere of radius `ratio r_i` (the wire radius), again with no cap
 //! subtracted on its side. The rupture gap is the default rupture law's for that pair.
 //!
-//! At run time T_i comes from a [`TransferTable`] over V* in [0, 0.5], one per (partner, radius
-//! ratio, angle pair) a scene contains, interpolated linearly.
+//! At run time T_i comes from [`TransferTables`]: tables over V* in [0, 0.5], interpolated
+//! linearly, at radius-ratio nodes interpolated by cubic Lagrange, built when first needed.
 
 use super::numeric::brent_root;
 use super::{Pair, Rupture};
+use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum TransferPartner {
@@ -334,39 +337,123 @@ impl TransferTable {
     }
 }
 
-/// The tables of one scene: one per distinct (partner, radius ratio, angle pair) it contains,
-/// built once at start-up.
-#[derive(Clone, Debug, Default)]
+/// Spacing of the radius-ratio nodes in ln(ratio): 16 nodes per doubling.
+const RATIO_NODE_STEP: f64 = std::f64::consts::LN_2 / 16.0;
+
+/// Which table: the partner kind, the ratio node (`k` for ratio `exp(k RATIO_NODE_STEP)`, 0 for
+/// a large wall), the two angles' bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct TableKey {
+    partner: TransferPartner,
+    node: i64,
+    theta_i: u64,
+    theta_j: u64,
+}
+
+/// T_i for every shape a run meets, from [`TransferTable`]s built the first time a lookup needs
+/// them. Radius ratios are tabulated too, at nodes `RATIO_NODE_STEP` apart in ln(ratio),
+/// interpolated by cubic Lagrange over the four nearest nodes; a ratio on a node (equal
+/// spheres) reads that node alone. A run with a continuous size distribution then builds a few
+/// dozen tables per angle pair, not one per pair of sizes that ever ruptures.
+#[derive(Debug, Default)]
 pub struct TransferTables {
-    tables: Vec<TransferTable>,
+    points: usize,
+    tables: Mutex<HashMap<TableKey, Option<TransferTable>>>,
+    /// Lookups at V* beyond [`TABLE_V_STAR_MAX`] (clamped to the table's end).
+    beyond_range: AtomicUsize,
+}
+
+impl Clone for TransferTables {
+    fn clone(&self) -> Self {
+        TransferTables {
+            points: self.points,
+            tables: Mutex::new(self.lock().clone()),
+            beyond_range: AtomicUsize::new(self.beyond_range.load(Ordering::Relaxed)),
+        }
+    }
 }
 
 impl TransferTables {
-    /// Builds one table of `points` nodes per distinct shape in `shapes` (duplicates share one).
-    pub fn build<I: IntoIterator<Item = TransferShape>>(
-        shapes: I,
-        points: usize,
-    ) -> Result<Self, TransferError> {
-        let mut tables: Vec<TransferTable> = Vec::new();
-        for shape in shapes {
-            if !tables.iter().any(|t| t.shape == shape) {
-                tables.push(TransferTable::build(shape, points)?);
-            }
+    /// Tables of `points` (>= 2) nodes in V*, none built yet.
+    pub fn new(points: usize) -> Result<Self, TransferError> {
+        if points < 2 {
+            return Err(TransferError::InvalidInput(format!(
+                "a transfer table needs at least 2 points, got {points}"
+            )));
         }
-        Ok(TransferTables { tables })
+        Ok(TransferTables {
+            points,
+            ..TransferTables::default()
+        })
     }
 
-    /// The table of `shape`, if the scene declared it.
-    pub fn get(&self, shape: &TransferShape) -> Option<&TransferTable> {
-        self.tables.iter().find(|t| t.shape == *shape)
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<TableKey, Option<TransferTable>>> {
+        // A panic elsewhere cannot leave a half-built table in the map: insertion is its last step.
+        self.tables.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// T_i of `shape` at `v_star` (clamped to [0, 0.5]); an error when a table it needs has no
+    /// solution.
+    pub fn ratio(&self, shape: &TransferShape, v_star: f64) -> Result<f64, TransferError> {
+        shape.validate()?;
+        if v_star > TABLE_V_STAR_MAX {
+            self.beyond_range.fetch_add(1, Ordering::Relaxed);
+        }
+        let mut tables = self.lock();
+        let mut at = |node: i64| -> Result<f64, TransferError> {
+            let key = TableKey {
+                partner: shape.partner,
+                node,
+                theta_i: shape.theta_i.to_bits(),
+                theta_j: shape.theta_j.to_bits(),
+            };
+            let table = tables.entry(key).or_insert_with(|| {
+                let ratio = (node as f64 * RATIO_NODE_STEP).exp();
+                TransferTable::build(TransferShape { ratio, ..*shape }, self.points).ok()
+            });
+            table.as_ref().map(|t| t.lookup(v_star)).ok_or_else(|| {
+                TransferError::NoSolution(format!(
+                    "no transfer table for {:?} at radius ratio {:.6}",
+                    shape.partner,
+                    (node as f64 * RATIO_NODE_STEP).exp()
+                ))
+            })
+        };
+        if shape.partner == TransferPartner::LargeWall {
+            return at(0);
+        }
+        let x = shape.ratio.ln() / RATIO_NODE_STEP;
+        let nearest = x.round();
+        if (x - nearest).abs() < 1e-9 {
+            return at(nearest as i64);
+        }
+        let k = x.floor() as i64;
+        let t = x - x.floor();
+        let weights = [
+            -t * (t - 1.0) * (t - 2.0) / 6.0,
+            (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0,
+            -(t + 1.0) * t * (t - 2.0) / 2.0,
+            (t + 1.0) * t * (t - 1.0) / 6.0,
+        ];
+        let mut sum = 0.0;
+        for (offset, w) in (-1..=2).zip(weights) {
+            sum += w * at(k + offset)?;
+        }
+        Ok(sum)
+    }
+
+    /// How many tables have been built (or found to have no solution) so far.
     pub fn len(&self) -> usize {
-        self.tables.len()
+        self.lock().len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.tables.is_empty()
+        self.len() == 0
+    }
+
+    /// How many lookups asked for V* beyond the tables (answered with the value at 0.5).
+    pub fn beyond_range(&self) -> usize {
+        self.beyond_range.load(Ordering::Relaxed)
     }
 }
 
@@ -532,15 +619,42 @@ mod tests {
     }
 
     #[test]
-    fn a_scene_builds_one_table_per_distinct_shape() {
-        let (a, b) = (spheres(0.5, 10.0, 10.0), spheres(1.0, 40.0, 40.0));
-        let tables = TransferTables::build([a, b, a], 21).unwrap();
+    fn tables_are_built_once_and_equal_spheres_read_one_node() {
+        let tables = TransferTables::new(21).unwrap();
+        let equal = spheres(1.0, 10.0, 10.0);
+        let t = tables.ratio(&equal, 0.3).unwrap();
+        assert_eq!(t, TransferTable::build(equal, 21).unwrap().lookup(0.3));
+        assert_eq!(tables.len(), 1);
+        tables.ratio(&equal, 0.1).unwrap();
+        assert_eq!(tables.len(), 1);
+        tables.ratio(&spheres(1.0, 10.0, 40.0), 0.1).unwrap();
         assert_eq!(tables.len(), 2);
-        assert_eq!(
-            tables.get(&a).unwrap().lookup(0.3),
-            TransferTable::build(a, 21).unwrap().lookup(0.3)
-        );
-        assert!(tables.get(&spheres(2.0, 10.0, 10.0)).is_none());
+        assert_eq!(tables.beyond_range(), 0);
+        tables.ratio(&equal, 0.7).unwrap();
+        assert_eq!(tables.beyond_range(), 1);
+    }
+
+    /// Against a table built at the exact ratio, over ratios that fall between nodes: the
+    /// interpolation in ln(ratio) adds far less than the V* table's own error (1.4e-4 at 51
+    /// nodes).
+    #[test]
+    fn radius_ratios_between_nodes_interpolate_to_the_exact_table() {
+        let tables = TransferTables::new(21).unwrap();
+        let mut worst: f64 = 0.0;
+        for (ratio, ti, tj) in [
+            (0.37, 20.0, 40.0),
+            (0.71, 10.0, 10.0),
+            (1.23, 40.0, 20.0),
+            (2.9, 30.0, 5.0),
+        ] {
+            let shape = spheres(ratio, ti, tj);
+            let exact = TransferTable::build(shape, 21).unwrap();
+            for v in [1e-4, 0.003, 0.02, 0.1, 0.3] {
+                worst = worst.max((tables.ratio(&shape, v).unwrap() - exact.lookup(v)).abs());
+            }
+        }
+        assert!(worst < 1e-5, "{worst:e}");
+        assert!(worst > 0.0, "no ratio fell between nodes");
     }
 
     #[test]

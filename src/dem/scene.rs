@@ -6,10 +6,11 @@ use super::contact::{contact_time, RollingModel};
 use super::engine::{Engine, EngineError, Particles, Settings};
 use super::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
 use super::wall::{Motion, Walls};
-use super::wet::{laws_from_names, register_walls, site_size, uniform_film, Tables, Wet};
+use super::wet::{laws_from_names, register_walls, site_size, uniform_film, Wet};
 use super::Vec3;
 use crate::apparatus::{Apparatus, Build};
 use crate::bridge::film::liquid_for_thickness;
+use crate::bridge::transfer::TransferTables;
 use crate::liquid::{Laws, Liquid, WallSize};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -877,8 +878,7 @@ impl Scene {
     }
 
     /// The liquid state at t = 0: one film thickness on every particle holding M percent of
-    /// the particles' mass in total, dry walls, transfer tables for every bridge shape the
-    /// scene can form.
+    /// the particles' mass in total, dry walls, transfer tables built as bridges rupture.
     pub fn wet_state(&self, particles: &Particles, walls: &Walls) -> Result<Wet, EngineError> {
         let l = self
             .file
@@ -905,13 +905,8 @@ impl Scene {
             .iter()
             .map(|w| (materials[w.material].contact_angle, site_size(w.size)))
             .collect();
-        let shape_inputs: Vec<(f64, f64)> = types
-            .iter()
-            .zip(&theta_type)
-            .map(|(t, &th)| (t.radius, th))
-            .collect();
-        let transfer = Tables::build(&Wet::shapes(&shape_inputs, &wall_sites), l.transfer_points)
-            .map_err(EngineError::Transfer)?;
+        let transfer = TransferTables::new(l.transfer_points)
+            .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?;
         let mut liquid = Liquid::new();
         register_walls(&mut liquid, walls);
         Ok(Wet {

@@ -3,9 +3,9 @@
 //! distribution. Only a moist scene builds any of this.
 
 use super::wall::{WallSize as GeometrySize, Walls};
-use crate::bridge::transfer::{transfer_ratio, TransferTables};
+use crate::bridge::transfer::TransferTables;
 use crate::bridge::{CapillaryModel, Pair, Rupture, UnknownName, Viscous};
-use crate::liquid::{Counterpart, Laws, Liquid, Shape, TransferRatio, WallSize};
+use crate::liquid::{Laws, Liquid, WallSize};
 
 /// The liquid state of a moist run.
 #[derive(Clone, Debug)]
@@ -18,7 +18,7 @@ pub struct Wet {
     pub theta_type: Vec<f64>,
     /// Contact angle and bridge size class per wall (the wall's index is its liquid `WallId`).
     pub wall_sites: Vec<(f64, WallSize)>,
-    pub transfer: Tables,
+    pub transfer: TransferTables,
     /// Liquid density [kg/m3], for masses.
     pub density: f64,
     /// Transfer ratios the tables could not give (clamped or solved directly), per run.
@@ -27,39 +27,6 @@ pub struct Wet {
     pub out_of_fit_range: bool,
     /// Largest gap at which two particles can form a bridge until the next neighbour build.
     pub formation_reach: f64,
-}
-
-/// Transfer-ratio tables for every (partner, radius ratio, angle pair) the scene contains.
-#[derive(Clone, Debug, Default)]
-pub struct Tables(TransferTables);
-
-impl Tables {
-    /// Builds one table per shape (duplicates share one).
-    pub fn build(shapes: &[Shape], points: usize) -> Result<Tables, String> {
-        TransferTables::build(shapes.iter().map(Shape::transfer_shape), points)
-            .map(Tables)
-            .map_err(|e| format!("transfer table: {e}"))
-    }
-
-    pub fn len(&self) -> usize {
-        self.0.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
-    }
-}
-
-impl TransferRatio for Tables {
-    fn ratio(&self, shape: &Shape, v_star: f64) -> f64 {
-        let shape = shape.transfer_shape();
-        match self.0.get(&shape) {
-            Some(t) => t.lookup(v_star),
-            // A shape no table foresaw (it cannot arise from the scene's types and walls):
-            // solve it directly; NaN makes the liquid step count it as a fault.
-            None => transfer_ratio(&shape, v_star).unwrap_or(f64::NAN),
-        }
-    }
 }
 
 /// Parses the scene's model names (as `crate::bridge` spells them).
@@ -178,39 +145,6 @@ impl Wet {
                 2.0 * crate::bridge::film::thickness(r_min, 2.0 * l_max)
             }
         }
-    }
-
-    /// Every shape a bridge of this scene can have: each ordered pair of particle types and each
-    /// type with each wall (large or wire).
-    pub fn shapes(types: &[(f64, f64)], walls: &[(f64, WallSize)]) -> Vec<Shape> {
-        let mut out = Vec::new();
-        for &(ri, ti) in types {
-            for &(rj, tj) in types {
-                out.push(Shape {
-                    partner: Counterpart::Sphere,
-                    ratio: rj / ri,
-                    theta_i: ti,
-                    theta_j: tj,
-                });
-            }
-            for &(tw, size) in walls {
-                out.push(match size {
-                    WallSize::Large => Shape {
-                        partner: Counterpart::LargeWall,
-                        ratio: 0.0,
-                        theta_i: ti,
-                        theta_j: tw,
-                    },
-                    WallSize::Wire { radius } => Shape {
-                        partner: Counterpart::Wire,
-                        ratio: radius / ri,
-                        theta_i: ti,
-                        theta_j: tw,
-                    },
-                });
-            }
-        }
-        out
     }
 }
 

@@ -8,15 +8,13 @@
 //! copy of every wall's liquid). Every pair is handed to the kernel with the lower tag first, so
 //! the two ranks that see a pair across a processor boundary compute bit-identical results.
 
-use crate::bridge::transfer::{TransferTable, TABLE_V_STAR_MAX};
+use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
 use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
 use crate::liquid::{
     formation_scale, Body, BridgeForce, BridgeKey, Giver, LawSet, LawSetVisitor, Laws, Liquid,
-    Shape, StepEvents, StepOutcome, Tag, TransferRatio, Unvisited, WallChange, WallId, WallSite,
-    WallSize, PACKED_BRIDGE_LEN,
+    StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite, WallSize,
+    PACKED_BRIDGE_LEN,
 };
-use std::cell::{Cell, RefCell};
-use std::collections::HashMap;
 use std::ffi::{c_char, c_int, c_long, c_void, CStr};
 
 /// One contact as the shim sees it (`WetdemContact` in wetdem_ffi.h).
@@ -48,6 +46,9 @@ pub struct WetdemOutcome {
     pub torque_j: [f64; 3],
 }
 
+/// Nodes in V* of each transfer-ratio table unless `transfer_points` says otherwise.
+const TRANSFER_POINTS: usize = 41;
+
 /// Values per wall record (wall, tag, withdrawn, returned) in the buffers the shim gathers.
 const WALL_RECORD_LEN: usize = 4;
 
@@ -78,6 +79,7 @@ trait Kernel {
         rel: &Relative,
         events: &mut StepEvents,
     ) -> Option<BridgeForce>;
+    fn form_particles(&self, a: &Body, b: &Body, gap: f64, rel: &Relative, events: &mut StepEvents);
     fn wall(
         &self,
         liquid: &Liquid,
@@ -101,6 +103,16 @@ impl<C: CapillaryLaw> Kernel for LawSet<C> {
     ) -> Option<BridgeForce> {
         LawSet::particles(self, liquid, a, b, gap, rel, events)
     }
+    fn form_particles(
+        &self,
+        a: &Body,
+        b: &Body,
+        gap: f64,
+        rel: &Relative,
+        events: &mut StepEvents,
+    ) {
+        LawSet::form_particles(self, a, b, gap, rel, events)
+    }
     fn wall(
         &self,
         liquid: &Liquid,
@@ -120,47 +132,6 @@ impl LawSetVisitor for Build {
     type Out = Box<dyn Kernel>;
     fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) -> Box<dyn Kernel> {
         Box::new(laws)
-    }
-}
-
-/// Transfer ratios from tables, one per bridge shape met so far, built the first time such a
-/// bridge ruptures.
-struct Transfer {
-    points: usize,
-    tables: RefCell<HashMap<[u64; 4], Option<TransferTable>>>,
-    /// A rupturing bridge beyond the table's V* range was met (reported once).
-    beyond_table: Cell<bool>,
-}
-
-impl TransferRatio for Transfer {
-    fn ratio(&self, shape: &Shape, v_star: f64) -> f64 {
-        let shape = shape.transfer_shape();
-        let key = [
-            shape.partner as u64,
-            shape.ratio.to_bits(),
-            shape.theta_i.to_bits(),
-            shape.theta_j.to_bits(),
-        ];
-        let mut tables = self.tables.borrow_mut();
-        let table = tables.entry(key).or_insert_with(|| match TransferTable::build(shape, self.points) {
-            Ok(t) => Some(t),
-            Err(e) => {
-                eprintln!("WARNING: fix liquidbridge: no transfer ratio for {shape:?} ({e}); such bridges split their liquid equally");
-                None
-            }
-        });
-        match table {
-            Some(t) => {
-                if !t.covers(v_star) && !self.beyond_table.replace(true) {
-                    eprintln!(
-                        "WARNING: fix liquidbridge: a bridge with V* = {v_star:.3e} ruptured, beyond the transfer table \
-                         (V* <= {TABLE_V_STAR_MAX}); its ratio is the table's end value (reported once)"
-                    );
-                }
-                t.lookup(v_star)
-            }
-            None => 0.5,
-        }
     }
 }
 
@@ -184,9 +155,30 @@ pub struct WetdemFix {
     wall_scales: Vec<(WallId, f64)>,
     /// The last finished step: its particle and wall changes.
     outcome: StepOutcome,
-    transfer: Transfer,
+    transfer: TransferTables,
     /// A bridge formed outside the capillary law's fit range (reported once).
     outside_fit: bool,
+    /// A bridge ruptured beyond the transfer tables' V* range (reported once).
+    beyond_table: bool,
+    bridge_list: BridgeList,
+}
+
+/// One bridge of this rank as the shim reads it (`WetdemBridgeRef` in wetdem_ffi.h).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WetdemBridgeRef {
+    pub tag: c_int,
+    /// The partner's atom tag, or the wall index.
+    pub partner: c_int,
+    pub wall: c_int,
+    pub volume: f64,
+}
+
+/// This rank's bridges in key order (particle pairs first), rebuilt when the store changes.
+#[derive(Default)]
+struct BridgeList {
+    generation: Option<u64>,
+    refs: Vec<WetdemBridgeRef>,
 }
 
 impl Default for WetdemFix {
@@ -212,12 +204,10 @@ impl Default for WetdemFix {
             events: StepEvents::default(),
             wall_scales: Vec::new(),
             outcome: StepOutcome::default(),
-            transfer: Transfer {
-                points: 41,
-                tables: RefCell::new(HashMap::new()),
-                beyond_table: Cell::new(false),
-            },
+            transfer: TransferTables::new(TRANSFER_POINTS).expect("at least 2 points"),
             outside_fit: false,
+            beyond_table: false,
+            bridge_list: BridgeList::default(),
         }
     }
 }
@@ -302,7 +292,7 @@ impl WetdemFix {
                 if !(value >= 2.0 && value.fract() == 0.0 && value <= 100_000.0) {
                     return Err(format!("the transfer table needs a whole number of at least 2 points (got {value})"));
                 }
-                self.transfer.points = value as usize;
+                self.transfer = TransferTables::new(value as usize).map_err(|e| e.to_string())?;
             }
             _ => return Err(format!("`{key}` is not a number setting")),
         }
@@ -329,7 +319,9 @@ impl WetdemFix {
             .unwrap_or(0.0)
     }
 
-    fn pair(&mut self, c: &WetdemContact) -> WetdemOutcome {
+    /// The contact's two atoms with the smaller tag first, `rel` seen from it, and whether that
+    /// swapped them: every rank presents a pair to the kernel the same way.
+    fn ordered(&self, c: &WetdemContact) -> (Body, Body, Relative, bool) {
         let i = Body {
             tag: c.tag_i as Tag,
             radius: c.r_i,
@@ -343,26 +335,18 @@ impl WetdemFix {
             liquid: c.liquid_j,
         };
         let (n, v, w_s) = (Vec3::from(c.n), Vec3::from(c.v), Vec3::from(c.w_s));
-        let swapped = j.tag < i.tag;
-        let found = if swapped {
-            self.kernel.particles(
-                &self.liquid,
-                &j,
-                &i,
-                c.gap,
-                &Relative { n: -n, v: -v, w_s },
-                &mut self.events,
-            )
+        if j.tag < i.tag {
+            (j, i, Relative { n: -n, v: -v, w_s }, true)
         } else {
-            self.kernel.particles(
-                &self.liquid,
-                &i,
-                &j,
-                c.gap,
-                &Relative { n, v, w_s },
-                &mut self.events,
-            )
-        };
+            (i, j, Relative { n, v, w_s }, false)
+        }
+    }
+
+    fn pair(&mut self, c: &WetdemContact) -> WetdemOutcome {
+        let (a, b, rel, swapped) = self.ordered(c);
+        let found = self
+            .kernel
+            .particles(&self.liquid, &a, &b, c.gap, &rel, &mut self.events);
         let Some(f) = found else {
             return WetdemOutcome::default();
         };
@@ -377,6 +361,50 @@ impl WetdemFix {
             torque_i: torque_i.into(),
             torque_j: torque_j.into(),
         }
+    }
+
+    /// A pair the shim found with touching films: a possible new bridge, nothing if it has one.
+    fn form(&mut self, c: &WetdemContact) {
+        let (a, b, rel, _) = self.ordered(c);
+        if self
+            .liquid
+            .bridges
+            .get(&BridgeKey::particles(a.tag, b.tag))
+            .is_none()
+        {
+            self.kernel
+                .form_particles(&a, &b, c.gap, &rel, &mut self.events);
+        }
+    }
+
+    /// The store as it is now, as a list in key order.
+    fn bridge_list(&mut self) -> &[WetdemBridgeRef] {
+        let generation = self.liquid.bridges.generation();
+        let list = &mut self.bridge_list;
+        if list.generation != Some(generation) {
+            list.refs.clear();
+            list.refs.extend(
+                self.liquid
+                    .bridges
+                    .volumes_in_key_order()
+                    .map(|(key, volume)| match *key {
+                        BridgeKey::Particles(a, b) => WetdemBridgeRef {
+                            tag: a as c_int,
+                            partner: b as c_int,
+                            wall: 0,
+                            volume,
+                        },
+                        BridgeKey::Wall(a, w) => WetdemBridgeRef {
+                            tag: a as c_int,
+                            partner: w as c_int,
+                            wall: 1,
+                            volume,
+                        },
+                    }),
+            );
+            list.generation = Some(generation);
+        }
+        &list.refs
     }
 
     fn wall(&mut self, c: &WetdemContact) -> WetdemOutcome {
@@ -418,12 +446,13 @@ impl WetdemFix {
     }
 
     /// A new step: books the atoms this rank deleted since the last step (`removed`, with their
-    /// liquid), forgets the bridges with no atom of this rank (their atoms migrated) and ends
-    /// those of atoms deleted anywhere (`exists` is false for them).
+    /// liquid), forgets the bridges with no atom of this rank when atoms have left it
+    /// (`left_rank`: whether a tag is still local) and ends those of atoms deleted anywhere
+    /// (`exists` is false for them).
     fn begin_step(
         &mut self,
         removed: &[(Tag, f64)],
-        is_local: impl Fn(Tag) -> bool,
+        left_rank: Option<impl Fn(Tag) -> bool>,
         deleted: Option<impl Fn(Tag) -> bool>,
     ) {
         self.events = StepEvents::default();
@@ -431,7 +460,9 @@ impl WetdemFix {
         for &(tag, liquid) in removed {
             self.events.remove_particle(tag, liquid);
         }
-        self.liquid.bridges.retain_particles(&is_local);
+        if let Some(is_local) = left_rank {
+            self.liquid.bridges.retain_particles(is_local);
+        }
         if let Some(exists) = deleted {
             let mut gone: Vec<Tag> = Vec::new();
             for key in self.liquid.bridges.keys() {
@@ -467,8 +498,15 @@ impl WetdemFix {
         }
         if self.outcome.transfer_clamped > 0 {
             eprintln!(
-                "WARNING: fix liquidbridge: {} transfer ratio(s) outside [0, 1] were clamped",
+                "WARNING: fix liquidbridge: {} transfer ratio(s) had no solution (liquid split equally) or fell outside [0, 1] (clamped)",
                 self.outcome.transfer_clamped
+            );
+        }
+        if self.transfer.beyond_range() > 0 && !self.beyond_table {
+            self.beyond_table = true;
+            eprintln!(
+                "WARNING: fix liquidbridge: a bridge with V* beyond the transfer table (V* <= {TABLE_V_STAR_MAX}) ruptured; \
+                 its ratio is the table's end value (reported once)"
             );
         }
         self.outcome.unvisited
@@ -729,6 +767,7 @@ pub unsafe extern "C" fn wetdem_fix_step_begin(
     is_local: extern "C" fn(*mut c_void, c_int) -> c_int,
     exists: extern "C" fn(*mut c_void, c_int) -> c_int,
     ctx: *mut c_void,
+    atoms_left: c_int,
     atoms_deleted: c_int,
 ) {
     let local = |tag: Tag| is_local(ctx, tag as c_int) != 0;
@@ -748,7 +787,11 @@ pub unsafe extern "C" fn wetdem_fix_step_begin(
     } else {
         Vec::new()
     };
-    (*fix).begin_step(&removed, local, (atoms_deleted != 0).then_some(exists));
+    (*fix).begin_step(
+        &removed,
+        (atoms_left != 0).then_some(local),
+        (atoms_deleted != 0).then_some(exists),
+    );
 }
 
 /// # Safety
@@ -760,6 +803,26 @@ pub unsafe extern "C" fn wetdem_fix_pair(
     out: *mut WetdemOutcome,
 ) {
     *out = (*fix).pair(&*c);
+}
+
+/// # Safety
+/// `fix` is live; `c` points to a valid struct.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_form(fix: *mut WetdemFix, c: *const WetdemContact) {
+    (*fix).form(&*c);
+}
+
+/// # Safety
+/// `fix` is live; `bridges` is writable. The array it receives stays valid until the store
+/// changes (the next step, exchange or restart call).
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_bridges(
+    fix: *mut WetdemFix,
+    bridges: *mut *const WetdemBridgeRef,
+) -> c_int {
+    let list = (*fix).bridge_list();
+    *bridges = list.as_ptr();
+    list.len() as c_int
 }
 
 /// # Safety
@@ -979,43 +1042,6 @@ pub unsafe extern "C" fn wetdem_fix_unpack_bridges(
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_bridge_generation(fix: *const WetdemFix) -> u64 {
     (*fix).liquid.bridges.generation()
-}
-
-/// # Safety
-/// `fix` is live; `tags`, `counts` and `liquid` hold `n` values.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_bridge_outputs(
-    fix: *const WetdemFix,
-    tags: *const c_int,
-    n: c_int,
-    counts: *mut f64,
-    liquid: *mut f64,
-) {
-    let n = n.max(0) as usize;
-    if n == 0 {
-        return;
-    }
-    let tags = std::slice::from_raw_parts(tags, n);
-    let counts = std::slice::from_raw_parts_mut(counts, n);
-    let liquid = std::slice::from_raw_parts_mut(liquid, n);
-    let bridges = &(*fix).liquid.bridges;
-    let mut keys = Vec::new();
-    for k in 0..n {
-        bridges.keys_of_into(tags[k] as Tag, &mut keys);
-        counts[k] = keys.len() as f64;
-        liquid[k] = keys
-            .iter()
-            .filter_map(|key| {
-                bridges.get(key).map(|b| {
-                    if matches!(key, BridgeKey::Wall(..)) {
-                        b.volume
-                    } else {
-                        0.5 * b.volume
-                    }
-                })
-            })
-            .sum();
-    }
 }
 
 /// # Safety

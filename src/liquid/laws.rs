@@ -160,17 +160,33 @@ impl<C: CapillaryLaw> LawSet<C> {
         if let Some((bridge, static_gap)) = self.lookup(liquid, &key, &pair) {
             return self.existing(key, bridge, static_gap, 0, &pair, gap, rel, events);
         }
+        self.form_particles(a, b, gap, rel, events);
+        None
+    }
+
+    /// A particle pair known to have no bridge (arguments as in [`LawSet::particles`]): records
+    /// a formation in `events` when the formation criterion is reached.
+    pub fn form_particles(
+        &self,
+        a: &Body,
+        b: &Body,
+        gap: f64,
+        rel: &Relative,
+        events: &mut StepEvents,
+    ) {
         // A film is never thicker than its liquid spread flat over the sphere (L >= 4 pi r^2 h):
         // when even that cannot close the gap, no criterion is reached and the film thicknesses
         // (two cube roots) are not needed.
         if gap > 0.0 && gap > (flat_film(a) + flat_film(b)) * (1.0 + 1e-9) {
-            return None;
+            return;
         }
         let h_a = film::thickness(a.radius, a.liquid);
         let h_b = film::thickness(b.radius, b.liquid);
         if !self.formation.reached(gap, h_a, h_b) {
-            return None;
+            return;
         }
+        let key = BridgeKey::particles(a.tag, b.tag);
+        let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
         let (give_a, give_b) = sphere_sphere_volumes(a.radius, a.liquid, b.radius, b.liquid);
         let (first, second, give_first, give_second) = if a.tag <= b.tag {
             (a, b, give_a, give_b)
@@ -195,7 +211,6 @@ impl<C: CapillaryLaw> LawSet<C> {
             0,
             events,
         );
-        None
     }
 
     /// A particle and the closest element of one wall, `rel` seen from the particle (n towards
@@ -264,20 +279,21 @@ impl<C: CapillaryLaw> LawSet<C> {
         None
     }
 
-    /// The bridge of `key`, with its rupture gap when that does not depend on the relative
-    /// speed (computed once per bridge).
+    /// The bridge of `key`, stamped as presented this step, with its rupture gap when that does
+    /// not depend on the relative speed (computed once per bridge).
     fn lookup<'l>(
         &self,
         liquid: &'l Liquid,
         key: &BridgeKey,
         pair: &Pair,
     ) -> Option<(&'l Bridge, Option<f64>)> {
+        let stamp = liquid.presenting_stamp();
         if self.rupture.dynamic {
-            liquid.bridges.get(key).map(|b| (b, None))
+            liquid.bridges.present(key, stamp).map(|b| (b, None))
         } else {
             liquid
                 .bridges
-                .get_with_static_gap(key, |b| self.rupture.gap(pair, b.volume, 0.0))
+                .present_with_static_gap(key, stamp, |b| self.rupture.gap(pair, b.volume, 0.0))
                 .map(|(b, g)| (b, Some(g)))
         }
     }
@@ -301,7 +317,9 @@ impl<C: CapillaryLaw> LawSet<C> {
             events.ruptured.push(key);
             return None;
         }
-        events.held.push((key, element));
+        if let BridgeKey::Wall(..) = key {
+            events.held_on_walls.push((key, element));
+        }
         Some(self.act(pair, bridge.volume, gap, rel))
     }
 

@@ -121,6 +121,11 @@ impl Ledger {
 }
 
 impl Liquid {
+    /// The stamp of the step being evaluated: pair calls mark the bridges they present with it.
+    pub(crate) fn presenting_stamp(&self) -> u64 {
+        self.step + 1
+    }
+
     pub fn new() -> Liquid {
         Liquid::default()
     }

@@ -5,6 +5,7 @@
 
 use super::store::{Bridge, BridgeKey, Shape, Tag, WallId};
 use super::Liquid;
+use crate::bridge::transfer::TransferTables;
 use std::collections::BTreeMap;
 
 /// The share `T_i` of a rupturing bridge's volume that goes to its first particle (the smaller
@@ -17,6 +18,14 @@ pub trait TransferRatio {
 impl<F: Fn(&Shape, f64) -> f64> TransferRatio for F {
     fn ratio(&self, shape: &Shape, v_star: f64) -> f64 {
         self(shape, v_star)
+    }
+}
+
+/// A shape without a solution gives NaN: the step counts it in
+/// [`StepOutcome::transfer_clamped`] and splits that bridge equally.
+impl TransferRatio for TransferTables {
+    fn ratio(&self, shape: &Shape, v_star: f64) -> f64 {
+        TransferTables::ratio(self, &shape.transfer_shape(), v_star).unwrap_or(f64::NAN)
     }
 }
 
@@ -39,8 +48,8 @@ pub(crate) struct Formation {
 pub struct StepEvents {
     pub(crate) formed: Vec<Formation>,
     pub(crate) ruptured: Vec<BridgeKey>,
-    /// Bridges seen and holding, with the wall element they sit on now.
-    pub(crate) held: Vec<(BridgeKey, u64)>,
+    /// Wall bridges seen and holding, with the element they sit on now.
+    pub(crate) held_on_walls: Vec<(BridgeKey, u64)>,
     pub(crate) removed: Vec<(Tag, f64)>,
     pub(crate) out_of_fit_range: bool,
 }
@@ -49,7 +58,7 @@ impl StepEvents {
     pub fn merge(&mut self, other: StepEvents) {
         self.formed.extend(other.formed);
         self.ruptured.extend(other.ruptured);
-        self.held.extend(other.held);
+        self.held_on_walls.extend(other.held_on_walls);
         self.removed.extend(other.removed);
         self.out_of_fit_range |= other.out_of_fit_range;
     }
@@ -288,8 +297,8 @@ impl Liquid {
         let is_removed = |tag: Tag| events.removed.binary_search_by(|r| r.0.cmp(&tag)).is_ok();
 
         self.step += 1;
-        for (key, element) in &events.held {
-            self.bridges.mark_seen(key, self.step, *element);
+        for (key, element) in &events.held_on_walls {
+            self.bridges.move_to_element(key, *element);
         }
         let mut ruptures = std::mem::take(&mut events.ruptured);
         if unvisited == Unvisited::Rupture {

@@ -2,7 +2,7 @@
 //! that moves all bridges of one particle between MPI ranks or into a restart file.
 
 use crate::bridge::transfer::{TransferPartner, TransferShape};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -173,11 +173,11 @@ pub enum PackError {
 /// A bridge, the last step stamp at which a pair call presented it, and its static rupture gap
 /// once a pair call computed it (f64 bits, NaN until then): constant over the bridge's life,
 /// since neither its volume nor its partners change. Atomic so that pair calls, which only read
-/// the store, can run in parallel.
+/// the store, can run in parallel (every call of a step writes the same stamp).
 #[derive(Debug)]
 struct Entry {
     bridge: Bridge,
-    seen: u64,
+    seen: AtomicU64,
     static_gap: AtomicU64,
 }
 
@@ -185,7 +185,7 @@ impl Clone for Entry {
     fn clone(&self) -> Entry {
         Entry {
             bridge: self.bridge,
-            seen: self.seen,
+            seen: AtomicU64::new(self.seen.load(Ordering::Relaxed)),
             static_gap: AtomicU64::new(self.static_gap.load(Ordering::Relaxed)),
         }
     }
@@ -194,11 +194,14 @@ impl Clone for Entry {
 const UNKNOWN_GAP: u64 = 0x7ff8_0000_0000_0000;
 
 /// All bridges of one rank (or of the whole native run), with an index from each particle to
-/// its bridges so that one particle's bridges can be moved out and in quickly.
+/// its bridges so that one particle's bridges can be moved out and in quickly, and every
+/// bridge's volume (constant over its life) in key order, so that sums and ordered passes over
+/// all bridges need no sorting.
 #[derive(Clone, Debug, Default)]
 pub struct BridgeStore {
     bridges: KeyMap<BridgeKey, Entry>,
     by_particle: KeyMap<Tag, Vec<BridgeKey>>,
+    in_key_order: BTreeMap<BridgeKey, f64>,
     /// Counts insertions and removals, so that callers can tell an unchanged store cheaply.
     generation: u64,
 }
@@ -222,13 +225,23 @@ impl BridgeStore {
         self.bridges.get(key).map(|e| &e.bridge)
     }
 
-    /// The bridge and its static rupture gap (Ca = 0), computed by `compute` the first time.
-    pub(crate) fn get_with_static_gap(
+    /// The bridge a pair call presents in step `stamp`, stamped as seen.
+    pub(crate) fn present(&self, key: &BridgeKey, stamp: u64) -> Option<&Bridge> {
+        let entry = self.bridges.get(key)?;
+        entry.seen.store(stamp, Ordering::Relaxed);
+        Some(&entry.bridge)
+    }
+
+    /// [`BridgeStore::present`], with the bridge's static rupture gap (Ca = 0), computed by
+    /// `compute` the first time.
+    pub(crate) fn present_with_static_gap(
         &self,
         key: &BridgeKey,
+        stamp: u64,
         compute: impl FnOnce(&Bridge) -> f64,
     ) -> Option<(&Bridge, f64)> {
         let entry = self.bridges.get(key)?;
+        entry.seen.store(stamp, Ordering::Relaxed);
         let bits = entry.static_gap.load(Ordering::Relaxed);
         let gap = if bits == UNKNOWN_GAP {
             let gap = compute(&entry.bridge);
@@ -244,10 +257,11 @@ impl BridgeStore {
     pub fn insert(&mut self, key: BridgeKey, bridge: Bridge) {
         let entry = Entry {
             bridge,
-            seen: 0,
+            seen: AtomicU64::new(0),
             static_gap: AtomicU64::new(UNKNOWN_GAP),
         };
         self.generation += 1;
+        self.in_key_order.insert(key, bridge.volume);
         if self.bridges.insert(key, entry).is_none() {
             let mut index = |tag: Tag| self.by_particle.entry(tag).or_default().push(key);
             match key {
@@ -265,6 +279,7 @@ impl BridgeStore {
     pub fn remove(&mut self, key: &BridgeKey) -> Option<Bridge> {
         let bridge = self.bridges.remove(key)?.bridge;
         self.generation += 1;
+        self.in_key_order.remove(key);
         let mut unindex = |tag: Tag| {
             if let Some(keys) = self.by_particle.get_mut(&tag) {
                 keys.retain(|k| k != key);
@@ -283,13 +298,10 @@ impl BridgeStore {
         Some(bridge)
     }
 
-    /// Stamps a presented bridge and moves a wall bridge to the element it sits on now.
-    pub(crate) fn mark_seen(&mut self, key: &BridgeKey, stamp: u64, element: u64) {
+    /// Moves a wall bridge to the element it sits on now.
+    pub(crate) fn move_to_element(&mut self, key: &BridgeKey, element: u64) {
         if let Some(entry) = self.bridges.get_mut(key) {
-            entry.seen = stamp;
-            if let BridgeKey::Wall(..) = key {
-                entry.bridge.element = element;
-            }
+            entry.bridge.element = element;
         }
     }
 
@@ -297,7 +309,7 @@ impl BridgeStore {
     pub(crate) fn unseen(&self, stamp: u64) -> impl Iterator<Item = BridgeKey> + '_ {
         self.bridges
             .iter()
-            .filter(move |(_, e)| e.seen != stamp)
+            .filter(move |(_, e)| e.seen.load(Ordering::Relaxed) != stamp)
             .map(|(k, _)| *k)
     }
 
@@ -346,14 +358,20 @@ impl BridgeStore {
 
     /// Every bridge, sorted by key (deterministic, whatever the insertion history).
     pub fn sorted(&self) -> Vec<(BridgeKey, Bridge)> {
-        let mut all: Vec<_> = self.bridges.iter().map(|(k, e)| (*k, e.bridge)).collect();
-        all.sort_unstable_by_key(|a| a.0);
-        all
+        self.in_key_order
+            .keys()
+            .map(|k| (*k, self.bridges[k].bridge))
+            .collect()
+    }
+
+    /// Every bridge's key and volume, in key order.
+    pub fn volumes_in_key_order(&self) -> impl Iterator<Item = (&BridgeKey, f64)> + '_ {
+        self.in_key_order.iter().map(|(k, v)| (k, *v))
     }
 
     /// Total bridge liquid, summed in key order so it does not depend on history.
     pub fn volume(&self) -> f64 {
-        self.sorted().iter().map(|(_, b)| b.volume).sum()
+        self.in_key_order.values().sum()
     }
 
     /// Appends all bridges of `tag` to `buffer` as `[count, bridge...]`, each bridge
