@@ -37,6 +37,8 @@ using namespace FixConst;
 
 namespace {
 
+// Per-atom outputs: liquid, film thickness, bridges, liquid in them, their liquid as if ruptured.
+const int OUTPUT_COLUMNS = 5;
 // Bridges one atom may hold at once; bounds the exchange and restart buffers.
 const int MAX_BRIDGES_PER_ATOM = 32;
 const char *FILM_PROPERTY = "liquid_film";
@@ -103,7 +105,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
   neighbor->register_contact_dist_factor(reach);
 
   peratom_flag = 1;
-  size_peratom_cols = 4;
+  size_peratom_cols = OUTPUT_COLUMNS;
   peratom_freq = 1;
   scalar_flag = 1;
   vector_flag = 1;
@@ -669,22 +671,24 @@ void FixLiquidBridge::refresh_outputs() {
   // arrives here; they travel with the atom when LIGGGHTS reorders its arrays.
   const uint64_t generation = wetdem_fix_bridge_generation(core);
   if (outputs_stale || generation != outputs_generation) {
-    for (int i = 0; i < nlocal; i++) outputs[i][2] = outputs[i][3] = 0.0;
+    for (int i = 0; i < nlocal; i++) outputs[i][2] = outputs[i][3] = outputs[i][4] = 0.0;
     // In key order: each atom's sum runs over its partners in tag order, then its walls.
     const WetdemBridgeRef *bridges = NULL;
     const int n = wetdem_fix_bridges(core, &bridges);
     for (int k = 0; k < n; k++) {
       const WetdemBridgeRef &b = bridges[k];
       const int i = atom->map(b.tag);
-      const double share = b.wall ? b.volume : 0.5 * b.volume;
+      const double held = b.wall ? b.volume : 0.5 * b.volume;
       if (i >= 0 && i < nlocal) {
         outputs[i][2] += 1.0;
-        outputs[i][3] += share;
+        outputs[i][3] += held;
+        outputs[i][4] += b.first_share;
       }
       const int j = b.wall ? -1 : atom->map(b.partner);
       if (j >= 0 && j < nlocal) {
         outputs[j][2] += 1.0;
-        outputs[j][3] += share;
+        outputs[j][3] += held;
+        outputs[j][4] += b.volume - b.first_share;
       }
     }
     for (int i = 0; i < nlocal; i++) nbridges[i] = outputs[i][2];
@@ -745,7 +749,7 @@ void FixLiquidBridge::grow_arrays(int nmax) {
   memory->grow(scale, nmax, "liquidbridge:scale");
   memory->grow(film, nmax, "liquidbridge:film");
   memory->grow(nbridges, nmax, "liquidbridge:nbridges");
-  memory->grow(outputs, nmax, 4, "liquidbridge:outputs");
+  memory->grow(outputs, nmax, OUTPUT_COLUMNS, "liquidbridge:outputs");
   array_atom = outputs;
 }
 
@@ -760,7 +764,7 @@ void FixLiquidBridge::copy_arrays(int i, int j, int delflag) {
   liquid[j] = liquid[i];
   film[j] = film[i];
   nbridges[j] = nbridges[i];
-  for (int k = 0; k < 4; k++) outputs[j][k] = outputs[i][k];
+  for (int k = 0; k < OUTPUT_COLUMNS; k++) outputs[j][k] = outputs[i][k];
 }
 
 // New atoms (fix insert/*, create_atoms) get their initial liquid at the next step, once their
@@ -770,7 +774,7 @@ void FixLiquidBridge::set_arrays(int i) {
   liquid[i] = -1.0;
   film[i] = 0.0;
   nbridges[i] = 0.0;
-  for (int k = 0; k < 4; k++) outputs[i][k] = 0.0;
+  for (int k = 0; k < OUTPUT_COLUMNS; k++) outputs[i][k] = 0.0;
 }
 
 int FixLiquidBridge::pack_exchange(int i, double *buf) {
@@ -878,4 +882,4 @@ void FixLiquidBridge::unpack_comm(int n, int first, double *buf) {
   }
 }
 
-double FixLiquidBridge::memory_usage() { return atom->nmax * 8 * sizeof(double); }
+double FixLiquidBridge::memory_usage() { return atom->nmax * (4 + OUTPUT_COLUMNS) * sizeof(double); }

@@ -92,7 +92,7 @@ class FixLiquidBridge : public Fix {
   double *scale;   // per-atom share of requested liquid granted this step (ghosts: forwarded)
   double *film;      // film thickness of that liquid (ghosts: forwarded)
   double *nbridges;  // bridges held at the start of the step (ghosts: forwarded)
-  double **outputs;  // liquid volume, film thickness, number of bridges, liquid in its bridges
+  double **outputs;  // liquid, film thickness, bridges, liquid in them, their liquid as if ruptured
 
   std::vector<WallContact> closest;  // per local atom: its closest element of the current wall
   std::vector<char> reached;         // per local atom: has a candidate element of that wall

@@ -26,12 +26,14 @@ typedef struct {
   double w_s[3];    /* r_i w_i + r_j w_j (walls: r_i w_i) */
 } WetdemContact;
 
-/* One bridge of this rank: particles tag < partner, or a particle and a wall (partner = wall index). */
+/* One bridge of this rank: particles tag < partner, or a particle and a wall (partner = wall
+   index). At rupture tag gets first_share of the volume back, the partner the rest. */
 typedef struct {
   int tag;
   int partner;
   int wall;
   double volume;
+  double first_share;
 } WetdemBridgeRef;
 
 typedef struct {

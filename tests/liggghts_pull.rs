@@ -16,7 +16,7 @@ mod liggghts_support;
 
 #[cfg(wetdem_liggghts)]
 mod pull {
-    use super::liggghts_support::{by_step, read_dump, run_ok};
+    use super::liggghts_support::{by_step, read_dump, run_ok, Frame};
     use wetdem::bridge::transfer::{TransferPartner, TransferShape, TransferTable};
     use wetdem::bridge::{
         CapillaryModel, NormalViscous, Pair, Relative, Rupture, TangentialViscous, Vec3, Viscous,
@@ -31,6 +31,24 @@ mod pull {
     }
 
     /// Runs a case and checks every recorded step; returns (steps with a bridge, steps after rupture).
+    /// Column 5 (the atom's liquid in its bridges as if they ruptured now), dumped while the
+    /// bridge holds, is what the atom then receives at rupture, to rounding.
+    pub(super) fn as_if_ruptured_predicts_the_split(
+        script: &str,
+        first: &Frame,
+        last: &Frame,
+        ids: &[u64],
+    ) {
+        for &id in ids {
+            let predicted = first.value(id, "f_wet[1]") + first.value(id, "f_wet[5]");
+            let after = last.value(id, "f_wet[1]");
+            assert!(
+                (after - predicted).abs() <= 1e-14 * after,
+                "{script}: atom {id} holds {after:e} after rupture, column 5 predicted {predicted:e}"
+            );
+        }
+    }
+
     fn check(case: &Case, law: CapillaryModel) -> (usize, usize) {
         let dir = tempfile::tempdir().unwrap();
         let dump = dir.path().join("pull.dump");
@@ -144,6 +162,7 @@ mod pull {
             "{}: sphere 1 got {share} of the bridge back, expected {expected}",
             case.script
         );
+        as_if_ruptured_predicts_the_split(case.script, first, last, &[1, 2]);
         let total: f64 = [1, 2].iter().map(|&id| last.value(id, "f_wet[1]")).sum();
         let before: f64 = [1, 2]
             .iter()
@@ -276,6 +295,8 @@ mod pull_wall {
             bridged > 50 && ruptured > 10,
             "{script}: {bridged} steps bridged, {ruptured} after rupture"
         );
+        let last = frames.values().last().unwrap();
+        super::pull::as_if_ruptured_predicts_the_split(script, first, last, &[1]);
     }
 
     #[test]

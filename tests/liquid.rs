@@ -534,7 +534,7 @@ fn packing_round_trips_and_rejects_bad_buffers() {
                 volume: 1e-15 * (k + 1) as f64,
                 element: u64::MAX - k as u64,
                 shape: shape(k as f64),
-                r_h: 1e-4,
+                first_share: 0.4e-15 * (k + 1) as f64,
             },
         );
     }
@@ -747,7 +747,13 @@ fn transfer_sees_the_v_star_of_its_geometry() {
             let mut events = StepEvents::default();
             laws.wall(&liquid, &p, &wire, 0.0, &rel, &mut events);
             laws.wall(&liquid, &p, &large, 0.0, &rel, &mut events);
-            liquid.finish_step(events, &transfer, Unvisited::Rupture);
+            // The ratio is fixed when the bridges form, from their final volumes.
+            let seen = std::cell::RefCell::new(Vec::new());
+            let record = |shape: &Shape, v_star: f64| {
+                seen.borrow_mut().push((shape.partner, shape.ratio, v_star));
+                0.5
+            };
+            liquid.finish_step(events, &record, Unvisited::Rupture);
             let v_wire = liquid
                 .bridges
                 .get(&BridgeKey::wall(3, screen))
@@ -758,12 +764,6 @@ fn transfer_sees_the_v_star_of_its_geometry() {
                 .get(&BridgeKey::wall(3, plate))
                 .unwrap()
                 .volume;
-            let seen = std::cell::RefCell::new(Vec::new());
-            let record = |shape: &Shape, v_star: f64| {
-                seen.borrow_mut().push((shape.partner, shape.ratio, v_star));
-                0.5
-            };
-            liquid.finish_step(StepEvents::default(), &record, Unvisited::Rupture);
             let seen = seen.into_inner();
             let r_h_wire = 2.0 * 1e-3 * r_w / (1e-3 + r_w);
             assert_eq!(seen.len(), 2);
@@ -937,7 +937,7 @@ fn retain_drops_foreign_bridges_and_keep_counts_unvisited() {
         volume: 1e-12,
         element: 0,
         shape,
-        r_h: 1e-4,
+        first_share: 0.5e-12,
     };
     let mut liquid = Liquid::new();
     liquid.add_wall(1.0, 0.0);

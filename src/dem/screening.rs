@@ -177,19 +177,9 @@ fn liquid_sample(engine: &Engine) -> Option<LiquidSample> {
         match key {
             crate::liquid::BridgeKey::Particles(..) => groups[1] += bridge.volume,
             crate::liquid::BridgeKey::Wall(_, w) => {
-                let t = crate::liquid::TransferRatio::ratio(
-                    &wet.transfer,
-                    &bridge.shape,
-                    bridge.volume / bridge.r_h.powi(3),
-                );
-                let t = if t.is_finite() {
-                    t.clamp(0.0, 1.0)
-                } else {
-                    0.5
-                };
-                groups[1] += t * bridge.volume;
+                groups[1] += bridge.first_share;
                 groups[wall_group(&engine.walls.walls[w as usize].name)] +=
-                    (1.0 - t) * bridge.volume;
+                    bridge.volume - bridge.first_share;
             }
         }
     }

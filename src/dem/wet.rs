@@ -21,7 +21,7 @@ pub struct Wet {
     pub transfer: TransferTables,
     /// Liquid density [kg/m3], for masses.
     pub density: f64,
-    /// Transfer ratios the tables could not give (clamped or solved directly), per run.
+    /// Transfer ratios the tables could not give (no solution, or clamped to [0, 1]), per run.
     pub transfer_faults: usize,
     /// A bridge formed outside its capillary law's fit range.
     pub out_of_fit_range: bool,

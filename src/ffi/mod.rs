@@ -172,6 +172,8 @@ pub struct WetdemBridgeRef {
     pub partner: c_int,
     pub wall: c_int,
     pub volume: f64,
+    /// What `tag` gets back when the bridge ruptures (the partner the rest).
+    pub first_share: f64,
 }
 
 /// This rank's bridges in key order (particle pairs first), rebuilt when the store changes.
@@ -383,25 +385,20 @@ impl WetdemFix {
         let list = &mut self.bridge_list;
         if list.generation != Some(generation) {
             list.refs.clear();
-            list.refs.extend(
-                self.liquid
-                    .bridges
-                    .volumes_in_key_order()
-                    .map(|(key, volume)| match *key {
-                        BridgeKey::Particles(a, b) => WetdemBridgeRef {
-                            tag: a as c_int,
-                            partner: b as c_int,
-                            wall: 0,
-                            volume,
-                        },
-                        BridgeKey::Wall(a, w) => WetdemBridgeRef {
-                            tag: a as c_int,
-                            partner: w as c_int,
-                            wall: 1,
-                            volume,
-                        },
-                    }),
-            );
+            list.refs
+                .extend(self.liquid.bridges.sorted().into_iter().map(|(key, b)| {
+                    let (tag, partner, wall) = match key {
+                        BridgeKey::Particles(a, b) => (a as c_int, b as c_int, 0),
+                        BridgeKey::Wall(a, w) => (a as c_int, w as c_int, 1),
+                    };
+                    WetdemBridgeRef {
+                        tag,
+                        partner,
+                        wall,
+                        volume: b.volume,
+                        first_share: b.first_share,
+                    }
+                }));
             list.generation = Some(generation);
         }
         &list.refs

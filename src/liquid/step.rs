@@ -316,16 +316,9 @@ impl Liquid {
             let Some(bridge) = self.bridges.remove(key) else {
                 continue;
             };
-            let t = transfer.ratio(&bridge.shape, bridge.volume / bridge.r_h.powi(3));
-            let t = if t.is_finite() { t } else { f64::NAN };
-            if !(0.0..=1.0).contains(&t) {
-                outcome.transfer_clamped += 1;
-            }
-            let t = if t.is_nan() { 0.5 } else { t.clamp(0.0, 1.0) };
-            let first_share = t * bridge.volume;
             for (holder, share) in [
-                (Giver::Particle(key.first()), first_share),
-                (second_holder(key), bridge.volume - first_share),
+                (Giver::Particle(key.first()), bridge.first_share),
+                (second_holder(key), bridge.volume - bridge.first_share),
             ] {
                 match holder {
                     Giver::Particle(tag) if is_removed(tag) => removed += share,
@@ -422,13 +415,19 @@ impl Liquid {
             }
             let volume = p[0] + p[1];
             if volume > 0.0 {
+                let t = transfer.ratio(&f.shape, volume / f.r_h.powi(3));
+                let t = if t.is_finite() { t } else { f64::NAN };
+                if !(0.0..=1.0).contains(&t) {
+                    outcome.transfer_clamped += 1;
+                }
+                let t = if t.is_nan() { 0.5 } else { t.clamp(0.0, 1.0) };
                 self.bridges.insert(
                     f.key,
                     Bridge {
                         volume,
                         element: f.element,
                         shape: f.shape,
-                        r_h: f.r_h,
+                        first_share: t * volume,
                     },
                 );
                 outcome.formed += 1;

@@ -144,9 +144,10 @@ pub struct Bridge {
     /// particle's closest element.
     pub element: u64,
     pub shape: Shape,
-    /// [`Shape::r_h`]: gives the transfer ratio its `V* = V/R_h^3` whenever the bridge
-    /// ruptures, seen or not (partners out of range, particle removed).
-    pub r_h: f64,
+    /// `T_i V`: what the key's first particle gets back when the bridge ruptures, the rest going
+    /// to its partner. Fixed at formation: neither the volume nor the shape changes over a
+    /// bridge's life, so it is also the split "as if it ruptured now".
+    pub first_share: f64,
 }
 
 /// f64 values per packed bridge in [`BridgeStore::pack_particle`].
@@ -364,11 +365,6 @@ impl BridgeStore {
             .collect()
     }
 
-    /// Every bridge's key and volume, in key order.
-    pub fn volumes_in_key_order(&self) -> impl Iterator<Item = (&BridgeKey, f64)> + '_ {
-        self.in_key_order.iter().map(|(k, v)| (k, *v))
-    }
-
     /// Total bridge liquid, summed in key order so it does not depend on history.
     pub fn volume(&self) -> f64 {
         self.in_key_order.values().sum()
@@ -402,7 +398,7 @@ impl BridgeStore {
                 b.shape.ratio,
                 b.shape.theta_i,
                 b.shape.theta_j,
-                b.r_h,
+                b.first_share,
             ]);
         }
     }
@@ -472,7 +468,7 @@ fn unpack(buffer: &[f64]) -> Result<(Vec<(BridgeKey, Bridge)>, usize), PackError
             ("ratio", v[6]),
             ("theta_i", v[7]),
             ("theta_j", v[8]),
-            ("r_h", v[9]),
+            ("first_share", v[9]),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(PackError::Value {
@@ -493,7 +489,7 @@ fn unpack(buffer: &[f64]) -> Result<(Vec<(BridgeKey, Bridge)>, usize), PackError
                     theta_i: v[7],
                     theta_j: v[8],
                 },
-                r_h: v[9],
+                first_share: v[9],
             },
         ));
     }
