@@ -88,6 +88,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
       scale(NULL),
       film(NULL),
       nbridges(NULL),
+      own_tag(NULL),
       outputs(NULL),
       exported(-1),
       totals_step(-1),
@@ -133,6 +134,7 @@ FixLiquidBridge::~FixLiquidBridge() {
   memory->destroy(scale);
   memory->destroy(film);
   memory->destroy(nbridges);
+  memory->destroy(own_tag);
   memory->destroy(outputs);
   wetdem_fix_free(core);
 }
@@ -337,6 +339,7 @@ void FixLiquidBridge::initialise_new_liquid() {
     liquid[i] = (mask[i] & groupbit) ? wetdem_fix_initial_liquid(core, radius[i], rmass[i]) : 0.0;
     film[i] = wetdem_fix_film_thickness(radius[i], liquid[i]);
     nbridges[i] = 0.0;
+    own_tag[i] = atom->tag[i];
     added += liquid[i];
   }
   double added_all = 0.0;
@@ -354,6 +357,7 @@ void FixLiquidBridge::post_force(int) {
   double count = atom->nlocal, natoms = 0.0;
   MPI_Allreduce(&count, &natoms, 1, MPI_DOUBLE, MPI_SUM, world);
   const bool deleted = natoms < atoms_last_step;
+  if (deleted) check_tags_kept();
   if (advance) atoms_last_step = natoms;
   // Setup passes book nothing: the deleted atoms wait for the first advancing step.
   const int n_removed = advance ? static_cast<int>(removed_tags.size()) : 0;
@@ -399,6 +403,20 @@ void FixLiquidBridge::fill_pair_contact(int i, int j, WetdemContact &c) {
 // Every bridge of this rank, found through the atom map rather than a neighbour list, in the
 // core's key order: each atom's sum runs over its partners in tag order, whatever the rank
 // count. A bridge whose partner is not here is left unpresented (the core reports it as lost).
+// Bridges, removals and ledgers are keyed by atom ID: `delete_atoms ... compress yes` renumbers
+// the survivors, which would hand their bridges and liquid to other atoms.
+void FixLiquidBridge::check_tags_kept() {
+  int renumbered = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (own_tag[i] >= 0 && own_tag[i] != atom->tag[i]) renumbered = 1;
+  int any = 0;
+  MPI_Allreduce(&renumbered, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any)
+    error->all(FLERR,
+               "Fix liquidbridge: atom IDs were renumbered (delete_atoms ... compress yes?); bridges are keyed by "
+               "atom ID: delete atoms with 'compress no'");
+}
+
 void FixLiquidBridge::pair_bridges() {
   double **f = atom->f, **torque = atom->torque;
   const int nlocal = atom->nlocal;
@@ -439,7 +457,7 @@ void FixLiquidBridge::pair_bridges() {
 void FixLiquidBridge::pair_formations() {
   double **x = atom->x;
   double *radius = atom->radius;
-  int *mask = atom->mask;
+  int *mask = atom->mask, *tag = atom->tag;
   WetdemContact c;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -452,6 +470,8 @@ void FixLiquidBridge::pair_formations() {
       const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1], dz = x[j][2] - x[i][2];
       const double touch = radius[i] + radius[j] + film[i] + film[j];
       if (dx * dx + dy * dy + dz * dz > touch * touch) continue;
+      // Most touching pairs are bridged already: tell them apart before gathering the contact.
+      if (nbridges[i] > 0.0 && nbridges[j] > 0.0 && wetdem_fix_has_bridge(core, tag[i], tag[j])) continue;
       fill_pair_contact(i, j, c);
       wetdem_fix_form(core, &c);
     }
@@ -749,6 +769,7 @@ void FixLiquidBridge::grow_arrays(int nmax) {
   memory->grow(scale, nmax, "liquidbridge:scale");
   memory->grow(film, nmax, "liquidbridge:film");
   memory->grow(nbridges, nmax, "liquidbridge:nbridges");
+  memory->grow(own_tag, nmax, "liquidbridge:own_tag");
   memory->grow(outputs, nmax, OUTPUT_COLUMNS, "liquidbridge:outputs");
   array_atom = outputs;
 }
@@ -764,6 +785,7 @@ void FixLiquidBridge::copy_arrays(int i, int j, int delflag) {
   liquid[j] = liquid[i];
   film[j] = film[i];
   nbridges[j] = nbridges[i];
+  own_tag[j] = own_tag[i];
   for (int k = 0; k < OUTPUT_COLUMNS; k++) outputs[j][k] = outputs[i][k];
 }
 
@@ -774,6 +796,7 @@ void FixLiquidBridge::set_arrays(int i) {
   liquid[i] = -1.0;
   film[i] = 0.0;
   nbridges[i] = 0.0;
+  own_tag[i] = -1;
   for (int k = 0; k < OUTPUT_COLUMNS; k++) outputs[i][k] = 0.0;
 }
 
@@ -803,6 +826,7 @@ int FixLiquidBridge::unpack_exchange(int nlocal, double *buf) {
   const int n = wetdem_fix_packed_size_max(static_cast<int>(buf[1]));
   unpack_bridges(buf + 1, n);
   nbridges[nlocal] = wetdem_fix_bridge_count(core, atom->tag[nlocal]);
+  own_tag[nlocal] = atom->tag[nlocal];
   return 1 + n;
 }
 
@@ -824,6 +848,7 @@ void FixLiquidBridge::unpack_restart(int nlocal, int nth) {
   film[nlocal] = wetdem_fix_film_thickness(atom->radius[nlocal], liquid[nlocal]);
   unpack_bridges(&extra[nlocal][m + 2], size - 2);
   nbridges[nlocal] = wetdem_fix_bridge_count(core, atom->tag[nlocal]);
+  own_tag[nlocal] = atom->tag[nlocal];
 }
 
 int FixLiquidBridge::size_restart(int i) { return 2 + wetdem_fix_packed_size(core, atom->tag[i]); }
@@ -882,4 +907,4 @@ void FixLiquidBridge::unpack_comm(int n, int first, double *buf) {
   }
 }
 
-double FixLiquidBridge::memory_usage() { return atom->nmax * (4 + OUTPUT_COLUMNS) * sizeof(double); }
+double FixLiquidBridge::memory_usage() { return atom->nmax * ((4 + OUTPUT_COLUMNS) * sizeof(double) + sizeof(int)); }

@@ -65,6 +65,7 @@ class FixLiquidBridge : public Fix {
   void decide_charge_film();
   void initialise_new_liquid();
   void fill_pair_contact(int i, int j, WetdemContact &c);
+  void check_tags_kept();
   void pair_bridges();
   void pair_formations();
   void wall_contacts();
@@ -92,6 +93,7 @@ class FixLiquidBridge : public Fix {
   double *scale;   // per-atom share of requested liquid granted this step (ghosts: forwarded)
   double *film;      // film thickness of that liquid (ghosts: forwarded)
   double *nbridges;  // bridges held at the start of the step (ghosts: forwarded)
+  int *own_tag;      // the atom's ID when its liquid was set: tells a renumbering apart
   double **outputs;  // liquid, film thickness, bridges, liquid in them, their liquid as if ruptured
 
   std::vector<WallContact> closest;  // per local atom: its closest element of the current wall

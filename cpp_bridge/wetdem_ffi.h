@@ -86,6 +86,7 @@ void wetdem_fix_step_begin(WetdemFix *fix, const int *removed_tags, const double
 int wetdem_fix_bridges(WetdemFix *fix, const WetdemBridgeRef **bridges);
 void wetdem_fix_pair(WetdemFix *fix, const WetdemContact *c, WetdemOutcome *out);
 void wetdem_fix_form(WetdemFix *fix, const WetdemContact *c);
+int wetdem_fix_has_bridge(const WetdemFix *fix, int tag_a, int tag_b);
 void wetdem_fix_wall(WetdemFix *fix, const WetdemContact *c, WetdemOutcome *out);
 void wetdem_fix_owner_scales(const WetdemFix *fix, const int *tags, const double *holdings, int n, double *scales);
 int wetdem_fix_wall_request_count(const WetdemFix *fix);

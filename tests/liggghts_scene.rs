@@ -236,7 +236,8 @@ mod scene {
 
 #[cfg(wetdem_liggghts)]
 mod restart_and_insertion {
-    use super::liggghts_support::{inputs, read_dump, run_ok, thermo};
+    use super::liggghts_support::{inputs, read_dump, run, run_ok, thermo};
+    use std::path::Path;
 
     /// write_restart / read_restart keep every bridge with its volume, the particles' and the
     /// walls' liquid, and the ledger: the first thermo line after the restart (a `run 0`, which
@@ -346,13 +347,12 @@ mod restart_and_insertion {
 
     /// A deleted atom's liquid, and its share of its bridges, are booked as removed: the ledger
     /// still adds up to what was put in, and the partner got its share back.
-    #[test]
-    fn deleted_atoms_liquid_is_booked_as_removed() {
-        let dir = tempfile::tempdir().unwrap();
-        let script = dir.path().join("in.delete");
+    /// Three touching spheres with bridges; the middle-right one is deleted after 20 steps.
+    fn delete_script(dir: &Path, compress: &str) -> std::path::PathBuf {
+        let script = dir.join("in.delete");
         std::fs::write(
             &script,
-            "units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n\
+            format!("units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n\
              region box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box\ncreate_box 1 box\nneighbor 0.0003 bin\n\
              fix m1 all property/global kn peratomtypepair 1 2000\nfix m2 all property/global kt peratomtypepair 1 1000\n\
              fix m3 all property/global gamman peratomtypepair 1 200\nfix m4 all property/global gammat peratomtypepair 1 100\n\
@@ -363,9 +363,16 @@ mod restart_and_insertion {
              fix integrate all nve/sphere\n\
              fix wet all liquidbridge surface_tension 0.07 contact_angle 30 film_thickness 1e-5\n\
              thermo_style custom step atoms f_wet[1] f_wet[3] f_wet[6] f_wet[7]\nthermo_modify format float %.17g\nthermo 10\n\
-             run 20\nregion gone sphere 0.002002 0 0 0.0005 units box\ndelete_atoms region gone compress no\nrun 20\n",
+             run 20\nregion gone sphere 0.002002 0 0 0.0005 units box\ndelete_atoms region gone compress {compress}\nrun 20\n"),
         )
         .unwrap();
+        script
+    }
+
+    #[test]
+    fn deleted_atoms_liquid_is_booked_as_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let script = delete_script(dir.path(), "no");
         let out = run_ok(dir.path(), script.to_str().unwrap(), 1, &[]);
         let rows = thermo(&out, "Step");
         let before = rows
@@ -387,6 +394,20 @@ mod restart_and_insertion {
             "ledger {} != put in {}",
             end[4],
             end[5]
+        );
+    }
+
+    /// Renumbered atom IDs would hand bridges and liquid to other atoms: the fix stops the run.
+    #[test]
+    fn compressed_atom_ids_are_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let script = delete_script(dir.path(), "yes");
+        let out = run(dir.path(), script.to_str().unwrap(), 1, &[]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(!out.status.success());
+        assert!(
+            text.contains("atom IDs were renumbered (delete_atoms ... compress yes?)"),
+            "{text}"
         );
     }
 

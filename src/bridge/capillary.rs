@@ -55,11 +55,15 @@ impl Rabinovich {
     /// spheres, `V = pi r_i (d^2 + 2 S d)` against a plane, in the quotient form that avoids the
     /// cancellation of `-S + sqrt(S^2 + ...)` at large gaps. 0 for volume <= 0.
     pub fn immersion_depth(pair: &Pair, volume: f64, gap: f64) -> f64 {
+        Rabinovich::immersion_depth_at(pair, pair.r_h(), volume, gap)
+    }
+
+    /// [`Rabinovich::immersion_depth`] with the pair's `R_h` already at hand.
+    fn immersion_depth_at(pair: &Pair, r: f64, volume: f64, gap: f64) -> f64 {
         if volume.is_nan() || volume <= 0.0 {
             return 0.0;
         }
         let s = contact_gap(gap);
-        let r = pair.r_h();
         match pair.partner {
             Partner::Sphere { .. } => {
                 let a = volume / (2.0 * PI * r);
@@ -80,21 +84,31 @@ impl CapillaryLaw for Rabinovich {
         }
         let s = contact_gap(gap);
         let r = pair.r_h();
-        let d = Rabinovich::immersion_depth(pair, volume, s);
-        let cos_sum = pair.theta_i.cos() + pair.theta_j.cos();
+        let d = Rabinovich::immersion_depth_at(pair, r, volume, s);
+        // Three trigonometric calls instead of four (this is the hot path of every wet step):
+        // cos a + cos b = 2 cos((a+b)/2) cos((a-b)/2), and sin(theta_m + phi) expanded.
+        let theta_m = pair.theta_mean();
+        let (sin_m, cos_m) = theta_m.sin_cos();
+        let half_difference = 0.5 * (pair.theta_i - pair.theta_j);
+        let cos_sum = if half_difference == 0.0 {
+            2.0 * cos_m
+        } else {
+            2.0 * cos_m * half_difference.cos()
+        };
         // `1 + S/(2d)` (spheres) and `1 + S/d` (plane) written as d/(d + S/2), d/(d + S).
         let (scale, s_eff) = match pair.partner {
             Partner::Sphere { .. } => (PI * sigma * r * cos_sum, 0.5 * s),
             Partner::Wall => (2.0 * PI * sigma * r * cos_sum, s),
         };
         let d_first = if self.small_gap {
-            Rabinovich::immersion_depth(pair, volume, 0.0)
+            Rabinovich::immersion_depth_at(pair, r, volume, 0.0)
         } else {
             d
         };
         let phi = (2.0 * d / r).sqrt();
+        let (sin_phi, cos_phi) = phi.sin_cos();
         let meniscus = scale * d_first / (d_first + s_eff);
-        let tension = 2.0 * PI * sigma * r * phi.sin() * (pair.theta_mean() + phi).sin();
+        let tension = 2.0 * PI * sigma * r * sin_phi * (sin_m * cos_phi + cos_m * sin_phi);
         meniscus + tension
     }
 }

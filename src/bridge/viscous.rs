@@ -96,8 +96,9 @@ impl Default for Viscous {
 
 /// Goldman's sliding coefficient `8/15 ln(R*/S) + 0.9588`, clamped at zero where it would turn
 /// negative (S > 6 R*).
-fn sliding_coefficient(r_star: f64, s: f64) -> f64 {
-    (8.0 / 15.0 * (r_star / s).ln() + 0.9588).max(0.0)
+/// Goldman's sliding coefficient, from `ln(R*/S)`.
+fn sliding_coefficient(ln_r_over_s: f64) -> f64 {
+    (8.0 / 15.0 * ln_r_over_s + 0.9588).max(0.0)
 }
 
 impl Viscous {
@@ -136,16 +137,19 @@ impl Viscous {
         let tangential = match self.tangential {
             TangentialViscous::Off => Vec3::zeros(),
             TangentialViscous::Goldman => {
-                let slide = -scale * sliding_coefficient(r_star, s) * v_t;
+                let ln_r_over_s = (r_star / s).ln();
+                let slide = -scale * sliding_coefficient(ln_r_over_s) * v_t;
                 let rolling = if s < 0.1 * r_star {
-                    scale * (2.0 / 15.0 * (r_star / s).ln() - 0.2526).max(0.0)
+                    scale * (2.0 / 15.0 * ln_r_over_s - 0.2526).max(0.0)
                 } else {
                     let q = r_star / (s + r_star);
                     scale / 8.0 * q.powi(4) * (1.0 - 3.0 / 8.0 * q)
                 };
                 slide - rolling * roll
             }
-            TangentialViscous::Simple => -scale * sliding_coefficient(r_star, s) * (v_t + roll),
+            TangentialViscous::Simple => {
+                -scale * sliding_coefficient((r_star / s).ln()) * (v_t + roll)
+            }
         };
         let r_j = match pair.partner {
             Partner::Sphere { radius } => radius,

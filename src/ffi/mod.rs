@@ -810,6 +810,18 @@ pub unsafe extern "C" fn wetdem_fix_form(fix: *mut WetdemFix, c: *const WetdemCo
 }
 
 /// # Safety
+/// `fix` is live.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_has_bridge(
+    fix: *const WetdemFix,
+    tag_a: c_int,
+    tag_b: c_int,
+) -> c_int {
+    let key = BridgeKey::particles(tag_a as Tag, tag_b as Tag);
+    (*fix).liquid.bridges.get(&key).is_some() as c_int
+}
+
+/// # Safety
 /// `fix` is live; `bridges` is writable. The array it receives stays valid until the store
 /// changes (the next step, exchange or restart call).
 #[no_mangle]
