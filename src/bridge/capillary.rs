@@ -3,14 +3,19 @@
 //! value while the bodies overlap, and a NaN gap counts as contact); a volume `<= 0` (or a
 //! non-finite one) or an invalid pair ([`Pair::is_valid`]) gives 0.
 
-use super::{Pair, Partner};
+use super::{Angles, Pair, Partner};
 use std::f64::consts::PI;
 use std::fmt;
 use std::str::FromStr;
 
 /// One capillary law. Engines are generic over it so the law is chosen once per scene.
 pub trait CapillaryLaw: Copy + Send + Sync + 'static {
-    fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64;
+    /// The force with the pair's [`Pair::angles`] at hand (engines keep them per bridge).
+    fn force_with(&self, pair: &Pair, angles: &Angles, volume: f64, gap: f64, sigma: f64) -> f64;
+
+    fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64 {
+        self.force_with(pair, &pair.angles(), volume, gap, sigma)
+    }
 
     /// Whether the law is used inside the range it was derived or fitted for; outside it the
     /// force is still finite (see each law's clamps) and engines warn once per run.
@@ -78,23 +83,14 @@ impl Rabinovich {
 }
 
 impl CapillaryLaw for Rabinovich {
-    fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, angles: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }
         let s = contact_gap(gap);
         let r = pair.r_h();
         let d = Rabinovich::immersion_depth_at(pair, r, volume, s);
-        // Three trigonometric calls instead of four (this is the hot path of every wet step):
-        // cos a + cos b = 2 cos((a+b)/2) cos((a-b)/2), and sin(theta_m + phi) expanded.
-        let theta_m = pair.theta_mean();
-        let (sin_m, cos_m) = theta_m.sin_cos();
-        let half_difference = 0.5 * (pair.theta_i - pair.theta_j);
-        let cos_sum = if half_difference == 0.0 {
-            2.0 * cos_m
-        } else {
-            2.0 * cos_m * half_difference.cos()
-        };
+        let cos_sum = angles.cos_sum;
         // `1 + S/(2d)` (spheres) and `1 + S/d` (plane) written as d/(d + S/2), d/(d + S).
         let (scale, s_eff) = match pair.partner {
             Partner::Sphere { .. } => (PI * sigma * r * cos_sum, 0.5 * s),
@@ -106,9 +102,10 @@ impl CapillaryLaw for Rabinovich {
             d
         };
         let phi = (2.0 * d / r).sqrt();
+        // sin(theta_m + phi) expanded: the angles' part is the bridge's, only phi is this step's.
         let (sin_phi, cos_phi) = phi.sin_cos();
         let meniscus = scale * d_first / (d_first + s_eff);
-        let tension = 2.0 * PI * sigma * r * sin_phi * (sin_m * cos_phi + cos_m * sin_phi);
+        let tension = 2.0 * PI * sigma * r * sin_phi * (angles.sin_mean * cos_phi + angles.cos_mean * sin_phi);
         meniscus + tension
     }
 }
@@ -133,7 +130,7 @@ impl CapillaryLaw for WillettFull {
     /// Clamps (active only outside the fit range): V* below 1e-9 is evaluated at 1e-9; where
     /// the fit's f2 turns negative the force would grow with the gap, so it is capped at its
     /// contact value `2 pi R sigma exp(f1)`; the inner exponent is bounded to stay finite.
-    fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, _: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }
@@ -174,13 +171,13 @@ impl CapillaryLaw for WillettFull {
 }
 
 impl CapillaryLaw for WillettSimple {
-    fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, angles: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }
         let r = pair.sphere_equivalent_radius();
         let sp = half_gap_plus(contact_gap(gap), r, volume);
-        2.0 * PI * r * sigma * pair.theta_mean().cos() / (1.0 + 2.1 * sp + 10.0 * sp * sp)
+        2.0 * PI * r * sigma * angles.cos_mean / (1.0 + 2.1 * sp + 10.0 * sp * sp)
     }
 }
 
@@ -237,7 +234,7 @@ impl WeigertRipperger {
 impl CapillaryLaw for WeigertRipperger {
     /// The half-filling angle is capped at 90 deg; see [`WeigertRipperger::toroid_force`] for
     /// the toroid's clamps.
-    fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, _: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }

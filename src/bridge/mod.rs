@@ -73,6 +73,18 @@ pub enum Partner {
     Wall,
 }
 
+/// The trigonometry of a pair's contact angles ([`Pair::angles`]): constant over a bridge's
+/// life, so engines compute it once per bridge and hand it to
+/// [`CapillaryLaw::force_with`](capillary::CapillaryLaw::force_with).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Angles {
+    /// `cos theta_i + cos theta_j`
+    pub cos_sum: f64,
+    /// Sine and cosine of the mean angle `(theta_i + theta_j)/2`.
+    pub sin_mean: f64,
+    pub cos_mean: f64,
+}
+
 /// The two bodies of one bridge. `theta_j` is the wall's contact angle for walls.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pair {
@@ -151,6 +163,16 @@ impl Pair {
     /// `(theta_i + theta_j)/2`.
     pub fn theta_mean(&self) -> f64 {
         0.5 * (self.theta_i + self.theta_j)
+    }
+
+    /// The trigonometry of the contact angles, which the capillary laws need at every step.
+    pub fn angles(&self) -> Angles {
+        let (sin_mean, cos_mean) = self.theta_mean().sin_cos();
+        Angles {
+            cos_sum: self.theta_i.cos() + self.theta_j.cos(),
+            sin_mean,
+            cos_mean,
+        }
     }
 
     /// `V* = V / R_h^3` (validation/models.md section 0; `V / r_i^3` for a wall).

@@ -386,8 +386,8 @@ impl WetdemFix {
         if list.generation != Some(generation) {
             list.refs.clear();
             list.refs
-                .extend(self.liquid.bridges.sorted().into_iter().map(|(key, b)| {
-                    let (tag, partner, wall) = match key {
+                .extend(self.liquid.bridges.liquid_in_key_order().map(|(key, b)| {
+                    let (tag, partner, wall) = match *key {
                         BridgeKey::Particles(a, b) => (a as c_int, b as c_int, 0),
                         BridgeKey::Wall(a, w) => (a as c_int, w as c_int, 1),
                     };

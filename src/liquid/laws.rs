@@ -1,12 +1,12 @@
 //! The law set of a scene and the per-bridge kernel: form, act or rupture.
 
 use super::step::{Formation, StepEvents};
-use super::store::{Bridge, BridgeKey, Counterpart, Shape, Tag, WallId};
+use super::store::{Bridge, BridgeConstants, BridgeKey, Counterpart, Shape, Tag, WallId};
 use super::Liquid;
 use crate::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_sphere_volumes};
 use crate::bridge::rupture::capillary_number;
 use crate::bridge::{
-    film, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, Relative,
+    film, Angles, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, Relative,
     Rupture, Vec3, Viscous,
 };
 
@@ -125,8 +125,17 @@ impl<C: CapillaryLaw> LawSet<C> {
         self.rupture.gap(pair, volume, ca)
     }
 
-    fn act(&self, pair: &Pair, volume: f64, gap: f64, rel: &Relative) -> BridgeForce {
-        let capillary = self.capillary.force(pair, volume, gap, self.sigma);
+    fn act(
+        &self,
+        pair: &Pair,
+        angles: &Angles,
+        volume: f64,
+        gap: f64,
+        rel: &Relative,
+    ) -> BridgeForce {
+        let capillary = self
+            .capillary
+            .force_with(pair, angles, volume, gap, self.sigma);
         let mut out = BridgeForce {
             force_a: capillary * rel.n,
             torque_a: Vec3::zeros(),
@@ -157,8 +166,8 @@ impl<C: CapillaryLaw> LawSet<C> {
     ) -> Option<BridgeForce> {
         let key = BridgeKey::particles(a.tag, b.tag);
         let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
-        if let Some((bridge, static_gap)) = self.lookup(liquid, &key, &pair) {
-            return self.existing(key, bridge, static_gap, 0, &pair, gap, rel, events);
+        if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair) {
+            return self.existing(key, bridge, constants, 0, &pair, gap, rel, events);
         }
         self.form_particles(a, b, gap, rel, events);
         None
@@ -226,11 +235,11 @@ impl<C: CapillaryLaw> LawSet<C> {
     ) -> Option<BridgeForce> {
         let key = BridgeKey::wall(p.tag, site.wall);
         let pair = Pair::wall(p.radius, p.theta, site.theta);
-        if let Some((bridge, static_gap)) = self.lookup(liquid, &key, &pair) {
+        if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair) {
             return self.existing(
                 key,
                 bridge,
-                static_gap,
+                constants,
                 site.element,
                 &pair,
                 gap,
@@ -279,23 +288,20 @@ impl<C: CapillaryLaw> LawSet<C> {
         None
     }
 
-    /// The bridge of `key`, stamped as presented this step, with its rupture gap when that does
-    /// not depend on the relative speed (computed once per bridge).
+    /// The bridge of `key`, stamped as presented this step, with its constants: the angles'
+    /// trigonometry, and its rupture gap when that does not depend on the relative speed.
     fn lookup<'l>(
         &self,
         liquid: &'l Liquid,
         key: &BridgeKey,
         pair: &Pair,
-    ) -> Option<(&'l Bridge, Option<f64>)> {
-        let stamp = liquid.presenting_stamp();
-        if self.rupture.dynamic {
-            liquid.bridges.present(key, stamp).map(|b| (b, None))
-        } else {
-            liquid
-                .bridges
-                .present_with_static_gap(key, stamp, |b| self.rupture.gap(pair, b.volume, 0.0))
-                .map(|(b, g)| (b, Some(g)))
-        }
+    ) -> Option<(&'l Bridge, &'l BridgeConstants)> {
+        liquid
+            .bridges
+            .present(key, liquid.presenting_stamp(), |b| BridgeConstants {
+                angles: pair.angles(),
+                static_gap: (!self.rupture.dynamic).then(|| self.rupture.gap(pair, b.volume, 0.0)),
+            })
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -303,7 +309,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         &self,
         key: BridgeKey,
         bridge: &Bridge,
-        static_gap: Option<f64>,
+        constants: &BridgeConstants,
         element: u64,
         pair: &Pair,
         gap: f64,
@@ -312,7 +318,10 @@ impl<C: CapillaryLaw> LawSet<C> {
     ) -> Option<BridgeForce> {
         // Rupture gaps are positive: a bridge at contact holds without computing its own.
         if gap > 0.0
-            && gap > static_gap.unwrap_or_else(|| self.rupture_gap(pair, bridge.volume, rel))
+            && gap
+                > constants
+                    .static_gap
+                    .unwrap_or_else(|| self.rupture_gap(pair, bridge.volume, rel))
         {
             events.ruptured.push(key);
             return None;
@@ -320,7 +329,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         if let BridgeKey::Wall(..) = key {
             events.held_on_walls.push((key, element));
         }
-        Some(self.act(pair, bridge.volume, gap, rel))
+        Some(self.act(pair, &constants.angles, bridge.volume, gap, rel))
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -2,9 +2,11 @@
 //! that moves all bridges of one particle between MPI ranks or into a restart file.
 
 use crate::bridge::transfer::{TransferPartner, TransferShape};
+use crate::bridge::Angles;
 use std::collections::{BTreeMap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
 
 /// A multiply-rotate hasher for the integer keys of the store: the default SipHash costs more
 /// than the bridge laws themselves on the per-pair path, and the keys are not attacker-chosen.
@@ -150,6 +152,13 @@ pub struct Bridge {
     pub first_share: f64,
 }
 
+/// A bridge's liquid and how it splits at rupture, as [`Bridge`] holds them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BridgeLiquid {
+    pub volume: f64,
+    pub first_share: f64,
+}
+
 /// f64 values per packed bridge in [`BridgeStore::pack_particle`].
 pub const PACKED_BRIDGE_LEN: usize = 10;
 
@@ -171,15 +180,23 @@ pub enum PackError {
     },
 }
 
-/// A bridge, the last step stamp at which a pair call presented it, and its static rupture gap
-/// once a pair call computed it (f64 bits, NaN until then): constant over the bridge's life,
-/// since neither its volume nor its partners change. Atomic so that pair calls, which only read
-/// the store, can run in parallel (every call of a step writes the same stamp).
+/// What the laws need of a bridge at every step and that stays the same over its life, since
+/// neither its volume nor its partners change: computed by the first pair call presenting it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct BridgeConstants {
+    pub angles: Angles,
+    /// The rupture gap when it does not depend on the relative speed.
+    pub static_gap: Option<f64>,
+}
+
+/// A bridge, the last step stamp at which a pair call presented it, and its constants. Atomic
+/// and write-once so that pair calls, which only read the store, can run in parallel (every
+/// call of a step writes the same stamp).
 #[derive(Debug)]
 struct Entry {
     bridge: Bridge,
     seen: AtomicU64,
-    static_gap: AtomicU64,
+    constants: OnceLock<BridgeConstants>,
 }
 
 impl Clone for Entry {
@@ -187,12 +204,10 @@ impl Clone for Entry {
         Entry {
             bridge: self.bridge,
             seen: AtomicU64::new(self.seen.load(Ordering::Relaxed)),
-            static_gap: AtomicU64::new(self.static_gap.load(Ordering::Relaxed)),
+            constants: self.constants.clone(),
         }
     }
 }
-
-const UNKNOWN_GAP: u64 = 0x7ff8_0000_0000_0000;
 
 /// All bridges of one rank (or of the whole native run), with an index from each particle to
 /// its bridges so that one particle's bridges can be moved out and in quickly, and every
@@ -202,7 +217,7 @@ const UNKNOWN_GAP: u64 = 0x7ff8_0000_0000_0000;
 pub struct BridgeStore {
     bridges: KeyMap<BridgeKey, Entry>,
     by_particle: KeyMap<Tag, Vec<BridgeKey>>,
-    in_key_order: BTreeMap<BridgeKey, f64>,
+    in_key_order: BTreeMap<BridgeKey, BridgeLiquid>,
     /// Counts insertions and removals, so that callers can tell an unchanged store cheaply.
     generation: u64,
 }
@@ -226,32 +241,18 @@ impl BridgeStore {
         self.bridges.get(key).map(|e| &e.bridge)
     }
 
-    /// The bridge a pair call presents in step `stamp`, stamped as seen.
-    pub(crate) fn present(&self, key: &BridgeKey, stamp: u64) -> Option<&Bridge> {
-        let entry = self.bridges.get(key)?;
-        entry.seen.store(stamp, Ordering::Relaxed);
-        Some(&entry.bridge)
-    }
-
-    /// [`BridgeStore::present`], with the bridge's static rupture gap (Ca = 0), computed by
-    /// `compute` the first time.
-    pub(crate) fn present_with_static_gap(
+    /// The bridge a pair call presents in step `stamp`, stamped as seen, with its constants
+    /// (from `compute` the first time).
+    pub(crate) fn present(
         &self,
         key: &BridgeKey,
         stamp: u64,
-        compute: impl FnOnce(&Bridge) -> f64,
-    ) -> Option<(&Bridge, f64)> {
+        compute: impl FnOnce(&Bridge) -> BridgeConstants,
+    ) -> Option<(&Bridge, &BridgeConstants)> {
         let entry = self.bridges.get(key)?;
         entry.seen.store(stamp, Ordering::Relaxed);
-        let bits = entry.static_gap.load(Ordering::Relaxed);
-        let gap = if bits == UNKNOWN_GAP {
-            let gap = compute(&entry.bridge);
-            entry.static_gap.store(gap.to_bits(), Ordering::Relaxed);
-            gap
-        } else {
-            f64::from_bits(bits)
-        };
-        Some((&entry.bridge, gap))
+        let constants = entry.constants.get_or_init(|| compute(&entry.bridge));
+        Some((&entry.bridge, constants))
     }
 
     /// Inserts or replaces a bridge.
@@ -259,10 +260,16 @@ impl BridgeStore {
         let entry = Entry {
             bridge,
             seen: AtomicU64::new(0),
-            static_gap: AtomicU64::new(UNKNOWN_GAP),
+            constants: OnceLock::new(),
         };
         self.generation += 1;
-        self.in_key_order.insert(key, bridge.volume);
+        self.in_key_order.insert(
+            key,
+            BridgeLiquid {
+                volume: bridge.volume,
+                first_share: bridge.first_share,
+            },
+        );
         if self.bridges.insert(key, entry).is_none() {
             let mut index = |tag: Tag| self.by_particle.entry(tag).or_default().push(key);
             match key {
@@ -365,9 +372,14 @@ impl BridgeStore {
             .collect()
     }
 
+    /// Every bridge's liquid, in key order.
+    pub fn liquid_in_key_order(&self) -> impl Iterator<Item = (&BridgeKey, &BridgeLiquid)> + '_ {
+        self.in_key_order.iter()
+    }
+
     /// Total bridge liquid, summed in key order so it does not depend on history.
     pub fn volume(&self) -> f64 {
-        self.in_key_order.values().sum()
+        self.in_key_order.values().map(|b| b.volume).sum()
     }
 
     /// Appends all bridges of `tag` to `buffer` as `[count, bridge...]`, each bridge
