@@ -63,6 +63,16 @@ int tag_is_local(void *ctx, int tag) {
 
 int tag_exists(void *ctx, int tag) { return static_cast<Atom *>(ctx)->map(tag) >= 0; }
 
+// What the core's particle passes call back into.
+struct MapContext {
+  Atom *atom;
+  Domain *domain;
+};
+
+int map_tag(void *ctx, int tag) { return static_cast<MapContext *>(ctx)->atom->map(tag); }
+
+int closest_image_in(void *ctx, int i, int j) { return static_cast<MapContext *>(ctx)->domain->closest_image(i, j); }
+
 // The scale this step's formations may draw on an atom, as its owner decided it.
 struct ScaleLookup {
   Atom *atom;
@@ -369,40 +379,12 @@ void FixLiquidBridge::post_force(int) {
     removed_liquid.clear();
   }
 
-  pair_bridges();
-  pair_formations();
+  pair_contacts();
   wall_contacts();
   if (advance) finish_step();
   refresh_outputs();
 }
 
-// Contact i-j as the core sees it (gap in tag order: the same rounding on every rank).
-void FixLiquidBridge::fill_pair_contact(int i, int j, WetdemContact &c) {
-  double **x = atom->x, **v = atom->v, **omega = atom->omega;
-  double *radius = atom->radius;
-  int *tag = atom->tag, *type = atom->type;
-  const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
-  const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  c.tag_i = tag[i];
-  c.partner = tag[j];
-  c.type_i = type[i];
-  c.type_j = type[j];
-  c.element = 0;
-  c.r_i = radius[i];
-  c.r_j = radius[j];
-  c.liquid_i = liquid[i];
-  c.liquid_j = liquid[j];
-  c.gap = tag[i] < tag[j] ? dist - radius[i] - radius[j] : dist - radius[j] - radius[i];
-  for (int k = 0; k < 3; k++) {
-    c.n[k] = d[k] / dist;
-    c.v[k] = v[i][k] - v[j][k];
-    c.w_s[k] = radius[i] * omega[i][k] + radius[j] * omega[j][k];
-  }
-}
-
-// Every bridge of this rank, found through the atom map rather than a neighbour list, in the
-// core's key order: each atom's sum runs over its partners in tag order, whatever the rank
-// count. A bridge whose partner is not here is left unpresented (the core reports it as lost).
 // Bridges, removals and ledgers are keyed by atom ID: `delete_atoms ... compress yes` renumbers
 // the survivors, which would hand their bridges and liquid to other atoms.
 void FixLiquidBridge::check_tags_kept() {
@@ -417,65 +399,40 @@ void FixLiquidBridge::check_tags_kept() {
                "atom ID: delete atoms with 'compress no'");
 }
 
-void FixLiquidBridge::pair_bridges() {
-  double **f = atom->f, **torque = atom->torque;
-  const int nlocal = atom->nlocal;
+// The core walks this rank's bridges in key order, finding both atoms through the atom map (each
+// atom's sum runs over its partners in tag order, whatever the rank count), then the neighbour
+// pairs whose films touch, for new bridges.
+void FixLiquidBridge::pair_contacts() {
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  const WetdemBridgeRef *bridges = NULL;
-  const int n = wetdem_fix_bridges(core, &bridges);
-  WetdemContact c;
-  WetdemOutcome out;
-  for (int k = 0; k < n && !bridges[k].wall; k++) {
-    int a = atom->map(bridges[k].tag), b = atom->map(bridges[k].partner);
-    if (a < 0 || b < 0) continue;
-    if (periodic) {
-      if (a < nlocal)
-        b = domain->closest_image(a, b);
-      else
-        a = domain->closest_image(b, a);
-    }
-    fill_pair_contact(a, b, c);
-    wetdem_fix_pair(core, &c, &out);
-    if (!out.acts) continue;
-    // newton off: the rank owning a ghost applies that atom's part itself.
-    if (a < nlocal) {
-      for (int d = 0; d < 3; d++) {
-        f[a][d] += out.force_i[d];
-        torque[a][d] += out.torque_i[d];
-      }
-    }
-    if (b < nlocal) {
-      for (int d = 0; d < 3; d++) {
-        f[b][d] -= out.force_i[d];
-        torque[b][d] += out.torque_j[d];
-      }
-    }
-  }
-}
+  // The core calls back with the atom map; for periodic boxes it also needs the domain.
+  MapContext context = {atom, domain};
+  WetdemAtoms atoms;
+  atoms.nlocal = atom->nlocal;
+  atoms.tag = atom->tag;
+  atoms.type = atom->type;
+  atoms.mask = atom->mask;
+  atoms.groupbit = groupbit;
+  atoms.x = atom->x;
+  atoms.v = atom->v;
+  atoms.omega = atom->omega;
+  atoms.f = atom->f;
+  atoms.torque = atom->torque;
+  atoms.radius = atom->radius;
+  atoms.liquid = liquid;
+  atoms.film = film;
+  atoms.nbridges = nbridges;
+  atoms.map = &map_tag;
+  atoms.closest_image = periodic ? &closest_image_in : NULL;
+  atoms.ctx = &context;
+  wetdem_fix_pair_bridges(core, &atoms);
 
-// Pairs of the neighbour list whose films touch and that hold no bridge: possible formations.
-void FixLiquidBridge::pair_formations() {
-  double **x = atom->x;
-  double *radius = atom->radius;
-  int *mask = atom->mask, *tag = atom->tag;
-  WetdemContact c;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    if (!(mask[i] & groupbit)) continue;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (!(mask[j] & groupbit)) continue;
-      const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1], dz = x[j][2] - x[i][2];
-      const double touch = radius[i] + radius[j] + film[i] + film[j];
-      if (dx * dx + dy * dy + dz * dz > touch * touch) continue;
-      // Most touching pairs are bridged already: tell them apart before gathering the contact.
-      if (nbridges[i] > 0.0 && nbridges[j] > 0.0 && wetdem_fix_has_bridge(core, tag[i], tag[j])) continue;
-      fill_pair_contact(i, j, c);
-      wetdem_fix_form(core, &c);
-    }
-  }
+  WetdemNeighbours neighbours;
+  neighbours.inum = list->inum;
+  neighbours.ilist = list->ilist;
+  neighbours.numneigh = list->numneigh;
+  neighbours.firstneigh = list->firstneigh;
+  neighbours.neighmask = NEIGHMASK;
+  wetdem_fix_pair_formations(core, &atoms, &neighbours);
 }
 
 // Each atom's wall bridges act after its particle bridges, in wall order.
@@ -488,8 +445,8 @@ void FixLiquidBridge::wall_contacts() {
 
   if (static_cast<int>(closest.size()) < nlocal) closest.resize(nlocal);
   if (static_cast<int>(reached.size()) < nlocal) reached.resize(nlocal, 0);
-  WetdemContact c;
-  WetdemOutcome out;
+  WetdemWallContact c;
+  WetdemWallOutcome out;
   for (size_t w = 0; w < walls.size(); w++) {
     TriMesh *mesh = walls[w]->triMesh();
     FixNeighlistMesh *candidates = walls[w]->meshNeighlist();
@@ -550,15 +507,12 @@ void FixLiquidBridge::wall_contacts() {
       const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       if (dist <= 0.0) continue;
       if (nbridges[i] == 0.0 && best.gap > film[i] + film_w) continue;
-      c.tag_i = tag[i];
-      c.partner = static_cast<int>(w);
-      c.type_i = type[i];
-      c.type_j = 0;
+      c.tag = tag[i];
+      c.wall = static_cast<int>(w);
+      c.type = type[i];
       c.element = best.element;
-      c.r_i = radius[i];
-      c.r_j = 0.0;
-      c.liquid_i = liquid[i];
-      c.liquid_j = 0.0;
+      c.radius = radius[i];
+      c.liquid = liquid[i];
       c.gap = best.gap;
       for (int k = 0; k < 3; k++) {
         c.n[k] = d[k] / dist;
@@ -568,8 +522,8 @@ void FixLiquidBridge::wall_contacts() {
       wetdem_fix_wall(core, &c, &out);
       if (!out.acts) continue;
       for (int d = 0; d < 3; d++) {
-        f[i][d] += out.force_i[d];
-        torque[i][d] += out.torque_i[d];
+        f[i][d] += out.force[d];
+        torque[i][d] += out.torque[d];
       }
     }
   }

@@ -64,10 +64,8 @@ class FixLiquidBridge : public Fix {
   void find_walls();
   void decide_charge_film();
   void initialise_new_liquid();
-  void fill_pair_contact(int i, int j, WetdemContact &c);
   void check_tags_kept();
-  void pair_bridges();
-  void pair_formations();
+  void pair_contacts();
   void wall_contacts();
   std::vector<WallEvent> gather_sorted(const std::vector<WallEvent> &events);
   std::vector<double> gather(const std::vector<double> &mine);

@@ -12,19 +12,45 @@ extern "C" {
 
 typedef struct WetdemFix WetdemFix;
 
-/* One contact (a possible or existing bridge), as seen by a rank holding atom i. */
+/* A particle and the closest element of one wall. */
 typedef struct {
-  int tag_i;
-  int partner;      /* atom tag of j, or the wall index for wall contacts */
-  int type_i, type_j; /* 1-based atom types; type_j unused for walls */
-  int element;      /* walls: id of the closest element */
-  double r_i, r_j;  /* r_j unused for walls */
-  double liquid_i, liquid_j; /* volumes held at the start of the step; liquid_j unused for walls */
-  double gap;       /* surface-to-surface gap */
-  double n[3];      /* unit vector from i to j (to the contact point on a wall) */
-  double v[3];      /* v_i - v_j at the contact point */
-  double w_s[3];    /* r_i w_i + r_j w_j (walls: r_i w_i) */
-} WetdemContact;
+  int tag;
+  int wall;         /* index of the wall in the fix's list */
+  int type;         /* 1-based atom type */
+  int element;      /* id of the closest element */
+  double radius;
+  double liquid;    /* volume held at the start of the step */
+  double gap;       /* surface-to-wall gap */
+  double n[3];      /* unit vector from the particle to its closest point on the wall */
+  double v[3];      /* particle velocity minus the wall's at that point */
+  double w_s[3];    /* radius * omega */
+} WetdemWallContact;
+
+typedef struct {
+  int acts;         /* a bridge acts this step */
+  double force[3], torque[3];
+} WetdemWallOutcome;
+
+/* The atoms of this rank, local then ghost: LIGGGHTS's arrays and the fix's own. */
+typedef struct {
+  int nlocal;
+  const int *tag, *type, *mask;
+  int groupbit;
+  const double *const *x, *const *v, *const *omega;
+  double *const *f, *const *torque;
+  const double *radius, *liquid, *film, *nbridges;
+  int (*map)(void *ctx, int tag);                /* local or ghost index of a tag, or -1 */
+  int (*closest_image)(void *ctx, int i, int j); /* NULL without periodic boundaries */
+  void *ctx;
+} WetdemAtoms;
+
+/* A half neighbour list of local atoms. */
+typedef struct {
+  int inum;
+  const int *ilist, *numneigh;
+  const int *const *firstneigh;
+  int neighmask;
+} WetdemNeighbours;
 
 /* One bridge of this rank: particles tag < partner, or a particle and a wall (partner = wall
    index). At rupture tag gets first_share of the volume back, the partner the rest. */
@@ -35,12 +61,6 @@ typedef struct {
   double volume;
   double first_share;
 } WetdemBridgeRef;
-
-typedef struct {
-  int acts;          /* a bridge acts this step */
-  double force_i[3]; /* j gets -force_i */
-  double torque_i[3], torque_j[3];
-} WetdemOutcome;
 
 WetdemFix *wetdem_fix_new(void);
 void wetdem_fix_free(WetdemFix *fix);
@@ -69,12 +89,11 @@ double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
 /* One step (crate::liquid's recipe for ranks with newton off):
    step_begin books the atoms this rank deleted since the last step (tags and liquid), forgets
    bridges with no atom of this rank when atoms left it (exchange) and, when atoms were deleted,
-   ends the bridges of partners that no longer exist; then pair for every particle bridge of this rank (bridges:
-   holds or ruptures it, returns the acting forces), form for every pair with touching films
-   and no bridge, and wall for every atom and the closest element of each wall within reach
-   (any of the three records formations and ruptures); owner_scales for the local
+   ends the bridges of partners that no longer exist; then pair_bridges, pair_formations, and wall for every atom and the
+   closest element of each wall within reach (each records formations and ruptures); owner_scales for the local
    atoms, forwarded to ghosts; wall_requests of all ranks to set_wall_requests; finish_step
-   (returns how many bridges no contact presented: a neighbour list too short for them);
+   (returns how many bridges were not presented: a partner beyond the ghost cutoff, a wall
+   beyond its neighbour list);
    change_* for the local atoms; wall_changes of all ranks to apply_wall_changes. Wall records
    are 4 doubles each. */
 void wetdem_fix_step_begin(WetdemFix *fix, const int *removed_tags, const double *removed_liquid, int n_removed,
@@ -84,10 +103,11 @@ void wetdem_fix_step_begin(WetdemFix *fix, const int *removed_tags, const double
    bridges (by tag, then wall); valid until the store changes (the next step_begin, finish_step,
    unpack_bridges). Returns how many. */
 int wetdem_fix_bridges(WetdemFix *fix, const WetdemBridgeRef **bridges);
-void wetdem_fix_pair(WetdemFix *fix, const WetdemContact *c, WetdemOutcome *out);
-void wetdem_fix_form(WetdemFix *fix, const WetdemContact *c);
-int wetdem_fix_has_bridge(const WetdemFix *fix, int tag_a, int tag_b);
-void wetdem_fix_wall(WetdemFix *fix, const WetdemContact *c, WetdemOutcome *out);
+/* Every particle bridge of this rank in key order (holds or ruptures it, adds its forces to the
+   local atoms of the pair), then every pair of the list whose films touch and that has none. */
+void wetdem_fix_pair_bridges(WetdemFix *fix, const WetdemAtoms *atoms);
+void wetdem_fix_pair_formations(WetdemFix *fix, const WetdemAtoms *atoms, const WetdemNeighbours *list);
+void wetdem_fix_wall(WetdemFix *fix, const WetdemWallContact *c, WetdemWallOutcome *out);
 void wetdem_fix_owner_scales(const WetdemFix *fix, const int *tags, const double *holdings, int n, double *scales);
 int wetdem_fix_wall_request_count(const WetdemFix *fix);
 void wetdem_fix_wall_requests(const WetdemFix *fix, double *buf);

@@ -105,7 +105,12 @@ impl CapillaryLaw for Rabinovich {
         // sin(theta_m + phi) expanded: the angles' part is the bridge's, only phi is this step's.
         let (sin_phi, cos_phi) = phi.sin_cos();
         let meniscus = scale * d_first / (d_first + s_eff);
-        let tension = 2.0 * PI * sigma * r * sin_phi * (angles.sin_mean * cos_phi + angles.cos_mean * sin_phi);
+        let tension = 2.0
+            * PI
+            * sigma
+            * r
+            * sin_phi
+            * (angles.sin_mean * cos_phi + angles.cos_mean * sin_phi);
         meniscus + tension
     }
 }

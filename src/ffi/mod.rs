@@ -8,6 +8,10 @@
 //! copy of every wall's liquid). Every pair is handed to the kernel with the lower tag first, so
 //! the two ranks that see a pair across a processor boundary compute bit-identical results.
 
+mod atoms;
+
+pub use atoms::{WetdemAtoms, WetdemNeighbours};
+
 use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
 use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
 use crate::liquid::{
@@ -15,35 +19,32 @@ use crate::liquid::{
     StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite, WallSize,
     PACKED_BRIDGE_LEN,
 };
+use atoms::{Atoms, Neighbours};
 use std::ffi::{c_char, c_int, c_long, c_void, CStr};
 
-/// One contact as the shim sees it (`WetdemContact` in wetdem_ffi.h).
+/// A particle and the closest element of one wall (`WetdemWallContact` in wetdem_ffi.h).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
-pub struct WetdemContact {
-    pub tag_i: c_int,
-    pub partner: c_int,
-    pub type_i: c_int,
-    pub type_j: c_int,
+pub struct WetdemWallContact {
+    pub tag: c_int,
+    pub wall: c_int,
+    pub atom_type: c_int,
     pub element: c_int,
-    pub r_i: f64,
-    pub r_j: f64,
-    pub liquid_i: f64,
-    pub liquid_j: f64,
+    pub radius: f64,
+    pub liquid: f64,
     pub gap: f64,
     pub n: [f64; 3],
     pub v: [f64; 3],
     pub w_s: [f64; 3],
 }
 
-/// A bridge's action at one contact (`WetdemOutcome` in wetdem_ffi.h).
+/// A wall bridge's action on its particle (`WetdemWallOutcome` in wetdem_ffi.h).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WetdemOutcome {
+pub struct WetdemWallOutcome {
     pub acts: c_int,
-    pub force_i: [f64; 3],
-    pub torque_i: [f64; 3],
-    pub torque_j: [f64; 3],
+    pub force: [f64; 3],
+    pub torque: [f64; 3],
 }
 
 /// Nodes in V* of each transfer-ratio table unless `transfer_points` says otherwise.
@@ -314,68 +315,75 @@ impl WetdemFix {
     }
 
     fn theta_of(&self, atom_type: c_int) -> f64 {
-        usize::try_from(atom_type - 1)
-            .ok()
-            .and_then(|k| self.theta.get(k))
-            .copied()
-            .unwrap_or(0.0)
+        theta_of(&self.theta, atom_type)
     }
 
-    /// The contact's two atoms with the smaller tag first, `rel` seen from it, and whether that
-    /// swapped them: every rank presents a pair to the kernel the same way.
-    fn ordered(&self, c: &WetdemContact) -> (Body, Body, Relative, bool) {
-        let i = Body {
-            tag: c.tag_i as Tag,
-            radius: c.r_i,
-            theta: self.theta_of(c.type_i),
-            liquid: c.liquid_i,
-        };
-        let j = Body {
-            tag: c.partner as Tag,
-            radius: c.r_j,
-            theta: self.theta_of(c.type_j),
-            liquid: c.liquid_j,
-        };
-        let (n, v, w_s) = (Vec3::from(c.n), Vec3::from(c.v), Vec3::from(c.w_s));
-        if j.tag < i.tag {
-            (j, i, Relative { n: -n, v: -v, w_s }, true)
-        } else {
-            (i, j, Relative { n, v, w_s }, false)
+    /// Every particle bridge of this rank, in key order: held (its forces added to the local
+    /// atoms of the pair) or ruptured. A bridge whose partner is not on this rank is left
+    /// unpresented: [`WetdemFix::finish_step`] counts it as lost.
+    fn pair_bridges(&mut self, atoms: &Atoms) {
+        let WetdemFix {
+            liquid,
+            kernel,
+            events,
+            theta,
+            ..
+        } = self;
+        let theta = |t: c_int| theta_of(theta, t);
+        let nlocal = atoms.nlocal();
+        for (key, _) in liquid.bridges.liquid_in_key_order() {
+            // Particle pairs come first in key order.
+            let BridgeKey::Particles(tag_a, tag_b) = *key else {
+                break;
+            };
+            let (Some(mut a), Some(mut b)) = (atoms.index(tag_a), atoms.index(tag_b)) else {
+                continue;
+            };
+            if a < nlocal {
+                b = atoms.closest_image(a, b);
+            } else {
+                a = atoms.closest_image(b, a);
+            }
+            let c = atoms.contact(a, b, &theta);
+            if let Some(f) = kernel.particles(liquid, &c.a, &c.b, c.gap, &c.rel, events) {
+                // newton off: the rank owning a ghost applies that atom's part itself.
+                if a < nlocal {
+                    atoms.add(a, &f.force_a, &f.torque_a);
+                }
+                if b < nlocal {
+                    atoms.add(b, &-f.force_a, &f.torque_b);
+                }
+            }
         }
     }
 
-    fn pair(&mut self, c: &WetdemContact) -> WetdemOutcome {
-        let (a, b, rel, swapped) = self.ordered(c);
-        let found = self
-            .kernel
-            .particles(&self.liquid, &a, &b, c.gap, &rel, &mut self.events);
-        let Some(f) = found else {
-            return WetdemOutcome::default();
-        };
-        let (force_i, torque_i, torque_j) = if swapped {
-            (-f.force_a, f.torque_b, f.torque_a)
-        } else {
-            (f.force_a, f.torque_a, f.torque_b)
-        };
-        WetdemOutcome {
-            acts: 1,
-            force_i: force_i.into(),
-            torque_i: torque_i.into(),
-            torque_j: torque_j.into(),
-        }
-    }
-
-    /// A pair the shim found with touching films: a possible new bridge, nothing if it has one.
-    fn form(&mut self, c: &WetdemContact) {
-        let (a, b, rel, _) = self.ordered(c);
-        if self
-            .liquid
-            .bridges
-            .get(&BridgeKey::particles(a.tag, b.tag))
-            .is_none()
-        {
-            self.kernel
-                .form_particles(&a, &b, c.gap, &rel, &mut self.events);
+    /// Pairs of the neighbour list whose films touch and that hold no bridge: possible new
+    /// bridges.
+    fn pair_formations(&mut self, atoms: &Atoms, neighbours: &Neighbours) {
+        let WetdemFix {
+            liquid,
+            kernel,
+            events,
+            theta,
+            ..
+        } = self;
+        let theta = |t: c_int| theta_of(theta, t);
+        for (i, j) in neighbours.pairs() {
+            if !atoms.in_group(i) || !atoms.in_group(j) || !atoms.films_touch(i, j) {
+                continue;
+            }
+            // Most touching pairs are bridged already.
+            if atoms.has_bridges(i)
+                && atoms.has_bridges(j)
+                && liquid
+                    .bridges
+                    .get(&BridgeKey::particles(atoms.tag(i), atoms.tag(j)))
+                    .is_some()
+            {
+                continue;
+            }
+            let c = atoms.contact(i, j, &theta);
+            kernel.form_particles(&c.a, &c.b, c.gap, &c.rel, events);
         }
     }
 
@@ -404,21 +412,21 @@ impl WetdemFix {
         &list.refs
     }
 
-    fn wall(&mut self, c: &WetdemContact) -> WetdemOutcome {
+    fn wall(&mut self, c: &WetdemWallContact) -> WetdemWallOutcome {
         let p = Body {
-            tag: c.tag_i as Tag,
-            radius: c.r_i,
-            theta: self.theta_of(c.type_i),
-            liquid: c.liquid_i,
+            tag: c.tag as Tag,
+            radius: c.radius,
+            theta: self.theta_of(c.atom_type),
+            liquid: c.liquid,
         };
-        let size = usize::try_from(c.partner)
+        let size = usize::try_from(c.wall)
             .ok()
             .and_then(|w| self.wire_radius.get(w))
             .copied()
-            .filter(|&r_w| r_w > 0.0 && r_w < c.r_i)
+            .filter(|&r_w| r_w > 0.0 && r_w < c.radius)
             .map_or(WallSize::Large, |radius| WallSize::Wire { radius });
         let site = WallSite {
-            wall: c.partner as WallId,
+            wall: c.wall as WallId,
             element: c.element as u64,
             theta: self.theta_wall,
             size,
@@ -432,13 +440,12 @@ impl WetdemFix {
             .kernel
             .wall(&self.liquid, &p, &site, c.gap, &rel, &mut self.events)
         {
-            Some(f) => WetdemOutcome {
+            Some(f) => WetdemWallOutcome {
                 acts: 1,
-                force_i: f.force_a.into(),
-                torque_i: f.torque_a.into(),
-                torque_j: [0.0; 3],
+                force: f.force_a.into(),
+                torque: f.torque_a.into(),
             },
-            None => WetdemOutcome::default(),
+            None => WetdemWallOutcome::default(),
         }
     }
 
@@ -555,6 +562,15 @@ fn angle(degrees: f64) -> Result<f64, String> {
             "a contact angle is in degrees, 0 <= angle < 180 (got {degrees})"
         ))
     }
+}
+
+/// The contact angle of a 1-based atom type (0 for a type without one).
+fn theta_of(theta: &[f64], atom_type: c_int) -> f64 {
+    usize::try_from(atom_type - 1)
+        .ok()
+        .and_then(|k| theta.get(k))
+        .copied()
+        .unwrap_or(0.0)
 }
 
 /// Writes `text` into the caller's buffer `msg` of `len` bytes, NUL-terminated, truncated.
@@ -792,33 +808,21 @@ pub unsafe extern "C" fn wetdem_fix_step_begin(
 }
 
 /// # Safety
-/// `fix` is live; `c` and `out` point to valid structs.
+/// `fix` is live; `atoms` describes this rank's atoms as wetdem_ffi.h says, valid for the call.
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_pair(
+pub unsafe extern "C" fn wetdem_fix_pair_bridges(fix: *mut WetdemFix, atoms: *const WetdemAtoms) {
+    (*fix).pair_bridges(&Atoms::new(&*atoms));
+}
+
+/// # Safety
+/// As [`wetdem_fix_pair_bridges`]; `neighbours` is LIGGGHTS's current list for this fix.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_pair_formations(
     fix: *mut WetdemFix,
-    c: *const WetdemContact,
-    out: *mut WetdemOutcome,
+    atoms: *const WetdemAtoms,
+    neighbours: *const WetdemNeighbours,
 ) {
-    *out = (*fix).pair(&*c);
-}
-
-/// # Safety
-/// `fix` is live; `c` points to a valid struct.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_form(fix: *mut WetdemFix, c: *const WetdemContact) {
-    (*fix).form(&*c);
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_has_bridge(
-    fix: *const WetdemFix,
-    tag_a: c_int,
-    tag_b: c_int,
-) -> c_int {
-    let key = BridgeKey::particles(tag_a as Tag, tag_b as Tag);
-    (*fix).liquid.bridges.get(&key).is_some() as c_int
+    (*fix).pair_formations(&Atoms::new(&*atoms), &Neighbours::new(&*neighbours));
 }
 
 /// # Safety
@@ -839,8 +843,8 @@ pub unsafe extern "C" fn wetdem_fix_bridges(
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall(
     fix: *mut WetdemFix,
-    c: *const WetdemContact,
-    out: *mut WetdemOutcome,
+    c: *const WetdemWallContact,
+    out: *mut WetdemWallOutcome,
 ) {
     *out = (*fix).wall(&*c);
 }

@@ -6,8 +6,8 @@ use super::Liquid;
 use crate::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_sphere_volumes};
 use crate::bridge::rupture::capillary_number;
 use crate::bridge::{
-    film, Angles, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, Relative,
-    Rupture, Vec3, Viscous,
+    film, Angles, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair,
+    Relative, Rupture, Vec3, Viscous,
 };
 
 /// The laws of one scene, as read from a scene file or a LIGGGHTS fix line.

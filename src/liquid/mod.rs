@@ -63,7 +63,8 @@ pub use step::{
     WallChange,
 };
 pub use store::{
-    Bridge, BridgeKey, BridgeLiquid, BridgeStore, Counterpart, PackError, Shape, Tag, WallId, PACKED_BRIDGE_LEN,
+    Bridge, BridgeKey, BridgeLiquid, BridgeStore, Counterpart, PackError, Shape, Tag, WallId,
+    PACKED_BRIDGE_LEN,
 };
 
 /// The liquid held by one wall (mesh), spread over its area.

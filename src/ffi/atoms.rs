@@ -1,0 +1,210 @@
+//! LIGGGHTS's per-atom arrays and neighbour list as the shim hands them over each step, so that
+//! the particle passes (every bridge in key order, every neighbour pair that may form one) run
+//! here in one call each, not one call per pair.
+
+use crate::bridge::{Relative, Vec3};
+use crate::liquid::{Body, Tag};
+use std::ffi::{c_int, c_void};
+
+/// The atoms of one rank, local then ghost (`WetdemAtoms` in wetdem_ffi.h). Per-atom arrays are
+/// LIGGGHTS's own (`x[i][k]` style for vectors); `liquid`, `film` and `nbridges` are the fix's.
+#[repr(C)]
+pub struct WetdemAtoms {
+    pub nlocal: c_int,
+    pub tag: *const c_int,
+    pub atom_type: *const c_int,
+    pub mask: *const c_int,
+    pub groupbit: c_int,
+    pub x: *const *const f64,
+    pub v: *const *const f64,
+    pub omega: *const *const f64,
+    pub f: *const *mut f64,
+    pub torque: *const *mut f64,
+    pub radius: *const f64,
+    pub liquid: *const f64,
+    pub film: *const f64,
+    pub nbridges: *const f64,
+    /// `atom->map(tag)`: the local or ghost index of a tag, or -1.
+    pub map: extern "C" fn(*mut c_void, c_int) -> c_int,
+    /// `domain->closest_image(i, j)`, or NULL in a box without periodic boundaries.
+    pub closest_image: Option<extern "C" fn(*mut c_void, c_int, c_int) -> c_int>,
+    pub ctx: *mut c_void,
+}
+
+/// A half neighbour list (`WetdemNeighbours` in wetdem_ffi.h).
+#[repr(C)]
+pub struct WetdemNeighbours {
+    pub inum: c_int,
+    pub ilist: *const c_int,
+    pub numneigh: *const c_int,
+    pub firstneigh: *const *const c_int,
+    pub neighmask: c_int,
+}
+
+/// One pair as the kernel takes it: the smaller tag first, `rel` seen from it.
+pub struct PairContact {
+    pub a: Body,
+    pub b: Body,
+    pub gap: f64,
+    pub rel: Relative,
+}
+
+/// Safe reads and writes over [`WetdemAtoms`], whose validity the shim guarantees for the call.
+pub struct Atoms<'a> {
+    raw: &'a WetdemAtoms,
+}
+
+impl<'a> Atoms<'a> {
+    /// # Safety
+    /// Every pointer of `raw` is valid for all local and ghost atoms for the lifetime `'a`, and
+    /// `f`/`torque` are not read or written elsewhere meanwhile.
+    pub unsafe fn new(raw: &'a WetdemAtoms) -> Self {
+        Atoms { raw }
+    }
+
+    pub fn nlocal(&self) -> usize {
+        self.raw.nlocal.max(0) as usize
+    }
+
+    /// The index of `tag` on this rank, if it is here.
+    pub fn index(&self, tag: Tag) -> Option<usize> {
+        let i = (self.raw.map)(self.raw.ctx, tag as c_int);
+        usize::try_from(i).ok()
+    }
+
+    /// The image of `j` closest to `i` (itself without periodic boundaries).
+    pub fn closest_image(&self, i: usize, j: usize) -> usize {
+        match self.raw.closest_image {
+            Some(closest) => (closest)(self.raw.ctx, i as c_int, j as c_int) as usize,
+            None => j,
+        }
+    }
+
+    fn scalar(p: *const f64, i: usize) -> f64 {
+        // SAFETY: `new`'s contract covers every atom index the passes use.
+        unsafe { *p.add(i) }
+    }
+
+    fn int(p: *const c_int, i: usize) -> c_int {
+        // SAFETY: as for `scalar`.
+        unsafe { *p.add(i) }
+    }
+
+    fn vector(p: *const *const f64, i: usize) -> [f64; 3] {
+        // SAFETY: as for `scalar`; each row holds 3 values.
+        unsafe {
+            let row = *p.add(i);
+            [*row, *row.add(1), *row.add(2)]
+        }
+    }
+
+    pub fn tag(&self, i: usize) -> Tag {
+        Atoms::int(self.raw.tag, i) as Tag
+    }
+
+    pub fn in_group(&self, i: usize) -> bool {
+        Atoms::int(self.raw.mask, i) & self.raw.groupbit != 0
+    }
+
+    pub fn has_bridges(&self, i: usize) -> bool {
+        Atoms::scalar(self.raw.nbridges, i) > 0.0
+    }
+
+    /// Whether the films of `i` and `j` reach each other (centre distance within both radii
+    /// and both film thicknesses).
+    pub fn films_touch(&self, i: usize, j: usize) -> bool {
+        let (xi, xj) = (Atoms::vector(self.raw.x, i), Atoms::vector(self.raw.x, j));
+        let (dx, dy, dz) = (xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
+        let touch = Atoms::scalar(self.raw.radius, i)
+            + Atoms::scalar(self.raw.radius, j)
+            + Atoms::scalar(self.raw.film, i)
+            + Atoms::scalar(self.raw.film, j);
+        dx * dx + dy * dy + dz * dz <= touch * touch
+    }
+
+    fn body(&self, i: usize, theta: &impl Fn(c_int) -> f64) -> Body {
+        Body {
+            tag: self.tag(i),
+            radius: Atoms::scalar(self.raw.radius, i),
+            theta: theta(Atoms::int(self.raw.atom_type, i)),
+            liquid: Atoms::scalar(self.raw.liquid, i),
+        }
+    }
+
+    /// Atoms `i` and `j` as the kernel sees them, the smaller tag first: the same rounding on
+    /// every rank that holds the pair.
+    pub fn contact(&self, i: usize, j: usize, theta: &impl Fn(c_int) -> f64) -> PairContact {
+        let (a, b) = if self.tag(i) <= self.tag(j) {
+            (i, j)
+        } else {
+            (j, i)
+        };
+        let (xa, xb) = (Atoms::vector(self.raw.x, a), Atoms::vector(self.raw.x, b));
+        let d = [xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]];
+        let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let (body_a, body_b) = (self.body(a, theta), self.body(b, theta));
+        let (va, vb) = (Atoms::vector(self.raw.v, a), Atoms::vector(self.raw.v, b));
+        let (wa, wb) = (
+            Atoms::vector(self.raw.omega, a),
+            Atoms::vector(self.raw.omega, b),
+        );
+        let (ra, rb) = (body_a.radius, body_b.radius);
+        PairContact {
+            gap: dist - ra - rb,
+            rel: Relative {
+                n: Vec3::new(d[0] / dist, d[1] / dist, d[2] / dist),
+                v: Vec3::new(va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]),
+                w_s: Vec3::new(
+                    ra * wa[0] + rb * wb[0],
+                    ra * wa[1] + rb * wb[1],
+                    ra * wa[2] + rb * wb[2],
+                ),
+            },
+            a: body_a,
+            b: body_b,
+        }
+    }
+
+    /// Adds a force and a torque to local atom `i`.
+    pub fn add(&self, i: usize, force: &Vec3, torque: &Vec3) {
+        // SAFETY: as for `scalar`; `new`'s contract gives this call the only access to f and
+        // torque.
+        unsafe {
+            let (f, t) = (*self.raw.f.add(i), *self.raw.torque.add(i));
+            for k in 0..3 {
+                *f.add(k) += force[k];
+                *t.add(k) += torque[k];
+            }
+        }
+    }
+}
+
+/// Safe reads over [`WetdemNeighbours`].
+pub struct Neighbours<'a> {
+    raw: &'a WetdemNeighbours,
+}
+
+impl<'a> Neighbours<'a> {
+    /// # Safety
+    /// The list's arrays are valid for `inum` atoms and their neighbour counts for `'a`.
+    pub unsafe fn new(raw: &'a WetdemNeighbours) -> Self {
+        Neighbours { raw }
+    }
+
+    /// Every (i, j) pair of the list, i local.
+    pub fn pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let raw = self.raw;
+        (0..raw.inum.max(0) as usize).flat_map(move |ii| {
+            // SAFETY: `new`'s contract.
+            let (i, count, row) = unsafe {
+                let i = *raw.ilist.add(ii) as usize;
+                (i, *raw.numneigh.add(i) as usize, *raw.firstneigh.add(i))
+            };
+            (0..count).map(move |jj| {
+                // SAFETY: `new`'s contract.
+                let j = unsafe { *row.add(jj) } & raw.neighmask;
+                (i, j as usize)
+            })
+        })
+    }
+}
