@@ -445,6 +445,15 @@ void FixLiquidBridge::wall_contacts() {
 
   if (static_cast<int>(closest.size()) < nlocal) closest.resize(nlocal);
   if (static_cast<int>(reached.size()) < nlocal) reached.resize(nlocal, 0);
+  // Only atoms with a wall bridge, or whose film reaches a wall, need their closest elements.
+  wall_bridged.assign(nlocal, 0);
+  const WetdemBridgeRef *bridges = NULL;
+  const int nbridged = wetdem_fix_bridges(core, &bridges);
+  for (int k = 0; k < nbridged; k++) {
+    if (!bridges[k].wall) continue;
+    const int i = atom->map(bridges[k].tag);
+    if (i >= 0 && i < nlocal) wall_bridged[i] = 1;
+  }
   WetdemWallContact c;
   WetdemWallOutcome out;
   for (size_t w = 0; w < walls.size(); w++) {
@@ -465,8 +474,8 @@ void FixLiquidBridge::wall_contacts() {
         const int i = near[k];
         if (i >= nlocal || !(mask[i] & groupbit)) continue;
         // The distance to the element's plane bounds the distance to the element from below:
-        // an atom without bridges whose film cannot reach the plane has nothing to do here.
-        if (nbridges[i] == 0.0) {
+        // an atom without wall bridges whose film cannot reach the plane has nothing to do here.
+        if (!wall_bridged[i]) {
           const double above = fabs(normal[0] * (x[i][0] - origin[0]) + normal[1] * (x[i][1] - origin[1]) +
                                     normal[2] * (x[i][2] - origin[2]));
           if (above - radius[i] > film[i] + film_w) continue;
@@ -506,7 +515,7 @@ void FixLiquidBridge::wall_contacts() {
       double d[3] = {best.point[0] - x[i][0], best.point[1] - x[i][1], best.point[2] - x[i][2]};
       const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       if (dist <= 0.0) continue;
-      if (nbridges[i] == 0.0 && best.gap > film[i] + film_w) continue;
+      if (!wall_bridged[i] && best.gap > film[i] + film_w) continue;
       c.tag = tag[i];
       c.wall = static_cast<int>(w);
       c.type = type[i];

@@ -96,6 +96,7 @@ class FixLiquidBridge : public Fix {
 
   std::vector<WallContact> closest;  // per local atom: its closest element of the current wall
   std::vector<char> reached;         // per local atom: has a candidate element of that wall
+  std::vector<char> wall_bridged;    // per local atom: holds a bridge with a wall
   std::vector<int> touched;          // atoms with reached set
 
   int exported;                      // the atom pack_exchange packed last (it leaves next)
