@@ -3,18 +3,25 @@
 //! value while the bodies overlap, and a NaN gap counts as contact); a volume `<= 0` (or a
 //! non-finite one) or an invalid pair ([`Pair::is_valid`]) gives 0.
 
-use super::{Angles, Pair, Partner};
+use super::{Pair, PairConstants, Partner};
 use std::f64::consts::PI;
 use std::fmt;
 use std::str::FromStr;
 
 /// One capillary law. Engines are generic over it so the law is chosen once per scene.
 pub trait CapillaryLaw: Copy + Send + Sync + 'static {
-    /// The force with the pair's [`Pair::angles`] at hand (engines keep them per bridge).
-    fn force_with(&self, pair: &Pair, angles: &Angles, volume: f64, gap: f64, sigma: f64) -> f64;
+    /// The force with the pair's [`Pair::constants`] at hand (engines keep them per bridge).
+    fn force_with(
+        &self,
+        pair: &Pair,
+        constants: &PairConstants,
+        volume: f64,
+        gap: f64,
+        sigma: f64,
+    ) -> f64;
 
     fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64 {
-        self.force_with(pair, &pair.angles(), volume, gap, sigma)
+        self.force_with(pair, &pair.constants(), volume, gap, sigma)
     }
 
     /// Whether the law is used inside the range it was derived or fitted for; outside it the
@@ -60,22 +67,23 @@ impl Rabinovich {
     /// spheres, `V = pi r_i (d^2 + 2 S d)` against a plane, in the quotient form that avoids the
     /// cancellation of `-S + sqrt(S^2 + ...)` at large gaps. 0 for volume <= 0.
     pub fn immersion_depth(pair: &Pair, volume: f64, gap: f64) -> f64 {
-        Rabinovich::immersion_depth_at(pair, pair.r_h(), volume, gap)
+        Rabinovich::immersion_depth_with(pair, &pair.constants(), volume, gap)
     }
 
-    /// [`Rabinovich::immersion_depth`] with the pair's `R_h` already at hand.
-    fn immersion_depth_at(pair: &Pair, r: f64, volume: f64, gap: f64) -> f64 {
+    /// [`Rabinovich::immersion_depth`] with the pair's constants at hand: only multiplications
+    /// before the square root, which with the divisions after it makes the force's critical path.
+    fn immersion_depth_with(pair: &Pair, c: &PairConstants, volume: f64, gap: f64) -> f64 {
         if volume.is_nan() || volume <= 0.0 {
             return 0.0;
         }
         let s = contact_gap(gap);
         match pair.partner {
             Partner::Sphere { .. } => {
-                let a = volume / (2.0 * PI * r);
+                let a = volume * c.inv_r_h * (0.5 / PI);
                 a / (0.5 * s + (0.25 * s * s + a).sqrt())
             }
             Partner::Wall => {
-                let a = volume / (PI * r);
+                let a = volume * c.inv_r_h * (1.0 / PI);
                 a / (s + (s * s + a).sqrt())
             }
         }
@@ -83,34 +91,29 @@ impl Rabinovich {
 }
 
 impl CapillaryLaw for Rabinovich {
-    fn force_with(&self, pair: &Pair, angles: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, c: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }
         let s = contact_gap(gap);
-        let r = pair.r_h();
-        let d = Rabinovich::immersion_depth_at(pair, r, volume, s);
-        let cos_sum = angles.cos_sum;
+        let r = c.r_h;
+        let d = Rabinovich::immersion_depth_with(pair, c, volume, s);
         // `1 + S/(2d)` (spheres) and `1 + S/d` (plane) written as d/(d + S/2), d/(d + S).
         let (scale, s_eff) = match pair.partner {
-            Partner::Sphere { .. } => (PI * sigma * r * cos_sum, 0.5 * s),
-            Partner::Wall => (2.0 * PI * sigma * r * cos_sum, s),
+            Partner::Sphere { .. } => (PI * sigma * r * c.cos_sum, 0.5 * s),
+            Partner::Wall => (2.0 * PI * sigma * r * c.cos_sum, s),
         };
         let d_first = if self.small_gap {
-            Rabinovich::immersion_depth_at(pair, r, volume, 0.0)
+            Rabinovich::immersion_depth_with(pair, c, volume, 0.0)
         } else {
             d
         };
-        let phi = (2.0 * d / r).sqrt();
+        let phi = (2.0 * d * c.inv_r_h).sqrt();
         // sin(theta_m + phi) expanded: the angles' part is the bridge's, only phi is this step's.
         let (sin_phi, cos_phi) = phi.sin_cos();
         let meniscus = scale * d_first / (d_first + s_eff);
-        let tension = 2.0
-            * PI
-            * sigma
-            * r
-            * sin_phi
-            * (angles.sin_mean * cos_phi + angles.cos_mean * sin_phi);
+        let tension =
+            2.0 * PI * sigma * r * sin_phi * (c.sin_mean * cos_phi + c.cos_mean * sin_phi);
         meniscus + tension
     }
 }
@@ -135,7 +138,7 @@ impl CapillaryLaw for WillettFull {
     /// Clamps (active only outside the fit range): V* below 1e-9 is evaluated at 1e-9; where
     /// the fit's f2 turns negative the force would grow with the gap, so it is capped at its
     /// contact value `2 pi R sigma exp(f1)`; the inner exponent is bounded to stay finite.
-    fn force_with(&self, pair: &Pair, _: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, _: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }
@@ -176,13 +179,13 @@ impl CapillaryLaw for WillettFull {
 }
 
 impl CapillaryLaw for WillettSimple {
-    fn force_with(&self, pair: &Pair, angles: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, c: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }
         let r = pair.sphere_equivalent_radius();
         let sp = half_gap_plus(contact_gap(gap), r, volume);
-        2.0 * PI * r * sigma * angles.cos_mean / (1.0 + 2.1 * sp + 10.0 * sp * sp)
+        2.0 * PI * r * sigma * c.cos_mean / (1.0 + 2.1 * sp + 10.0 * sp * sp)
     }
 }
 
@@ -239,7 +242,7 @@ impl WeigertRipperger {
 impl CapillaryLaw for WeigertRipperger {
     /// The half-filling angle is capped at 90 deg; see [`WeigertRipperger::toroid_force`] for
     /// the toroid's clamps.
-    fn force_with(&self, pair: &Pair, _: &Angles, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(&self, pair: &Pair, _: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }

@@ -73,16 +73,24 @@ pub enum Partner {
     Wall,
 }
 
-/// The trigonometry of a pair's contact angles ([`Pair::angles`]): constant over a bridge's
-/// life, so engines compute it once per bridge and hand it to
-/// [`CapillaryLaw::force_with`](capillary::CapillaryLaw::force_with).
+/// What the bridge laws derive from a pair alone, at every step ([`Pair::constants`]): the
+/// angles' trigonometry, R_h and R* with their inverses. Constant over a bridge's life, so
+/// engines compute it once per bridge and hand it to
+/// [`CapillaryLaw::force_with`](capillary::CapillaryLaw::force_with) and
+/// [`Viscous::force_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Angles {
+pub struct PairConstants {
     /// `cos theta_i + cos theta_j`
     pub cos_sum: f64,
     /// Sine and cosine of the mean angle `(theta_i + theta_j)/2`.
     pub sin_mean: f64,
     pub cos_mean: f64,
+    /// [`Pair::r_h`] and `1 / R_h`.
+    pub r_h: f64,
+    pub inv_r_h: f64,
+    /// [`Pair::r_star`] and `1 / R*`.
+    pub r_star: f64,
+    pub inv_r_star: f64,
 }
 
 /// The two bodies of one bridge. `theta_j` is the wall's contact angle for walls.
@@ -165,13 +173,18 @@ impl Pair {
         0.5 * (self.theta_i + self.theta_j)
     }
 
-    /// The trigonometry of the contact angles, which the capillary laws need at every step.
-    pub fn angles(&self) -> Angles {
+    /// The pair's [`PairConstants`].
+    pub fn constants(&self) -> PairConstants {
         let (sin_mean, cos_mean) = self.theta_mean().sin_cos();
-        Angles {
+        let (r_h, r_star) = (self.r_h(), self.r_star());
+        PairConstants {
             cos_sum: self.theta_i.cos() + self.theta_j.cos(),
             sin_mean,
             cos_mean,
+            r_h,
+            inv_r_h: 1.0 / r_h,
+            r_star,
+            inv_r_star: 1.0 / r_star,
         }
     }
 

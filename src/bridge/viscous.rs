@@ -2,7 +2,7 @@
 //! `S + S_min`, `S_min = s_min_factor R*`, so the lubrication singularity at contact stays
 //! finite; overlaps (gap < 0) are evaluated at gap 0.
 
-use super::{Pair, Partner, Vec3};
+use super::{Pair, PairConstants, Partner, Vec3};
 use std::f64::consts::PI;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,9 +94,8 @@ impl Default for Viscous {
     }
 }
 
-/// Goldman's sliding coefficient `8/15 ln(R*/S) + 0.9588`, clamped at zero where it would turn
-/// negative (S > 6 R*).
-/// Goldman's sliding coefficient, from `ln(R*/S)`.
+/// Goldman's sliding coefficient `8/15 ln(R*/S) + 0.9588` from `ln(R*/S)`, clamped at zero
+/// where it would turn negative (S > 6 R*).
 fn sliding_coefficient(ln_r_over_s: f64) -> f64 {
     (8.0 / 15.0 * ln_r_over_s + 0.9588).max(0.0)
 }
@@ -108,28 +107,43 @@ impl Viscous {
             && (self.normal != NormalViscous::Off || self.tangential != TangentialViscous::Off)
     }
 
-    pub fn s_min(&self, pair: &Pair) -> f64 {
-        self.s_min_factor.max(0.0) * pair.r_star()
+    /// `S_min` for a pair of this R*.
+    pub fn s_min(&self, r_star: f64) -> f64 {
+        self.s_min_factor.max(0.0) * r_star
     }
 
     pub fn force(&self, pair: &Pair, volume: f64, gap: f64, rel: &Relative) -> ViscousForce {
+        self.force_with(pair, &pair.constants(), volume, gap, rel)
+    }
+
+    /// [`Viscous::force`] with the pair's constants at hand (engines keep them per bridge):
+    /// one division by the gap, the rest products.
+    pub fn force_with(
+        &self,
+        pair: &Pair,
+        c: &PairConstants,
+        volume: f64,
+        gap: f64,
+        rel: &Relative,
+    ) -> ViscousForce {
         if volume.is_nan() || volume <= 0.0 || !self.is_active() || !pair.is_valid() {
             return ViscousForce::ZERO;
         }
-        let r_star = pair.r_star();
-        let s = gap.max(0.0) + self.s_min(pair);
+        let r_star = c.r_star;
+        let s = gap.max(0.0) + self.s_min(r_star);
         if s.is_nan() || s <= 0.0 || r_star.is_nan() || r_star <= 0.0 {
             return ViscousForce::ZERO;
         }
+        let inv_s = 1.0 / s;
         let n = rel.n;
         let v_n = rel.v.dot(&n) * n;
         let normal = match self.normal {
             NormalViscous::Off => Vec3::zeros(),
             NormalViscous::Pitois => {
-                let x = 1.0 - 1.0 / (1.0 + volume / (PI * r_star * s * s)).sqrt();
-                -6.0 * PI * self.eta * r_star * r_star / s * x * x * v_n
+                let x = 1.0 - 1.0 / (1.0 + volume * c.inv_r_star * inv_s * inv_s / PI).sqrt();
+                -6.0 * PI * self.eta * r_star * r_star * inv_s * x * x * v_n
             }
-            NormalViscous::AdamsPerchard => -6.0 * PI * self.eta * r_star * r_star / s * v_n,
+            NormalViscous::AdamsPerchard => -6.0 * PI * self.eta * r_star * r_star * inv_s * v_n,
         };
         let v_t = rel.v - v_n;
         let roll = rel.w_s.cross(&n);
@@ -137,7 +151,7 @@ impl Viscous {
         let tangential = match self.tangential {
             TangentialViscous::Off => Vec3::zeros(),
             TangentialViscous::Goldman => {
-                let ln_r_over_s = (r_star / s).ln();
+                let ln_r_over_s = (r_star * inv_s).ln();
                 let slide = -scale * sliding_coefficient(ln_r_over_s) * v_t;
                 let rolling = if s < 0.1 * r_star {
                     scale * (2.0 / 15.0 * ln_r_over_s - 0.2526).max(0.0)
@@ -148,7 +162,7 @@ impl Viscous {
                 slide - rolling * roll
             }
             TangentialViscous::Simple => {
-                -scale * sliding_coefficient((r_star / s).ln()) * (v_t + roll)
+                -scale * sliding_coefficient((r_star * inv_s).ln()) * (v_t + roll)
             }
         };
         let r_j = match pair.partner {

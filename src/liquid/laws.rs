@@ -6,7 +6,7 @@ use super::Liquid;
 use crate::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_sphere_volumes};
 use crate::bridge::rupture::capillary_number;
 use crate::bridge::{
-    film, Angles, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair,
+    film, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, PairConstants,
     Relative, Rupture, Vec3, Viscous,
 };
 
@@ -128,14 +128,14 @@ impl<C: CapillaryLaw> LawSet<C> {
     fn act(
         &self,
         pair: &Pair,
-        angles: &Angles,
+        constants: &PairConstants,
         volume: f64,
         gap: f64,
         rel: &Relative,
     ) -> BridgeForce {
         let capillary = self
             .capillary
-            .force_with(pair, angles, volume, gap, self.sigma);
+            .force_with(pair, constants, volume, gap, self.sigma);
         let mut out = BridgeForce {
             force_a: capillary * rel.n,
             torque_a: Vec3::zeros(),
@@ -143,7 +143,7 @@ impl<C: CapillaryLaw> LawSet<C> {
             capillary,
         };
         if let Some(viscous) = &self.viscous {
-            let v = viscous.force(pair, volume, gap, rel);
+            let v = viscous.force_with(pair, constants, volume, gap, rel);
             out.force_a += v.force_i;
             out.torque_a = v.torque_i;
             out.torque_b = v.torque_j;
@@ -288,8 +288,8 @@ impl<C: CapillaryLaw> LawSet<C> {
         None
     }
 
-    /// The bridge of `key`, stamped as presented this step, with its constants: the angles'
-    /// trigonometry, and its rupture gap when that does not depend on the relative speed.
+    /// The bridge of `key`, stamped as presented this step, with its constants: the pair's
+    /// (angles' trigonometry, R_h), and its rupture gap when that does not depend on the relative speed.
     fn lookup<'l>(
         &self,
         liquid: &'l Liquid,
@@ -299,7 +299,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         liquid
             .bridges
             .present(key, liquid.presenting_stamp(), |b| BridgeConstants {
-                angles: pair.angles(),
+                pair: pair.constants(),
                 static_gap: (!self.rupture.dynamic).then(|| self.rupture.gap(pair, b.volume, 0.0)),
             })
     }
@@ -329,7 +329,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         if let BridgeKey::Wall(..) = key {
             events.held_on_walls.push((key, element));
         }
-        Some(self.act(pair, &constants.angles, bridge.volume, gap, rel))
+        Some(self.act(pair, &constants.pair, bridge.volume, gap, rel))
     }
 
     #[allow(clippy::too_many_arguments)]

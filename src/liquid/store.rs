@@ -2,7 +2,7 @@
 //! that moves all bridges of one particle between MPI ranks or into a restart file.
 
 use crate::bridge::transfer::{TransferPartner, TransferShape};
-use crate::bridge::Angles;
+use crate::bridge::PairConstants;
 use std::collections::{BTreeMap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -184,7 +184,7 @@ pub enum PackError {
 /// neither its volume nor its partners change: computed by the first pair call presenting it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct BridgeConstants {
-    pub angles: Angles,
+    pub pair: PairConstants,
     /// The rupture gap when it does not depend on the relative speed.
     pub static_gap: Option<f64>,
 }
