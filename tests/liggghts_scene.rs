@@ -96,6 +96,29 @@ mod scene {
         );
     }
 
+    /// The benchmark's variants of the fix: bridges between spheres only, the ledger balanced.
+    #[test]
+    fn benchmark_variants_without_wall_bridges_conserve_liquid() {
+        for model in ["wetdem_nowalls", "wetdem_easolike"] {
+            let dir = tempfile::tempdir().unwrap();
+            let out = run_ok(
+                dir.path(),
+                "wet_box.in",
+                1,
+                &[
+                    ("model", model.into()),
+                    ("steps", STEPS.into()),
+                    ("dumpevery", "100000".into()),
+                    ("out", dir.path().display().to_string()),
+                ],
+            );
+            let rows = check_ledger(&out);
+            let last = rows.last().unwrap();
+            assert!(last[3] > 50.0, "{model}: too few bridges: {last:?}");
+            assert_eq!(last[4], 0.0, "{model}: wall bridges without walls");
+        }
+    }
+
     /// The fix stops the run when a bridge loses its partner without rupturing: with a reach of
     /// 1 (contact) and a 10 um skin the wet scene's wall bridges stretch past the walls'
     /// neighbour lists.
