@@ -5,6 +5,7 @@ use criterion::measurement::WallTime;
 use criterion::{
     black_box, criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput,
 };
+use wetdem::bridge::transfer::TransferShape;
 use wetdem::bridge::*;
 
 struct Combined<'a, 'b> {
@@ -148,7 +149,7 @@ fn liquid_step(criterion: &mut Criterion) {
             for k in 0..N as usize {
                 laws.particles(&liquid, &bodies[k], &bodies[k + 1], 0.0, &rel, &mut events);
             }
-            liquid.finish_step(events, &|_: &Shape, _: f64| 0.5, Unvisited::Keep);
+            liquid.finish_step(events, &|_: &TransferShape, _: f64| 0.5, Unvisited::Keep);
             assert_eq!(liquid.bridges.len(), N as usize);
             let mut group = self.0.benchmark_group("liquid");
             group.throughput(Throughput::Elements(N));
@@ -184,7 +185,7 @@ fn liquid_step(criterion: &mut Criterion) {
                             &mut events,
                         );
                     }
-                    liquid.finish_step(events, &|_: &Shape, _: f64| 0.5, Unvisited::Rupture)
+                    liquid.finish_step(events, &|_: &TransferShape, _: f64| 0.5, Unvisited::Rupture)
                 })
             });
             group.finish();

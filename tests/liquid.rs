@@ -3,6 +3,7 @@
 //! used for MPI migration and restarts, and the kernel against the bridge laws it calls.
 
 use wetdem::bridge::formation::sphere_sphere_volumes;
+use wetdem::bridge::transfer::{TransferPartner, TransferShape};
 use wetdem::bridge::*;
 use wetdem::liquid::*;
 
@@ -23,7 +24,7 @@ impl Rng {
     }
 }
 
-fn transfer(shape: &Shape, v_star: f64) -> f64 {
+fn transfer(shape: &TransferShape, v_star: f64) -> f64 {
     // Any ratio in [0, 1] that depends on the shape tests the bookkeeping.
     (0.35 + 0.3 * v_star.min(1.0) + 0.1 * shape.theta_i - 0.05 * shape.ratio.min(2.0))
         .clamp(0.0, 1.0)
@@ -391,8 +392,8 @@ fn kernel_forces_are_the_bridge_laws() {
             // Seen from the smaller tag (b).
             assert_eq!(
                 bridge.shape,
-                Shape {
-                    partner: Counterpart::Sphere,
+                TransferShape {
+                    partner: TransferPartner::Sphere,
                     ratio: 0.5,
                     theta_i: 0.4,
                     theta_j: 0.2
@@ -512,8 +513,8 @@ fn dry_viscosity_leaves_only_capillary_and_walls_follow_the_closest_element() {
 #[test]
 fn packing_round_trips_and_rejects_bad_buffers() {
     let mut store = BridgeStore::default();
-    let shape = |k: f64| Shape {
-        partner: Counterpart::Wire,
+    let shape = |k: f64| TransferShape {
+        partner: TransferPartner::Wire,
         ratio: 0.1 * k,
         theta_i: 0.2,
         theta_j: 0.3,
@@ -577,6 +578,13 @@ fn packing_round_trips_and_rejects_bad_buffers() {
     bad[1 + 3] = f64::NAN;
     let err = fresh.insert_packed(&bad).unwrap_err();
     assert!(err.to_string().contains("volume"), "{err}");
+    // A record of the older layout, whose last field was R_h (metres, far above a volume).
+    let mut old_layout = moved.clone();
+    old_layout[1 + PACKED_BRIDGE_LEN - 1] = 1e-4;
+    assert!(matches!(
+        fresh.insert_packed(&old_layout),
+        Err(PackError::Share { index: 0, .. })
+    ));
     assert!(fresh.is_empty(), "nothing half-inserted");
 }
 
@@ -749,7 +757,7 @@ fn transfer_sees_the_v_star_of_its_geometry() {
             laws.wall(&liquid, &p, &large, 0.0, &rel, &mut events);
             // The ratio is fixed when the bridges form, from their final volumes.
             let seen = std::cell::RefCell::new(Vec::new());
-            let record = |shape: &Shape, v_star: f64| {
+            let record = |shape: &TransferShape, v_star: f64| {
                 seen.borrow_mut().push((shape.partner, shape.ratio, v_star));
                 0.5
             };
@@ -768,11 +776,11 @@ fn transfer_sees_the_v_star_of_its_geometry() {
             let r_h_wire = 2.0 * 1e-3 * r_w / (1e-3 + r_w);
             assert_eq!(seen.len(), 2);
             let (partner, ratio, v) = seen[0];
-            assert_eq!(partner, Counterpart::Wire);
+            assert_eq!(partner, TransferPartner::Wire);
             assert!((ratio - 0.2).abs() < 1e-15);
             assert!((v - v_wire / r_h_wire.powi(3)).abs() <= 1e-14 * v);
             let (partner, _, v) = seen[1];
-            assert_eq!(partner, Counterpart::LargeWall);
+            assert_eq!(partner, TransferPartner::LargeWall);
             assert!((v - v_plate / 1e-9).abs() <= 1e-14 * v);
         }
     }
@@ -927,8 +935,8 @@ fn newton_off_ranks_sharing_walls_match_one_store() {
 /// `Unvisited::Keep` counts the bridges no pair presented instead of rupturing them.
 #[test]
 fn retain_drops_foreign_bridges_and_keep_counts_unvisited() {
-    let shape = Shape {
-        partner: Counterpart::Sphere,
+    let shape = TransferShape {
+        partner: TransferPartner::Sphere,
         ratio: 1.0,
         theta_i: 0.0,
         theta_j: 0.0,

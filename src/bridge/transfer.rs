@@ -57,6 +57,17 @@ pub const TABLE_V_STAR_MAX: f64 = 0.5;
 const V_STAR_LIMIT: f64 = 1e-9;
 
 impl TransferShape {
+    /// The R_h that `V*` refers to, given particle i's radius: the pair's for a sphere or a
+    /// wire (the wire is the second sphere of the transfer geometry), `r_i` for a large wall.
+    pub fn r_h(&self, r_i: f64) -> f64 {
+        match self.partner {
+            TransferPartner::Sphere | TransferPartner::Wire => {
+                2.0 * r_i * self.ratio / (1.0 + self.ratio)
+            }
+            TransferPartner::LargeWall => r_i,
+        }
+    }
+
     fn validate(&self) -> Result<(), TransferError> {
         let bad = |m: String| Err(TransferError::InvalidInput(m));
         if self.partner != TransferPartner::LargeWall

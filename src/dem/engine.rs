@@ -547,6 +547,24 @@ impl Engine {
                     // Closest element of the wall being scanned, for its bridge: (wall, element,
                     // offset from the element to the centre).
                     let mut closest: Option<(usize, usize, Vec3)> = None;
+                    let wall_bridge = |(w, e, offset): (usize, usize, Vec3),
+                                       events: &mut P::Events,
+                                       force: &mut Vec3,
+                                       torque: &mut Vec3| {
+                        let v_rel = v[i] - motion[walls.walls[w].group].1;
+                        bridge_to_wall(
+                            pass,
+                            &body_i,
+                            w,
+                            e,
+                            offset,
+                            v_rel,
+                            omega[i] * ri,
+                            events,
+                            force,
+                            torque,
+                        );
+                    };
                     for &e in &candidates[i] {
                         let e = e as usize;
                         let w = walls.elements[e].wall as usize;
@@ -554,20 +572,8 @@ impl Engine {
                         let (disp, vel) = motion[wall.group];
                         let q = x[i] - disp;
                         if P::WET {
-                            if let Some((cw, ce, offset)) = closest.filter(|c| c.0 != w) {
-                                let wv = motion[walls.walls[cw].group].1;
-                                bridge_to_wall(
-                                    pass,
-                                    &body_i,
-                                    cw,
-                                    ce,
-                                    offset,
-                                    v[i] - wv,
-                                    omega[i] * ri,
-                                    &mut events,
-                                    &mut sum_f,
-                                    &mut sum_t,
-                                );
+                            if let Some(c) = closest.filter(|c| c.0 != w) {
+                                wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
                                 closest = None;
                             }
                             let offset = q - walls.closest_point(e, &q);
@@ -608,20 +614,8 @@ impl Engine {
                         sum_t += re.torque;
                         book.current.push((who, h));
                     }
-                    if let Some((cw, ce, offset)) = closest {
-                        let wv = motion[walls.walls[cw].group].1;
-                        bridge_to_wall(
-                            pass,
-                            &body_i,
-                            cw,
-                            ce,
-                            offset,
-                            v[i] - wv,
-                            omega[i] * ri,
-                            &mut events,
-                            &mut sum_f,
-                            &mut sum_t,
-                        );
+                    if let Some(c) = closest {
+                        wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
                     }
                     *f = sum_f;
                     *t = sum_t;

@@ -318,18 +318,27 @@ impl WetdemFix {
         theta_of(&self.theta, atom_type)
     }
 
+    /// What a particle pass uses at once: the store (read), the kernel, the step's events, and
+    /// the contact angle of an atom type.
+    fn pass_parts(
+        &mut self,
+    ) -> (
+        &Liquid,
+        &dyn Kernel,
+        &mut StepEvents,
+        impl Fn(c_int) -> f64 + '_,
+    ) {
+        let theta = &self.theta;
+        (&self.liquid, &*self.kernel, &mut self.events, move |t| {
+            theta_of(theta, t)
+        })
+    }
+
     /// Every particle bridge of this rank, in key order: held (its forces added to the local
     /// atoms of the pair) or ruptured. A bridge whose partner is not on this rank is left
     /// unpresented: [`WetdemFix::finish_step`] counts it as lost.
     fn pair_bridges(&mut self, atoms: &Atoms) {
-        let WetdemFix {
-            liquid,
-            kernel,
-            events,
-            theta,
-            ..
-        } = self;
-        let theta = |t: c_int| theta_of(theta, t);
+        let (liquid, kernel, events, theta) = self.pass_parts();
         let nlocal = atoms.nlocal();
         for (key, _) in liquid.bridges.liquid_in_key_order() {
             // Particle pairs come first in key order.
@@ -360,14 +369,7 @@ impl WetdemFix {
     /// Pairs of the neighbour list whose films touch and that hold no bridge: possible new
     /// bridges.
     fn pair_formations(&mut self, atoms: &Atoms, neighbours: &Neighbours) {
-        let WetdemFix {
-            liquid,
-            kernel,
-            events,
-            theta,
-            ..
-        } = self;
-        let theta = |t: c_int| theta_of(theta, t);
+        let (liquid, kernel, events, theta) = self.pass_parts();
         for (i, j) in neighbours.pairs() {
             if !atoms.in_group(i) || !atoms.in_group(j) || !atoms.films_touch(i, j) {
                 continue;

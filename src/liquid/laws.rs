@@ -1,10 +1,11 @@
 //! The law set of a scene and the per-bridge kernel: form, act or rupture.
 
 use super::step::{Formation, StepEvents};
-use super::store::{Bridge, BridgeConstants, BridgeKey, Counterpart, Shape, Tag, WallId};
+use super::store::{Bridge, BridgeConstants, BridgeKey, Tag, WallId};
 use super::Liquid;
 use crate::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_sphere_volumes};
 use crate::bridge::rupture::capillary_number;
+use crate::bridge::transfer::{TransferPartner, TransferShape};
 use crate::bridge::{
     film, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, PairConstants,
     Relative, Rupture, Vec3, Viscous,
@@ -202,8 +203,8 @@ impl<C: CapillaryLaw> LawSet<C> {
         } else {
             (b, a, give_b, give_a)
         };
-        let shape = Shape {
-            partner: Counterpart::Sphere,
+        let shape = TransferShape {
+            partner: TransferPartner::Sphere,
             ratio: second.radius / first.radius,
             theta_i: first.theta,
             theta_j: second.theta,
@@ -257,16 +258,16 @@ impl<C: CapillaryLaw> LawSet<C> {
         let ((give_p, give_w), partner, ratio) = match site.size {
             WallSize::Large => (
                 large_wall_volumes(p.radius, p.liquid, film_w),
-                Counterpart::LargeWall,
+                TransferPartner::LargeWall,
                 0.0,
             ),
             WallSize::Wire { radius } => (
                 small_wall_volumes(p.radius, p.liquid, radius, film_w),
-                Counterpart::Wire,
+                TransferPartner::Wire,
                 radius / p.radius,
             ),
         };
-        let shape = Shape {
+        let shape = TransferShape {
             partner,
             ratio,
             theta_i: p.theta,
@@ -341,7 +342,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         rel: &Relative,
         given: [f64; 2],
         holdings: [f64; 2],
-        shape: Shape,
+        shape: TransferShape,
         r_first: f64,
         element: u64,
         events: &mut StepEvents,

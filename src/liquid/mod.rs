@@ -25,7 +25,7 @@
 //! New bridges act from the step after they form. A bridge ruptures in the first step its gap
 //! exceeds the rupture gap; its liquid goes `T_i V` to the first particle (smaller tag) and
 //! the rest to the partner, `T_i` from the [`TransferRatio`] when the bridge forms
-//! ([`Bridge::first_share`]; a closure `Fn(&Shape, v_star) -> f64` works). Results are independent of pair order and thread
+//! ([`Bridge::first_share`]; a closure `Fn(&TransferShape, v_star) -> f64` works). Results are independent of pair order and thread
 //! split: `finish_step` sorts by key and sums in that order.
 //!
 //! Conservation: [`Liquid::ledger`] with the engine's particle total gives particles + walls
@@ -63,8 +63,7 @@ pub use step::{
     WallChange,
 };
 pub use store::{
-    Bridge, BridgeKey, BridgeLiquid, BridgeStore, Counterpart, PackError, Shape, Tag, WallId,
-    PACKED_BRIDGE_LEN,
+    Bridge, BridgeKey, BridgeLiquid, BridgeStore, PackError, Tag, WallId, PACKED_BRIDGE_LEN,
 };
 
 /// The liquid held by one wall (mesh), spread over its area.

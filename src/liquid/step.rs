@@ -3,20 +3,20 @@
 //! then applies everything at once, in key order, so the result depends neither on the order
 //! pairs were visited nor on how the events were split over threads.
 
-use super::store::{Bridge, BridgeKey, Shape, Tag, WallId};
+use super::store::{Bridge, BridgeKey, Tag, WallId};
 use super::Liquid;
-use crate::bridge::transfer::TransferTables;
+use crate::bridge::transfer::{TransferShape, TransferTables};
 use std::collections::BTreeMap;
 
 /// The share `T_i` of a rupturing bridge's volume that goes to its first particle (the smaller
 /// tag, or the particle of a wall bridge), given the bridge shape and `V* = V/R_h^3` with
-/// R_h from [`Shape::r_h`] (a wire counts as the second sphere).
+/// R_h from [`TransferShape::r_h`] (a wire counts as the second sphere).
 pub trait TransferRatio {
-    fn ratio(&self, shape: &Shape, v_star: f64) -> f64;
+    fn ratio(&self, shape: &TransferShape, v_star: f64) -> f64;
 }
 
-impl<F: Fn(&Shape, f64) -> f64> TransferRatio for F {
-    fn ratio(&self, shape: &Shape, v_star: f64) -> f64 {
+impl<F: Fn(&TransferShape, f64) -> f64> TransferRatio for F {
+    fn ratio(&self, shape: &TransferShape, v_star: f64) -> f64 {
         self(shape, v_star)
     }
 }
@@ -24,8 +24,8 @@ impl<F: Fn(&Shape, f64) -> f64> TransferRatio for F {
 /// A shape without a solution gives NaN: the step counts it in
 /// [`StepOutcome::transfer_clamped`] and splits that bridge equally.
 impl TransferRatio for TransferTables {
-    fn ratio(&self, shape: &Shape, v_star: f64) -> f64 {
-        TransferTables::ratio(self, &shape.transfer_shape(), v_star).unwrap_or(f64::NAN)
+    fn ratio(&self, shape: &TransferShape, v_star: f64) -> f64 {
+        TransferTables::ratio(self, shape, v_star).unwrap_or(f64::NAN)
     }
 }
 
@@ -37,7 +37,7 @@ pub(crate) struct Formation {
     pub given: [f64; 2],
     /// The givers' holdings at the start of the step.
     pub holdings: [f64; 2],
-    pub shape: Shape,
+    pub shape: TransferShape,
     pub element: u64,
     pub r_h: f64,
 }

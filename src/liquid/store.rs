@@ -90,54 +90,6 @@ impl BridgeKey {
     }
 }
 
-/// What the partner of particle i is, for the transfer ratio (mirrors the transfer-ratio
-/// solver's partner kinds).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Counterpart {
-    Sphere,
-    /// A wall element larger than the particle: a plane.
-    LargeWall,
-    /// A wall element smaller than the particle, e.g. a screen wire.
-    Wire,
-}
-
-/// The bridge's shape as the transfer ratio needs it, seen from the key's first particle i:
-/// `ratio` is `r_j/r_i` (sphere), `r_wire/r_i` (wire), 0 for a large wall (unused there).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Shape {
-    pub partner: Counterpart,
-    pub ratio: f64,
-    pub theta_i: f64,
-    pub theta_j: f64,
-}
-
-impl Shape {
-    /// The same shape in the transfer-ratio solver's terms.
-    pub fn transfer_shape(&self) -> TransferShape {
-        let partner = match self.partner {
-            Counterpart::Sphere => TransferPartner::Sphere,
-            Counterpart::LargeWall => TransferPartner::LargeWall,
-            Counterpart::Wire => TransferPartner::Wire,
-        };
-        TransferShape {
-            partner,
-            ratio: self.ratio,
-            theta_i: self.theta_i,
-            theta_j: self.theta_j,
-        }
-    }
-
-    /// The R_h that `V*` refers to for the transfer ratio, given particle i's radius: the pair's
-    /// for a sphere or a wire (the wire is the second sphere of the transfer geometry), `r_i`
-    /// for a large wall.
-    pub fn r_h(&self, r_i: f64) -> f64 {
-        match self.partner {
-            Counterpart::Sphere | Counterpart::Wire => 2.0 * r_i * self.ratio / (1.0 + self.ratio),
-            Counterpart::LargeWall => r_i,
-        }
-    }
-}
-
 /// One live bridge.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bridge {
@@ -145,7 +97,7 @@ pub struct Bridge {
     /// The wall element the bridge currently sits on (0 for particle pairs); it follows the
     /// particle's closest element.
     pub element: u64,
-    pub shape: Shape,
+    pub shape: TransferShape,
     /// `T_i V`: what the key's first particle gets back when the bridge ruptures, the rest going
     /// to its partner. Fixed at formation: neither the volume nor the shape changes over a
     /// bridge's life, so it is also the split "as if it ruptured now".
@@ -177,6 +129,15 @@ pub enum PackError {
         index: usize,
         field: &'static str,
         value: f64,
+    },
+    /// Also what a record written before the share was packed looks like.
+    #[error(
+        "packed bridge {index}: its first partner's share {share} exceeds its volume {volume}"
+    )]
+    Share {
+        index: usize,
+        share: f64,
+        volume: f64,
     },
 }
 
@@ -396,9 +357,9 @@ impl BridgeStore {
                 BridgeKey::Wall(a, w) => (1.0, a, w as u64),
             };
             let partner = match b.shape.partner {
-                Counterpart::Sphere => 0.0,
-                Counterpart::LargeWall => 1.0,
-                Counterpart::Wire => 2.0,
+                TransferPartner::Sphere => 0.0,
+                TransferPartner::LargeWall => 1.0,
+                TransferPartner::Wire => 2.0,
             };
             buffer.extend_from_slice(&[
                 kind,
@@ -463,11 +424,11 @@ fn unpack(buffer: &[f64]) -> Result<(Vec<(BridgeKey, Bridge)>, usize), PackError
             });
         };
         let partner = if v[5] == 0.0 {
-            Counterpart::Sphere
+            TransferPartner::Sphere
         } else if v[5] == 1.0 {
-            Counterpart::LargeWall
+            TransferPartner::LargeWall
         } else if v[5] == 2.0 {
-            Counterpart::Wire
+            TransferPartner::Wire
         } else {
             return Err(PackError::Code {
                 index,
@@ -490,12 +451,19 @@ fn unpack(buffer: &[f64]) -> Result<(Vec<(BridgeKey, Bridge)>, usize), PackError
                 });
             }
         }
+        if v[9] > v[3] {
+            return Err(PackError::Share {
+                index,
+                share: v[9],
+                volume: v[3],
+            });
+        }
         out.push((
             key,
             Bridge {
                 volume: v[3],
                 element: v[4].to_bits(),
-                shape: Shape {
+                shape: TransferShape {
                     partner,
                     ratio: v[6],
                     theta_i: v[7],
