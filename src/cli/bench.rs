@@ -4,6 +4,7 @@
 use super::CliResult;
 use std::path::PathBuf;
 use std::time::Instant;
+use wetdem::dem::engine::EngineError;
 use wetdem::dem::scene::{Scene, BUILTIN, BUILTIN_NAME};
 
 #[derive(clap::Args)]
@@ -43,11 +44,14 @@ pub fn run(args: Args) -> CliResult {
         for threads in [1, 2] {
             engine.set_threads(threads)?;
             let started = Instant::now();
-            let mut particle_steps = 0u64;
-            for _ in 0..args.steps {
-                particle_steps += engine.particles.len() as u64;
-                engine.advance()?;
-            }
+            let particle_steps = engine.on_pool(|engine| {
+                let mut particle_steps = 0u64;
+                for _ in 0..args.steps {
+                    particle_steps += engine.particles.len() as u64;
+                    engine.advance()?;
+                }
+                Ok::<u64, EngineError>(particle_steps)
+            })?;
             let rate = particle_steps as f64 / started.elapsed().as_secs_f64();
             eprintln!(
                 "bench: {liquid}, {threads} thread(s): {} particles, {rate:.3e} particle-steps/s",

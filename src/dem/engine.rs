@@ -17,6 +17,7 @@ use crate::liquid::{
 };
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// Particles per parallel job in loops of a few operations per particle (integration): below
 /// this, waking a second thread costs more than it saves.
@@ -139,7 +140,7 @@ pub struct Engine {
     x_at_build: Vec<Vec3>,
     walls_at_build: Vec<Vec3>,
     walls_active_at_build: Vec<bool>,
-    pool: rayon::ThreadPool,
+    pool: Arc<rayon::ThreadPool>,
     /// Liquid state; `None` for a dry scene, which then computes nothing of it.
     pub wet: Option<Wet>,
     /// Particle index by id (`u32::MAX` once collected).
@@ -167,10 +168,12 @@ impl Engine {
         wet: Option<Wet>,
     ) -> Result<Self, EngineError> {
         walls.index();
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(settings.threads.max(1))
-            .build()
-            .map_err(|e| EngineError::Threads(settings.threads, e.to_string()))?;
+        let pool = Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(settings.threads.max(1))
+                .build()
+                .map_err(|e| EngineError::Threads(settings.threads, e.to_string()))?,
+        );
         let n = particles.len();
         let groups = walls.groups.len();
         let mut engine = Engine {
@@ -200,8 +203,23 @@ impl Engine {
         Ok(engine)
     }
 
+    /// Runs `run` on one of the engine's worker threads: a loop of [`Engine::advance`] calls
+    /// inside it hands over to the pool once, not once per step.
+    pub fn on_pool<R: Send>(&mut self, run: impl FnOnce(&mut Engine) -> R + Send) -> R {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| run(self))
+    }
+
     /// Advances one time step.
     pub fn advance(&mut self) -> Result<(), EngineError> {
+        // One hand-over to the pool per step: the passes' own `install` calls then run on its
+        // worker directly instead of each waking it and waiting (a step of a few hundred
+        // particles is shorter than those round trips).
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.advance_on_pool())
+    }
+
+    fn advance_on_pool(&mut self) -> Result<(), EngineError> {
         let dt = self.settings.dt;
         let half = 0.5 * dt;
         let p = &mut self.particles;
@@ -247,10 +265,12 @@ impl Engine {
 
     /// Changes the number of worker threads (results do not depend on it).
     pub fn set_threads(&mut self, threads: usize) -> Result<(), EngineError> {
-        self.pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.max(1))
-            .build()
-            .map_err(|e| EngineError::Threads(threads, e.to_string()))?;
+        self.pool = Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.max(1))
+                .build()
+                .map_err(|e| EngineError::Threads(threads, e.to_string()))?,
+        );
         self.settings.threads = threads;
         Ok(())
     }

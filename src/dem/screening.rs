@@ -284,54 +284,58 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     let mut next_line = 1;
     let mut last_line = Instant::now();
     let mut warned_fit_range = false;
-    while engine.step < total_steps {
-        particle_steps += engine.particles.len() as u64;
-        engine.advance()?;
-        if engine.step % sample_every == 0 || engine.step == total_steps {
-            samples.push(retention.sample(&engine));
-            if let Some(l) = liquid_sample(&engine) {
-                ledger_drift =
-                    ledger_drift.max((l.total() - liquid_initial).abs() / liquid_initial);
-                liquid.push(l);
+    // The whole loop runs on the engine's pool: one hand-over, not one per step.
+    engine.on_pool(|engine| -> Result<(), RunError> {
+        while engine.step < total_steps {
+            particle_steps += engine.particles.len() as u64;
+            engine.advance()?;
+            if engine.step % sample_every == 0 || engine.step == total_steps {
+                samples.push(retention.sample(&engine));
+                if let Some(l) = liquid_sample(&engine) {
+                    ledger_drift =
+                        ledger_drift.max((l.total() - liquid_initial).abs() / liquid_initial);
+                    liquid.push(l);
+                }
+            }
+            if dump_every.is_some_and(|n| engine.step % n == 0) || engine.step == total_steps {
+                write_snapshot(&engine, &mut files)?;
+            }
+            if !warned_fit_range && engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range) {
+                warned_fit_range = true;
+                let warning = "screen: warning: a bridge formed outside its capillary law's fit range (the law still gives finite values)";
+                match &bar {
+                    Some(bar) => bar.println(warning),
+                    None if opts.progress != Progress::Quiet => eprintln!("{warning}"),
+                    None => {}
+                }
+            }
+            let y = samples.last().map_or(1.0, |s| s.total);
+            if let Some(bar) = &bar {
+                if engine.step % 200 == 0 {
+                    bar.set_position(engine.step);
+                    bar.set_message(format!("t = {:.3} s, retained {:.3}", engine.time, y));
+                }
+            } else if opts.progress == Progress::Lines
+                && (engine.step * 20 >= next_line * total_steps
+                    || last_line.elapsed().as_secs() >= LINE_EVERY_S)
+            {
+                if engine.step * 20 >= next_line * total_steps {
+                    next_line += 1;
+                }
+                last_line = Instant::now();
+                let rate = particle_steps as f64 / started.elapsed().as_secs_f64();
+                eprintln!(
+                    "screen: {:>3.0} % t = {:.3} s, {} particles, retained {:.4}, {:.3e} particle-steps/s",
+                    100.0 * engine.step as f64 / total_steps as f64,
+                    engine.time,
+                    engine.particles.len(),
+                    y,
+                    rate
+                );
             }
         }
-        if dump_every.is_some_and(|n| engine.step % n == 0) || engine.step == total_steps {
-            write_snapshot(&engine, &mut files)?;
-        }
-        if !warned_fit_range && engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range) {
-            warned_fit_range = true;
-            let warning = "screen: warning: a bridge formed outside its capillary law's fit range (the law still gives finite values)";
-            match &bar {
-                Some(bar) => bar.println(warning),
-                None if opts.progress != Progress::Quiet => eprintln!("{warning}"),
-                None => {}
-            }
-        }
-        let y = samples.last().map_or(1.0, |s| s.total);
-        if let Some(bar) = &bar {
-            if engine.step % 200 == 0 {
-                bar.set_position(engine.step);
-                bar.set_message(format!("t = {:.3} s, retained {:.3}", engine.time, y));
-            }
-        } else if opts.progress == Progress::Lines
-            && (engine.step * 20 >= next_line * total_steps
-                || last_line.elapsed().as_secs() >= LINE_EVERY_S)
-        {
-            if engine.step * 20 >= next_line * total_steps {
-                next_line += 1;
-            }
-            last_line = Instant::now();
-            let rate = particle_steps as f64 / started.elapsed().as_secs_f64();
-            eprintln!(
-                "screen: {:>3.0} % t = {:.3} s, {} particles, retained {:.4}, {:.3e} particle-steps/s",
-                100.0 * engine.step as f64 / total_steps as f64,
-                engine.time,
-                engine.particles.len(),
-                y,
-                rate
-            );
-        }
-    }
+        Ok(())
+    })?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
