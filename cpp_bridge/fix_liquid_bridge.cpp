@@ -324,19 +324,9 @@ void FixLiquidBridge::decide_charge_film() {
     mine.push_back(radius[i]);
     mine.push_back(rmass[i]);
   }
-  const int count = static_cast<int>(mine.size());
-  std::vector<int> counts(comm->nprocs), offsets(comm->nprocs, 0);
-  MPI_Allgather(&count, 1, MPI_INT, &counts[0], 1, MPI_INT, world);
-  int total = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    offsets[p] = total;
-    total += counts[p];
-  }
-  if (total == 0) return;
-  std::vector<double> all(total);
-  mine.push_back(0.0);  // a valid send buffer when this rank has none
-  MPI_Allgatherv(&mine[0], count, MPI_DOUBLE, &all[0], &counts[0], &offsets[0], MPI_DOUBLE, world);
-  wetdem_fix_set_charge(core, &all[0], total / 2);
+  const std::vector<double> all = gather(mine);
+  if (all.empty()) return;
+  wetdem_fix_set_charge(core, &all[0], static_cast<int>(all.size() / 2));
 }
 
 void FixLiquidBridge::initialise_new_liquid() {
@@ -541,24 +531,13 @@ void FixLiquidBridge::wall_contacts() {
 // Every rank gets all ranks' events, sorted by (wall, tag): sums over them are then bit for bit
 // the same whatever the rank count.
 std::vector<FixLiquidBridge::WallEvent> FixLiquidBridge::gather_sorted(const std::vector<WallEvent> &events) {
-  const int mine = static_cast<int>(events.size() * 4);
-  std::vector<int> counts(comm->nprocs), offsets(comm->nprocs, 0);
-  MPI_Allgather(&mine, 1, MPI_INT, &counts[0], 1, MPI_INT, world);
-  int total = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    offsets[p] = total;
-    total += counts[p];
-  }
-  std::vector<WallEvent> all(total / 4);
-  if (total == 0) return all;
-  std::vector<double> send(mine > 0 ? mine : 1), recv(total);
+  std::vector<double> mine;
   for (size_t k = 0; k < events.size(); k++) {
-    send[4 * k] = events[k].tag;
-    send[4 * k + 1] = events[k].wall;
-    send[4 * k + 2] = events[k].gain;
-    send[4 * k + 3] = events[k].demand;
+    const double record[4] = {events[k].tag, events[k].wall, events[k].gain, events[k].demand};
+    mine.insert(mine.end(), record, record + 4);
   }
-  MPI_Allgatherv(&send[0], mine, MPI_DOUBLE, &recv[0], &counts[0], &offsets[0], MPI_DOUBLE, world);
+  const std::vector<double> recv = gather(mine);
+  std::vector<WallEvent> all(recv.size() / 4);
   for (size_t k = 0; k < all.size(); k++) {
     WallEvent e = {recv[4 * k], recv[4 * k + 1], recv[4 * k + 2], recv[4 * k + 3]};
     all[k] = e;
