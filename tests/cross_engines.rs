@@ -14,10 +14,13 @@ fn cross_engine_tests_need_the_liggghts_headers() {
 }
 
 #[cfg(wetdem_liggghts)]
+mod dem_support;
+#[cfg(wetdem_liggghts)]
 mod liggghts_support;
 
 #[cfg(wetdem_liggghts)]
 mod cross {
+    use super::dem_support::one_wall;
     use super::liggghts_support::{run_ok, thermo};
     use std::path::Path;
     use wetdem::bridge::transfer::TransferTables;
@@ -26,7 +29,7 @@ mod cross {
     use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
     use wetdem::dem::mesh::Mesh;
     use wetdem::dem::stl;
-    use wetdem::dem::wall::{Wall, WallSize, Walls};
+    use wetdem::dem::wall::Walls;
     use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
     use wetdem::dem::Vec3;
     use wetdem::liquid::Liquid;
@@ -79,18 +82,7 @@ mod cross {
         let path = dir.join("plate.stl");
         stl::write_ascii(&path, "plate", &[[c[0], c[1], c[2]], [c[0], c[2], c[3]]]).unwrap();
         let mesh = Mesh::from_soup(&stl::read(&path).unwrap());
-        let mut walls = Walls::default();
-        let g = walls.add_group(None);
-        let wall = Wall {
-            name: "plate".into(),
-            material: 1,
-            group: g,
-            removed_at: None,
-            size: WallSize::Large,
-            area: 0.0,
-        };
-        walls.add_wall(wall, Vec::new(), Some(mesh));
-        (path, walls)
+        (path, one_wall(Vec::new(), Some(mesh)))
     }
 
     /// Shortest text that parses back to the same double (LIGGGHTS reads -var values with atof).

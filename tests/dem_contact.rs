@@ -1,12 +1,15 @@
 //! The native engine's contact laws against analytic truths: restitution of normal impacts,
 //! a sphere sliding or rolling down an incline, and energy conservation without dissipation.
 
+mod dem_support;
+
+use dem_support::one_wall;
 use std::f64::consts::PI;
 use wetdem::dem::contact::{contact_time, RollingModel};
 use wetdem::dem::engine::{Engine, Particles, Settings};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::mesh::Mesh;
-use wetdem::dem::wall::{Shape, Wall, WallSize, Walls};
+use wetdem::dem::wall::{Shape, Walls};
 use wetdem::dem::Vec3;
 
 const KN: f64 = 1e5;
@@ -30,21 +33,6 @@ fn table(it: Interaction, rolling: RollingModel, tangential_damping: bool) -> Co
         rolling,
     };
     ContactTable::build(&pom(), 2, &[1], &settings, |_, _| it)
-}
-
-fn one_wall(shapes: Vec<Shape>, mesh: Option<Mesh>) -> Walls {
-    let mut w = Walls::default();
-    let g = w.add_group(None);
-    let wall = Wall {
-        name: "plate".into(),
-        material: 1,
-        group: g,
-        removed_at: None,
-        size: WallSize::Large,
-        area: 0.0,
-    };
-    w.add_wall(wall, shapes, mesh);
-    w
 }
 
 fn settings(dt: f64, gravity: Vec3) -> Settings {

@@ -1,6 +1,9 @@
 //! The native engine with liquid: a pull test against the bridge core's own force curve, and
 //! liquid conservation over a moist screening run.
 
+mod dem_support;
+
+use dem_support::one_wall;
 use wetdem::bridge::transfer::TransferTables;
 use wetdem::bridge::{CapillaryModel, Pair};
 use wetdem::dem::contact::RollingModel;
@@ -8,7 +11,7 @@ use wetdem::dem::engine::{Engine, Particles, Settings};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::screening::{run, Options, Progress};
-use wetdem::dem::wall::{Shape, Wall, WallSize, Walls};
+use wetdem::dem::wall::{Shape, Walls};
 use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
 use wetdem::dem::Vec3;
 use wetdem::liquid::Liquid;
@@ -136,18 +139,7 @@ fn pull_test_reproduces_the_bridge_force_curve() {
 
 #[test]
 fn pull_from_a_wall_follows_the_sphere_wall_law() {
-    let mut walls = Walls::default();
-    let g = walls.add_group(None);
-    let wall = Wall {
-        name: "plate".into(),
-        material: 1,
-        group: g,
-        removed_at: None,
-        size: WallSize::Large,
-        area: 0.0,
-    };
-    walls.add_wall(
-        wall,
+    let walls = one_wall(
         vec![Shape::Disc {
             centre: Vec3::zeros(),
             radius: 0.05,
