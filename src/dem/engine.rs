@@ -168,12 +168,7 @@ impl Engine {
         wet: Option<Wet>,
     ) -> Result<Self, EngineError> {
         walls.index();
-        let pool = Arc::new(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(settings.threads.max(1))
-                .build()
-                .map_err(|e| EngineError::Threads(settings.threads, e.to_string()))?,
-        );
+        let pool = thread_pool(settings.threads)?;
         let n = particles.len();
         let groups = walls.groups.len();
         let mut engine = Engine {
@@ -265,12 +260,7 @@ impl Engine {
 
     /// Changes the number of worker threads (results do not depend on it).
     pub fn set_threads(&mut self, threads: usize) -> Result<(), EngineError> {
-        self.pool = Arc::new(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.max(1))
-                .build()
-                .map_err(|e| EngineError::Threads(threads, e.to_string()))?,
-        );
+        self.pool = thread_pool(threads)?;
         self.settings.threads = threads;
         Ok(())
     }
@@ -647,6 +637,15 @@ impl Engine {
                 .reduce(P::Events::default, P::merge)
         })
     }
+}
+
+/// The engine's worker threads (at least one).
+fn thread_pool(threads: usize) -> Result<Arc<rayon::ThreadPool>, EngineError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map(Arc::new)
+        .map_err(|e| EngineError::Threads(threads, e.to_string()))
 }
 
 /// The bridge between particle `body` and the closest element `element` of wall `wall`, whose

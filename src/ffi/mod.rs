@@ -314,10 +314,6 @@ impl WetdemFix {
         Ok(())
     }
 
-    fn theta_of(&self, atom_type: c_int) -> f64 {
-        theta_of(&self.theta, atom_type)
-    }
-
     /// What a particle pass uses at once: the store (read), the kernel, the step's events, and
     /// the contact angle of an atom type.
     fn pass_parts(
@@ -418,7 +414,7 @@ impl WetdemFix {
         let p = Body {
             tag: c.tag as Tag,
             radius: c.radius,
-            theta: self.theta_of(c.atom_type),
+            theta: theta_of(&self.theta, c.atom_type),
             liquid: c.liquid,
         };
         let size = usize::try_from(c.wall)

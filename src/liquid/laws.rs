@@ -290,7 +290,8 @@ impl<C: CapillaryLaw> LawSet<C> {
     }
 
     /// The bridge of `key`, stamped as presented this step, with its constants: the pair's
-    /// (angles' trigonometry, R_h), and its rupture gap when that does not depend on the relative speed.
+    /// (angles' trigonometry, R_h, R*) and its rupture gap when that does not depend on the
+    /// relative speed.
     fn lookup<'l>(
         &self,
         liquid: &'l Liquid,

@@ -25,8 +25,9 @@
 //! New bridges act from the step after they form. A bridge ruptures in the first step its gap
 //! exceeds the rupture gap; its liquid goes `T_i V` to the first particle (smaller tag) and
 //! the rest to the partner, `T_i` from the [`TransferRatio`] when the bridge forms
-//! ([`Bridge::first_share`]; a closure `Fn(&TransferShape, v_star) -> f64` works). Results are independent of pair order and thread
-//! split: `finish_step` sorts by key and sums in that order.
+//! ([`Bridge::first_share`]; a closure `Fn(&TransferShape, v_star) -> f64` works). Results
+//! are independent of pair order and thread split: `finish_step` sorts by key and sums in that
+//! order.
 //!
 //! Conservation: [`Liquid::ledger`] with the engine's particle total gives particles + walls
 //! + bridges + removed; it stays constant to rounding.

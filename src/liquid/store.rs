@@ -172,8 +172,8 @@ impl Clone for Entry {
 
 /// All bridges of one rank (or of the whole native run), with an index from each particle to
 /// its bridges so that one particle's bridges can be moved out and in quickly, and every
-/// bridge's volume (constant over its life) in key order, so that sums and ordered passes over
-/// all bridges need no sorting.
+/// bridge's volume and share (constant over its life) in key order, so that sums and ordered
+/// passes over all bridges need no sorting.
 #[derive(Clone, Debug, Default)]
 pub struct BridgeStore {
     bridges: KeyMap<BridgeKey, Entry>,
