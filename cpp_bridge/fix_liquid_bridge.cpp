@@ -41,7 +41,8 @@ namespace {
 const int OUTPUT_COLUMNS = 5;
 // Bridges one atom may hold at once; bounds the exchange and restart buffers.
 const int MAX_BRIDGES_PER_ATOM = 32;
-const char *FILM_PROPERTY = "liquid_film";
+// Per element: the wall's film thickness (m) and the liquid it holds (m3, film x element area).
+const char *ELEMENT_PROPERTIES[2] = {"liquid_film", "liquid"};
 enum { COMM_LIQUID, COMM_SCALE };
 
 const char *const KEYWORDS[] = {"capillary", "viscous", "viscosity", "surface_tension", "contact_angle",
@@ -245,18 +246,28 @@ void FixLiquidBridge::parse(int narg, char **arg) {
   wall_liquid.assign(walls.size(), -1.0);
 }
 
+// A wall whose fix mesh/surface was removed (unfix) after the first run is gone for good: its
+// bridges rupture at the next step and its liquid stays booked to it, as when the native engine
+// removes a wall (the feed bin's plate pulled out at release).
 void FixLiquidBridge::find_walls() {
-  walls.clear();
+  const bool first = walls.empty();
+  walls.resize(wall_ids.size(), NULL);
   for (size_t k = 0; k < wall_ids.size(); k++) {
     Fix *found = modify->find_fix_id(wall_ids[k].c_str());
     FixMeshSurface *mesh = found ? dynamic_cast<FixMeshSurface *>(found) : NULL;
-    if (!mesh) {
+    if (!mesh && first) {
       char msg[300];
       snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword 'walls': '%s' is not the ID of a fix mesh/surface",
                wall_ids[k].c_str());
       error->all(FLERR, msg);
     }
-    walls.push_back(mesh);
+    if (!mesh && walls[k] && comm->me == 0) {
+      char msg[300];
+      snprintf(msg, sizeof(msg), "Fix liquidbridge: wall '%s' was removed: its bridges rupture, its liquid stays booked to it",
+               wall_ids[k].c_str());
+      error->message(FLERR, msg);
+    }
+    walls[k] = mesh;
   }
 }
 
@@ -266,6 +277,7 @@ void FixLiquidBridge::init() {
   if (force->newton_pair) error->all(FLERR, "Fix liquidbridge needs 'newton off' (as granular LIGGGHTS runs do)");
   find_walls();
   for (size_t k = 0; k < walls.size(); k++) {
+    if (!walls[k]) continue;
     if (!walls[k]->meshNeighlist()) {
       char msg[300];
       snprintf(msg, sizeof(msg),
@@ -274,9 +286,10 @@ void FixLiquidBridge::init() {
       error->all(FLERR, msg);
     }
     TriMesh *mesh = walls[k]->triMesh();
-    if (!mesh->prop().getElementProperty<ScalarContainer<double> >(FILM_PROPERTY))
-      mesh->prop().addElementProperty<ScalarContainer<double> >(FILM_PROPERTY, "comm_exchange_borders", "frame_invariant",
-                                                                 "restart_no");
+    for (int p = 0; p < 2; p++)
+      if (!mesh->prop().getElementProperty<ScalarContainer<double> >(ELEMENT_PROPERTIES[p]))
+        mesh->prop().addElementProperty<ScalarContainer<double> >(ELEMENT_PROPERTIES[p], "comm_exchange_borders",
+                                                                   "frame_invariant", "restart_no");
   }
   compute_wall_areas();
   for (size_t k = 0; k < walls.size(); k++) {
@@ -447,6 +460,10 @@ void FixLiquidBridge::wall_contacts() {
   WetdemWallContact c;
   WetdemWallOutcome out;
   for (size_t w = 0; w < walls.size(); w++) {
+    if (!walls[w]) {
+      rupture_wall_bridges(static_cast<int>(w), bridges, nbridged);
+      continue;
+    }
     TriMesh *mesh = walls[w]->triMesh();
     FixNeighlistMesh *candidates = walls[w]->meshNeighlist();
     MultiVectorContainer<double, 3, 3> *node_v = mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v");
@@ -528,6 +545,27 @@ void FixLiquidBridge::wall_contacts() {
   }
 }
 
+// Presents each local atom's bridge with removed wall w beyond any rupture gap.
+void FixLiquidBridge::rupture_wall_bridges(int w, const WetdemBridgeRef *bridges, int nbridged) {
+  WetdemWallContact c;
+  WetdemWallOutcome out;
+  for (int k = 0; k < nbridged; k++) {
+    if (!bridges[k].wall || bridges[k].partner != w) continue;
+    const int i = atom->map(bridges[k].tag);
+    if (i < 0 || i >= atom->nlocal) continue;
+    c.tag = bridges[k].tag;
+    c.wall = w;
+    c.type = atom->type[i];
+    c.element = 0;
+    c.radius = atom->radius[i];
+    c.liquid = liquid[i];
+    c.gap = 1e300;
+    for (int d = 0; d < 3; d++) c.n[d] = c.v[d] = c.w_s[d] = 0.0;
+    c.n[2] = 1.0;
+    wetdem_fix_wall(core, &c, &out);
+  }
+}
+
 // Every rank gets all ranks' events, sorted by (wall, tag): sums over them are then bit for bit
 // the same whatever the rank count.
 std::vector<FixLiquidBridge::WallEvent> FixLiquidBridge::gather_sorted(const std::vector<WallEvent> &events) {
@@ -550,6 +588,7 @@ std::vector<FixLiquidBridge::WallEvent> FixLiquidBridge::gather_sorted(const std
 void FixLiquidBridge::compute_wall_areas() {
   std::vector<WallEvent> elements;
   for (size_t w = 0; w < walls.size(); w++) {
+    if (!walls[w]) continue;
     TriMesh *mesh = walls[w]->triMesh();
     for (int t = 0; t < mesh->sizeLocal(); t++) {
       WallEvent e = {static_cast<double>(mesh->id(t)), static_cast<double>(w), mesh->areaElem(t), 0.0};
@@ -557,7 +596,10 @@ void FixLiquidBridge::compute_wall_areas() {
     }
   }
   const std::vector<WallEvent> all = gather_sorted(elements);
-  wall_area.assign(walls.size(), 0.0);
+  // A removed wall keeps the area its liquid was spread over.
+  wall_area.resize(walls.size(), 0.0);
+  for (size_t w = 0; w < walls.size(); w++)
+    if (walls[w]) wall_area[w] = 0.0;
   // Before the mesh is first distributed every rank holds all of it: count each element once.
   for (size_t k = 0; k < all.size(); k++)
     if (k == 0 || all[k].wall != all[k - 1].wall || all[k].tag != all[k - 1].tag)
@@ -662,11 +704,16 @@ void FixLiquidBridge::refresh_outputs() {
     outputs[i][1] = film[i];
   }
   for (size_t w = 0; w < walls.size(); w++) {
+    if (!walls[w]) continue;
     TriMesh *mesh = walls[w]->triMesh();
-    ScalarContainer<double> *film = mesh->prop().getElementProperty<ScalarContainer<double> >(FILM_PROPERTY);
+    ScalarContainer<double> *film = mesh->prop().getElementProperty<ScalarContainer<double> >(ELEMENT_PROPERTIES[0]);
+    ScalarContainer<double> *held = mesh->prop().getElementProperty<ScalarContainer<double> >(ELEMENT_PROPERTIES[1]);
     const double h = wetdem_fix_wall_film(core, static_cast<int>(w));
     const int n = mesh->sizeLocal() + mesh->sizeGhost();
-    for (int t = 0; t < n; t++) (*film)(t) = h;
+    for (int t = 0; t < n; t++) {
+      (*film)(t) = h;
+      (*held)(t) = h * mesh->areaElem(t);
+    }
   }
 }
 

@@ -62,6 +62,7 @@ class FixLiquidBridge : public Fix {
   double parse_number(const char *keyword, const char *text);
   void check_core(int status, const char *keyword);
   void find_walls();
+  void rupture_wall_bridges(int w, const WetdemBridgeRef *bridges, int nbridged);
   void decide_charge_film();
   void initialise_new_liquid();
   void check_tags_kept();

@@ -21,7 +21,7 @@ fn settings(bin: Bin, mass: Mass) -> Settings {
             ],
             density: Some(1000.0),
         },
-        classes: Classes::Type,
+        classes: Classes::Type { names: Vec::new() },
         aperture: Some(0.0045),
         wall_liquid: Some("area".into()),
         timestep: Some(TIMESTEP),

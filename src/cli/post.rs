@@ -49,6 +49,9 @@ pub struct Args {
     /// Size classes: by `type`, by `radius` (distinct values, or --radius-edges), or `none`.
     #[arg(long, default_value = "type", value_parser = ["type", "radius", "none"])]
     classes: String,
+    /// Names of the type classes, type 1 first, comma-separated (with --classes type).
+    #[arg(long, value_delimiter = ',', value_name = "NAME1,NAME2,...")]
+    class_names: Option<Vec<String>>,
     /// Radius class boundaries, ascending, comma-separated (with --classes radius).
     #[arg(long, value_delimiter = ',', value_name = "R1,R2,...")]
     radius_edges: Option<Vec<f64>>,
@@ -110,8 +113,13 @@ pub fn settings(args: &Args) -> Result<Settings, String> {
             }
         }
         "none" => Classes::None,
-        _ => Classes::Type,
+        _ => Classes::Type {
+            names: args.class_names.clone().unwrap_or_default(),
+        },
     };
+    if args.class_names.is_some() && args.classes != "type" {
+        return Err("--class-names needs --classes type".into());
+    }
     if args.radius_edges.is_some() && args.classes != "radius" {
         return Err("--radius-edges needs --classes radius".into());
     }

@@ -1,9 +1,18 @@
-//! `wetdem screen`: a moist batch screening run on the native engine.
+//! `wetdem screen`: a moist batch screening run, on the native engine or in LIGGGHTS.
 
 use super::CliResult;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use wetdem::dem::scene::Scene;
-use wetdem::dem::screening::{run as run_scene, Options, Progress};
+use wetdem::dem::screening::{post_settings, run as run_scene, Options, Progress};
+use wetdem::liggghts::case::{Case, SAMPLES, SCRIPT, WALL_DUMPS};
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Engine {
+    /// wetdem's own DEM.
+    Native,
+    /// Debian's LIGGGHTS with the liquidbridge fix, through a generated case directory.
+    Liggghts,
+}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -21,6 +30,15 @@ pub struct Args {
     /// Write the scene (built-in or --case) as TOML to this file and stop.
     #[arg(long)]
     write_scene: Option<PathBuf>,
+    /// The engine that runs the scene.
+    #[arg(long, value_enum, default_value = "native")]
+    engine: Engine,
+    /// MPI ranks of a LIGGGHTS run.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    np: u32,
+    /// Write the scene's LIGGGHTS case (in.screen, STL meshes, start.data) into DIR and stop.
+    #[arg(long, value_name = "DIR")]
+    write_case: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -34,6 +52,20 @@ pub fn run(args: Args) -> CliResult {
         wetdem::output::write_atomic(path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
         eprintln!("screen: scene written to {}", path.display());
         return Ok(());
+    }
+    if let Some(dir) = &args.write_case {
+        Case::of(&scene)?.write(dir)?;
+        eprintln!(
+            "screen: LIGGGHTS case written to {}; run it there with `wetdem liggghts {SCRIPT}`",
+            dir.display()
+        );
+        return Ok(());
+    }
+    if args.engine == Engine::Liggghts {
+        return run_liggghts(&scene, &args.out, args.np as usize);
+    }
+    if args.np != 1 {
+        return Err("--np is for --engine liggghts (the native engine takes --threads)".into());
     }
     eprintln!(
         "screen: {} ({})",
@@ -54,6 +86,53 @@ pub fn run(args: Args) -> CliResult {
         outcome.wall_seconds,
         last.total,
         args.out.display()
+    );
+    Ok(())
+}
+
+/// Writes the case into OUT/case, runs it there in LIGGGHTS and post-processes its dumps into OUT,
+/// in the same files a native run writes.
+fn run_liggghts(scene: &Scene, out: &Path, ranks: usize) -> CliResult {
+    if !wetdem::liggghts::AVAILABLE {
+        return Err(wetdem::liggghts::INSTALL_HINT.into());
+    }
+    let case = Case::of(scene)?;
+    let dir = out.join("case");
+    case.write(&dir)?;
+    eprintln!(
+        "screen: {} in LIGGGHTS on {ranks} rank(s): {} steps of {:.3e} s; case in {}",
+        scene.file.title.as_deref().unwrap_or("untitled"),
+        case.schedule.total_steps,
+        case.schedule.dt,
+        dir.display()
+    );
+    let started = std::time::Instant::now();
+    let here = std::env::current_dir()?;
+    std::env::set_current_dir(&dir)?;
+    let run = wetdem::liggghts::Run {
+        script: PathBuf::from(SCRIPT),
+        vars: Vec::new(),
+    };
+    let result = if ranks > 1 {
+        run.run_under_mpirun(ranks)
+    } else {
+        run.run_in_process()
+    };
+    std::env::set_current_dir(here)?;
+    result?;
+    let seconds = started.elapsed().as_secs_f64();
+    let settings = post_settings(scene);
+    let mut inputs = vec![dir.join(SAMPLES)];
+    if scene.is_moist() {
+        inputs.push(dir.join(WALL_DUMPS));
+    }
+    let files = wetdem::post::source::collect(&inputs)?;
+    let post = wetdem::post::analysis::analyse(&settings, &files, None)?;
+    let c = wetdem::post::report::write(out, &settings, &post)?;
+    eprintln!(
+        "screen: done in {seconds:.1} s: fraction retained {:.4}; outputs in {}",
+        c.final_y,
+        out.display()
     );
     Ok(())
 }

@@ -155,6 +155,8 @@ pub enum EngineError {
     Transfer(String),
     #[error("particle {id} left the finite range (position {x:?}) at t = {time} s: the time step is too large or the scene unstable")]
     Unstable { id: u32, x: [f64; 3], time: f64 },
+    #[error(transparent)]
+    Start(#[from] super::start::StartError),
 }
 
 impl Engine {
@@ -273,6 +275,13 @@ impl Engine {
         for (i, &id) in self.particles.id.iter().enumerate() {
             self.index_of[id as usize] = i as u32;
         }
+    }
+
+    /// The particle index of a particle id still in the run.
+    pub fn index_of(&self, id: u32) -> usize {
+        let i = self.index_of[id as usize];
+        debug_assert!(i != u32::MAX, "particle {id} was collected");
+        i as usize
     }
 
     /// Liquid per particle (zeros for a dry run are not stored: `None`).

@@ -12,6 +12,7 @@ pub mod material;
 pub mod mesh;
 pub mod scene;
 pub mod screening;
+pub mod start;
 pub mod stl;
 pub mod wall;
 pub mod wet;

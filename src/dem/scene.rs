@@ -5,6 +5,7 @@
 use super::contact::{contact_time, RollingModel};
 use super::engine::{Engine, EngineError, Particles, Settings};
 use super::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
+use super::start::{self, StartError};
 use super::wall::{Motion, Walls};
 use super::wet::{laws_from_names, register_walls, site_size, uniform_film, Wet};
 use super::Vec3;
@@ -15,7 +16,7 @@ use crate::liquid::{Laws, Liquid, WallSize};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The built-in moist scene (`wetdem screen` without a file).
 pub const BUILTIN: &str = include_str!("scenes/default.toml");
@@ -92,6 +93,10 @@ pub struct ParticlesSpec {
     #[serde(default = "one")]
     pub scale: f64,
     pub class: Vec<ClassSpec>,
+    /// The particles' start as a LIGGGHTS data file (relative to the scene's directory),
+    /// instead of the jittered lattice: both engines then start from the same state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<PathBuf>,
 }
 
 fn one() -> f64 {
@@ -291,6 +296,8 @@ pub struct Scene {
     pub file: SceneFile,
     pub name: String,
     pub source: String,
+    /// Where relative paths in the scene (the start file) are resolved.
+    pub dir: PathBuf,
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -310,7 +317,9 @@ impl Scene {
             field: String::new(),
             message: format!("cannot read: {e}"),
         })?;
-        Scene::parse(&text, &name)
+        let mut scene = Scene::parse(&text, &name)?;
+        scene.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(scene)
     }
 
     pub fn builtin() -> Scene {
@@ -352,6 +361,7 @@ impl Scene {
             file,
             name: name.into(),
             source: text.into(),
+            dir: PathBuf::new(),
         };
         scene.check().map_err(|f| scene.locate(f))?;
         Ok(scene)
@@ -808,6 +818,19 @@ impl Scene {
             .collect()
     }
 
+    /// The path of the scene's start file, resolved against the scene's directory.
+    pub fn start_path(&self) -> Option<PathBuf> {
+        self.file.particles.start.as_ref().map(|p| self.dir.join(p))
+    }
+
+    /// The particles at t = 0: the scene's start file, or [`Scene::insert_particles`].
+    pub fn start_particles(&self) -> Result<Particles, StartError> {
+        match self.start_path() {
+            Some(path) => start::read(&path, &self.particle_types()),
+            None => Ok(self.insert_particles()),
+        }
+    }
+
     /// Particles at rest on a jittered lattice inside the feed bin, classes shuffled.
     pub fn insert_particles(&self) -> Particles {
         let types = self.particle_types();
@@ -940,7 +963,7 @@ impl Scene {
             collect_below: Some(geometry.bin_top()),
             threads,
         };
-        let particles = self.insert_particles();
+        let particles = self.start_particles()?;
         let walls = geometry.walls(&build);
         let wet = if self.is_moist() {
             Some(self.wet_state(&particles, &walls)?)

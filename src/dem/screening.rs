@@ -5,8 +5,14 @@ use super::dump::{write_dump, write_particles_vtk, write_walls_vtk};
 use super::engine::{Engine, EngineError};
 use super::scene::Scene;
 use super::Vec3;
+use crate::liquid::BridgeKey;
 use crate::output::{write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};
+use crate::post::analysis::{
+    self, Bin, Classes, Liquid as PostLiquid, Mass, Run as PostRun, Settings,
+};
+use crate::post::report;
+use crate::post::snapshot::{Snapshot, Table};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -82,48 +88,85 @@ pub struct Outcome {
     pub files: Vec<PathBuf>,
 }
 
-struct Retention {
-    initial_total: f64,
-    initial_class: Vec<f64>,
-    liquid_density: f64,
+/// Column names of a run's per-particle liquid, as the LIGGGHTS fix dumps them (`f_wet[1]`: the
+/// particle's own liquid, `f_wet[5]`: its shares of its bridges as if they ruptured now); the
+/// native engine hands the post-processor the same columns.
+pub const LIQUID_COLUMNS: [&str; 2] = ["f_wet[1]", "f_wet[5]"];
+
+/// How the post-processor reads a screening run of `scene`, whichever engine ran it: the bin
+/// below the collecting bin's rim, classes by type named after the scene's classes, the
+/// undersize below the aperture, times in seconds.
+pub fn post_settings(scene: &Scene) -> Settings {
+    let s = &scene.file;
+    let moist = scene.is_moist();
+    Settings {
+        bin: Bin::Below {
+            axis: 2,
+            level: s.apparatus.geometry.bin_top(),
+        },
+        mass: Mass::Column("mass".into()),
+        liquid: PostLiquid {
+            columns: if moist {
+                LIQUID_COLUMNS.map(String::from).to_vec()
+            } else {
+                Vec::new()
+            },
+            density: s.liquid.as_ref().filter(|_| moist).map(|l| l.density),
+        },
+        classes: Classes::Type {
+            names: s.particles.class.iter().map(|c| c.name.clone()).collect(),
+        },
+        aperture: Some(s.apparatus.geometry.aperture),
+        wall_liquid: moist.then(|| "liquid".to_string()),
+        timestep: Some(scene.time_step()),
+    }
 }
 
-impl Retention {
-    fn new(engine: &Engine, classes: usize) -> Retention {
-        let mut initial_class = vec![0.0; classes];
-        let p = &engine.particles;
-        let liquid_density = engine.wet.as_ref().map_or(0.0, |w| w.density);
-        let liquid = engine.particle_liquid();
-        for i in 0..p.len() {
-            initial_class[p.kind[i] as usize] +=
-                p.mass[i] + liquid.map_or(0.0, |l| l[i] * liquid_density);
+/// The engine's particles as the post-processor reads a dump: type, z, radius, mass and, in a
+/// moist run, the liquid columns of [`LIQUID_COLUMNS`].
+fn snapshot(engine: &Engine) -> Snapshot {
+    let p = &engine.particles;
+    let mut table = Table::new(p.len());
+    table.push("type", p.kind.iter().map(|&k| k as f64 + 1.0).collect());
+    table.push("z", p.x.iter().map(|x| x.z).collect());
+    table.push("radius", p.radius.clone());
+    table.push("mass", p.mass.clone());
+    if let Some(wet) = &engine.wet {
+        table.push(LIQUID_COLUMNS[0], wet.particle_liquid.clone());
+        let mut share = vec![0.0; p.len()];
+        let index = |tag: u64| engine.index_of(tag as u32);
+        for (key, bridge) in wet.liquid.bridges.sorted() {
+            match key {
+                BridgeKey::Particles(a, b) => {
+                    share[index(a)] += bridge.first_share;
+                    share[index(b)] += bridge.volume - bridge.first_share;
+                }
+                BridgeKey::Wall(a, _) => share[index(a)] += bridge.first_share,
+            }
         }
-        Retention {
-            initial_total: initial_class.iter().sum(),
-            initial_class,
-            liquid_density,
-        }
+        table.push(LIQUID_COLUMNS[1], share);
     }
+    Snapshot {
+        step: engine.step,
+        particles: table,
+        cells: Table::new(0),
+    }
+}
 
-    /// Fraction retained Y(t): mass of particles and their liquid not yet in the collecting bin
-    /// over the initial mass (the paper's eqs. 44, 45).
-    fn sample(&self, engine: &Engine) -> Sample {
-        let mut passed = vec![0.0; self.initial_class.len()];
-        for c in &engine.collected {
-            passed[c.kind as usize] += c.mass + c.liquid * self.liquid_density;
-        }
-        let total = 1.0 - passed.iter().sum::<f64>() / self.initial_total;
-        let per_class = passed
-            .iter()
-            .zip(&self.initial_class)
-            .map(|(p, m0)| 1.0 - p / m0)
-            .collect();
-        Sample {
-            time: engine.time,
-            total,
-            per_class,
+/// Adds the engine's state now to the post-processor's record of the run.
+fn record(engine: &Engine, settings: &Settings, post: &mut PostRun) -> Result<(), RunError> {
+    let tally = analysis::tally(settings, Path::new("<native run>"), &snapshot(engine))
+        .map_err(|e| RunError::Io(std::io::Error::other(e.to_string())))?;
+    post.tallies.push(tally);
+    if let Some(wet) = &engine.wet {
+        for (w, wall) in engine.walls.walls.iter().enumerate() {
+            post.walls
+                .entry(wall.name.clone())
+                .or_default()
+                .insert(engine.step, wet.liquid.wall_liquid(w as u32));
         }
     }
+    Ok(())
 }
 
 /// Where the liquid is at one time.
@@ -199,7 +242,8 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     let mut engine = scene.engine(opts.threads)?;
     let s = &scene.file;
     let classes: Vec<String> = s.particles.class.iter().map(|c| c.name.clone()).collect();
-    let retention = Retention::new(&engine, classes.len());
+    let settings = post_settings(scene);
+    let mut post = PostRun::default();
     let dt = engine.settings.dt;
     let total_steps = (s.run.duration / dt).ceil() as u64;
     let sample_every = ((s.output.sample_interval / dt).round() as u64).max(1);
@@ -275,7 +319,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         }
         _ => None,
     };
-    let mut samples = vec![retention.sample(&engine)];
+    record(&engine, &settings, &mut post)?;
     let mut liquid: Vec<LiquidSample> = liquid_sample(&engine).into_iter().collect();
     let liquid_initial = liquid.first().map_or(0.0, LiquidSample::total);
     let mut ledger_drift: f64 = 0.0;
@@ -290,7 +334,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
             particle_steps += engine.particles.len() as u64;
             engine.advance()?;
             if engine.step % sample_every == 0 || engine.step == total_steps {
-                samples.push(retention.sample(&engine));
+                record(engine, &settings, &mut post)?;
                 if let Some(l) = liquid_sample(&engine) {
                     ledger_drift =
                         ledger_drift.max((l.total() - liquid_initial).abs() / liquid_initial);
@@ -309,9 +353,9 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
                     None => {}
                 }
             }
-            let y = samples.last().map_or(1.0, |s| s.total);
             if let Some(bar) = &bar {
                 if engine.step % 200 == 0 {
+                    let y = retained_now(&post, &settings);
                     bar.set_position(engine.step);
                     bar.set_message(format!("t = {:.3} s, retained {:.3}", engine.time, y));
                 }
@@ -319,6 +363,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
                 && (engine.step * 20 >= next_line * total_steps
                     || last_line.elapsed().as_secs() >= LINE_EVERY_S)
             {
+                let y = retained_now(&post, &settings);
                 if engine.step * 20 >= next_line * total_steps {
                     next_line += 1;
                 }
@@ -343,6 +388,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     let p = &engine.particles;
     let mut final_positions: Vec<(u32, Vec3)> = (0..p.len()).map(|i| (p.id[i], p.x[i])).collect();
     final_positions.sort_by_key(|(id, _)| *id);
+    let samples = samples_of(&post, &settings);
     let mut outcome = Outcome {
         title: s.title.clone().unwrap_or_default(),
         steps: engine.step,
@@ -359,22 +405,46 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         files,
     };
     if let Some(out) = &opts.out {
+        report::write(out, &settings, &post)?;
         write_results(out, &outcome, &engine)?;
         outcome.files.extend(
-            [
-                "fraction_retained.csv",
-                "fraction_retained.png",
-                "summary.txt",
-            ]
-            .map(|f| out.join(f)),
+            report::FILES
+                .iter()
+                .chain(["summary.txt"].iter())
+                .map(|f| out.join(f))
+                .filter(|p| p.exists()),
         );
         if !outcome.liquid.is_empty() {
             outcome
                 .files
-                .extend(["liquid.csv", "liquid.png"].map(|f| out.join(f)));
+                .extend(["liquid_groups.csv", "liquid_groups.png"].map(|f| out.join(f)));
         }
     }
     Ok(outcome)
+}
+
+/// The fraction retained of the last record (the progress lines show it).
+fn retained_now(post: &PostRun, settings: &Settings) -> f64 {
+    post.retained(settings).last().map_or(1.0, |p| p.1)
+}
+
+/// The run's fraction retained, total and per class, as the post-processor computes it.
+fn samples_of(post: &PostRun, settings: &Settings) -> Vec<Sample> {
+    let total = post.retained(settings);
+    let per_class: Vec<_> = post
+        .class_keys()
+        .into_iter()
+        .map(|k| post.retained_class(settings, k))
+        .collect();
+    total
+        .iter()
+        .enumerate()
+        .map(|(i, &(time, y))| Sample {
+            time,
+            total: y,
+            per_class: per_class.iter().map(|c| c[i].1).collect(),
+        })
+        .collect()
 }
 
 /// Box for the dumps: the walls' extent widened by the motion.
@@ -398,32 +468,9 @@ fn dump_bounds(engine: &Engine) -> (Vec3, Vec3) {
     (lo, hi)
 }
 
+/// What only the native engine knows, beside the post-processor's files: the liquid in bridges,
+/// the ledger and the paper's three groups over time, and the summary.
 fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunError> {
-    let mut header = vec!["time_s".to_string(), "retained_total".to_string()];
-    header.extend(o.classes.iter().map(|c| format!("retained_{c}")));
-    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
-    let rows = o.samples.iter().map(|s| {
-        let mut row = vec![format!("{}", s.time), format!("{}", s.total)];
-        row.extend(s.per_class.iter().map(|v| format!("{v}")));
-        row
-    });
-    write_csv(&out.join("fraction_retained.csv"), &header_refs, rows)?;
-    let mut series = vec![Series::line(
-        "total",
-        o.samples.iter().map(|s| (s.time, s.total)).collect(),
-    )];
-    for (k, c) in o.classes.iter().enumerate() {
-        series.push(Series::line(
-            c.clone(),
-            o.samples.iter().map(|s| (s.time, s.per_class[k])).collect(),
-        ));
-    }
-    let chart = Chart {
-        title: format!("Fraction retained: {}", o.title),
-        x_label: "t [s]".into(),
-        y_label: "Y [-]".into(),
-    };
-    line_chart(&out.join("fraction_retained.png"), &chart, &series)?;
     if let Some(first) = o.liquid.first() {
         let names: Vec<String> = engine
             .walls
@@ -449,7 +496,7 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
             row.extend(l.groups);
             row.into_iter().map(|v| format!("{v}")).collect::<Vec<_>>()
         });
-        write_csv(&out.join("liquid.csv"), &header, rows)?;
+        write_csv(&out.join("liquid_groups.csv"), &header, rows)?;
         let labels = [
             "feed bin, side walls, outlet",
             "screen wires and material on it",
@@ -478,7 +525,7 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
             x_label: "t [s]".into(),
             y_label: "fraction of the liquid [-]".into(),
         };
-        line_chart(&out.join("liquid.png"), &chart, &series)?;
+        line_chart(&out.join("liquid_groups.png"), &chart, &series)?;
     }
     let last = o
         .samples

@@ -6,6 +6,8 @@
 //! writes its own log and thermo output as usual. Any error in the script makes LIGGGHTS call
 //! `exit(1)` from inside the library, so what can be checked beforehand is checked here.
 
+pub mod case;
+
 use std::fmt;
 use std::fs;
 use std::path::PathBuf;

@@ -45,8 +45,8 @@ pub struct Liquid {
 /// How particles are grouped into size classes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Classes {
-    /// One class per value of the `type` column.
-    Type,
+    /// One class per value of the `type` column; type t is named `names[t - 1]` where given.
+    Type { names: Vec<String> },
     /// One class per distinct `radius`, or per interval between `edges` (ascending).
     Radius { edges: Option<Vec<f64>> },
     /// A single class.
@@ -116,6 +116,11 @@ impl ClassKey {
     pub fn label(&self, classes: &Classes) -> String {
         match (self, classes) {
             (ClassKey::All, _) => "all".into(),
+            (ClassKey::Type(t), Classes::Type { names }) => usize::try_from(*t - 1)
+                .ok()
+                .and_then(|k| names.get(k))
+                .cloned()
+                .unwrap_or_else(|| format!("type {t}")),
             (ClassKey::Type(t), _) => format!("type {t}"),
             (ClassKey::Radius(bits), _) => format!("r = {}", f64::from_bits(*bits)),
             (ClassKey::Interval(k), Classes::Radius { edges: Some(e) }) => {
@@ -180,7 +185,7 @@ pub fn tally(settings: &Settings, file: &Path, snapshot: &Snapshot) -> Result<Ta
         Mass::Density(_) => None,
     };
     let types = match settings.classes {
-        Classes::Type => Some(need("type", "classes by type")?),
+        Classes::Type { .. } => Some(need("type", "classes by type")?),
         _ => None,
     };
     let liquid: Vec<&[f64]> = settings
@@ -204,7 +209,7 @@ pub fn tally(settings: &Settings, file: &Path, snapshot: &Snapshot) -> Result<Ta
         };
         let wet = liquid.iter().map(|c| c[i]).sum::<f64>() * liquid_factor;
         let key = match (&settings.classes, types, radius) {
-            (Classes::Type, Some(ty), _) => ClassKey::Type(ty[i] as i64),
+            (Classes::Type { .. }, Some(ty), _) => ClassKey::Type(ty[i] as i64),
             (Classes::Radius { edges: None }, _, Some(r)) => ClassKey::Radius(r[i].to_bits()),
             (Classes::Radius { edges: Some(e) }, _, Some(r)) => {
                 ClassKey::Interval(e.partition_point(|&edge| edge <= r[i]))

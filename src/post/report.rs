@@ -17,6 +17,15 @@ use std::path::Path;
 
 pub const RETAINED_CSV: &str = "fraction_retained.csv";
 pub const SUMMARY_JSON: &str = "summary.json";
+/// Every file [`write`] writes (the liquid plot only when there is liquid).
+pub const FILES: [&str; 6] = [
+    RETAINED_CSV,
+    "counts.csv",
+    "liquid.csv",
+    "fraction_retained.png",
+    "liquid.png",
+    SUMMARY_JSON,
+];
 
 #[derive(Serialize)]
 struct ClassSummary {
