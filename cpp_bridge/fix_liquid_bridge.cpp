@@ -42,7 +42,7 @@ const int OUTPUT_COLUMNS = 5;
 // Bridges one atom may hold at once; bounds the exchange and restart buffers.
 const int MAX_BRIDGES_PER_ATOM = 32;
 // Per element: the wall's film thickness (m) and the liquid it holds (m3, film x element area).
-const char *ELEMENT_PROPERTIES[2] = {"liquid_film", "liquid"};
+const char *ELEMENT_PROPERTIES[2] = {"liquid_film", "liquid_volume"};
 enum { COMM_LIQUID, COMM_SCALE };
 
 const char *const KEYWORDS[] = {"capillary", "viscous", "viscosity", "surface_tension", "contact_angle",

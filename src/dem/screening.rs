@@ -117,7 +117,7 @@ pub fn post_settings(scene: &Scene) -> Settings {
             names: s.particles.class.iter().map(|c| c.name.clone()).collect(),
         },
         aperture: Some(s.apparatus.geometry.aperture),
-        wall_liquid: moist.then(|| "liquid".to_string()),
+        wall_liquid: moist.then(|| "liquid_volume".to_string()),
         timestep: Some(scene.time_step()),
     }
 }

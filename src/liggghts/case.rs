@@ -119,14 +119,21 @@ fn build(scene: &Scene) -> Build {
     }
 }
 
-/// The simulation box: the apparatus in its triangle form, widened by the stroke and a margin,
-/// and every particle.
+/// Room beside the apparatus [m]: a particle thrown off the impact plate over the collecting
+/// bin's rim falls below the rim (and leaves the run) long before it reaches the box's side.
+const SIDE_ROOM: f64 = 0.2;
+
+/// The simulation box: the apparatus in its triangle form, widened by the stroke, with room at
+/// the sides, and every particle. LIGGGHTS 3.8 silently drops an atom leaving it, and its
+/// liquid with it (the fix's ledger, f_wet[6] against f_wet[7], then shows the loss; `thermo_modify
+/// lost error` misfires after `delete_atoms` in 3.8).
 fn domain(scene: &Scene, particles: &crate::dem::engine::Particles) -> (Vec3, Vec3) {
     let walls = scene.file.apparatus.geometry.walls(&build(scene));
     let (mut lo, mut hi) = walls.extent().expect("the apparatus has walls");
     let margin = scene.motion().reach() + 0.01;
-    lo -= Vec3::repeat(margin);
-    hi += Vec3::repeat(margin);
+    let room = Vec3::new(SIDE_ROOM, SIDE_ROOM, margin);
+    lo -= room;
+    hi += room;
     for (x, r) in particles.x.iter().zip(&particles.radius) {
         lo = lo.inf(&(x - Vec3::repeat(2.0 * r)));
         hi = hi.sup(&(x + Vec3::repeat(2.0 * r)));
@@ -387,7 +394,11 @@ impl Case {
                 "dump_modify particles sort id format \"{}\"",
                 format(&columns)
             );
-            let cell = if moist { "id liquid liquid_film" } else { "id" };
+            let cell = if moist {
+                "id liquid_volume liquid_film"
+            } else {
+                "id"
+            };
             for part in &parts {
                 line!(
                     "dump wall_{part} all mesh/vtk {every} {WALL_DUMPS}/{part}_*.vtk {cell} {part}"

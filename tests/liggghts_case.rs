@@ -1,0 +1,188 @@
+//! Screening in Debian's LIGGGHTS: the case directory a scene becomes, the committed example, and
+//! a short run of the built-in scene in both engines from the same start.
+
+use std::path::{Path, PathBuf};
+use wetdem::dem::scene::Scene;
+use wetdem::liggghts::case::Case;
+
+fn example() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("liggghts_inputs/screen")
+}
+
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            out.extend(files(&path));
+        } else {
+            out.push(path);
+        }
+    }
+    out.sort();
+    out
+}
+
+/// `liggghts_inputs/screen/` is what the generator writes for the built-in scene now.
+#[test]
+fn the_committed_example_is_the_built_in_scene_s_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let fresh = dir.path().join("screen");
+    Case::of(&Scene::builtin()).unwrap().write(&fresh).unwrap();
+    let (a, b) = (files(&example()), files(&fresh));
+    let rel = |root: &Path, v: &[PathBuf]| -> Vec<PathBuf> {
+        v.iter()
+            .map(|p| p.strip_prefix(root).unwrap().to_path_buf())
+            .collect()
+    };
+    assert_eq!(rel(&example(), &a), rel(&fresh, &b), "the same files");
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            std::fs::read(x).unwrap() == std::fs::read(y).unwrap(),
+            "{} differs from what `wetdem screen --write-case` writes now: regenerate it",
+            x.display()
+        );
+    }
+}
+
+/// What LIGGGHTS cannot run is refused with the field named, and nothing is written.
+#[test]
+fn a_scene_liggghts_cannot_run_is_refused_before_writing() {
+    let text = wetdem::dem::scene::BUILTIN.replace("release = 0.08", "release = 5.0");
+    let scene = Scene::parse(&text, "late.toml").unwrap();
+    let e = Case::of(&scene).err().unwrap().to_string();
+    assert!(e.starts_with("field `run.release`"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("late.toml"), &text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_wetdem"))
+        .args(["screen", "--write-case"])
+        .arg(dir.path().join("case"))
+        .arg(dir.path().join("late.toml"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("field `run.release`"), "{stderr}");
+    assert!(!dir.path().join("case").exists(), "nothing half-written");
+}
+
+#[cfg(wetdem_liggghts)]
+mod liggghts_support;
+
+#[cfg(wetdem_liggghts)]
+mod in_liggghts {
+    use super::liggghts_support::{read_dump, thermo};
+    use std::process::Command;
+    use wetdem::dem::scene::{Scene, BUILTIN};
+
+    /// The built-in scene shortened to its first 0.03 s, the plate pulled out at 0.01 s.
+    fn short_scene(dir: &std::path::Path) -> std::path::PathBuf {
+        let text = BUILTIN
+            .replace("duration = 1.2", "duration = 0.03")
+            .replace("release = 0.08", "release = 0.01")
+            .replace("dump_interval = 0.05", "dump_interval = 0.005")
+            .replace("vtk = true", "vtk = false")
+            .replace("natural_geometry = true", "natural_geometry = false");
+        Scene::parse(&text, "short.toml").expect("a valid scene");
+        let path = dir.join("short.toml");
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    fn wetdem(dir: &std::path::Path, args: &[&str]) -> String {
+        let out = Command::new(env!("CARGO_BIN_EXE_wetdem"))
+            .current_dir(dir)
+            .args(args)
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "wetdem {args:?} failed:\n{text}");
+        text
+    }
+
+    /// Both engines run the short scene from the same start: while the charge falls freely
+    /// (the first 5 ms) they agree to rounding; LIGGGHTS's ledger balances through the plate's
+    /// removal; both write the same files with the same columns.
+    #[test]
+    fn both_engines_run_the_same_scene_from_the_same_start() {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = short_scene(dir.path());
+        let scene = scene.to_str().unwrap();
+        wetdem(
+            dir.path(),
+            &["screen", scene, "--out", "native", "--threads", "1"],
+        );
+        let log = wetdem(
+            dir.path(),
+            &["screen", scene, "--engine", "liggghts", "--out", "lig"],
+        );
+        assert!(log.contains("wall 'feed_plate' was removed"), "{log}");
+
+        let sample = 1469;
+        let native = &read_dump(
+            &dir.path()
+                .join(format!("native/dump/particles_{sample}.liggghts")),
+        )[0];
+        let lig = read_dump(&dir.path().join("lig/case/post/samples.liggghts"));
+        let lig = lig
+            .iter()
+            .find(|f| f.step == sample)
+            .expect("LIGGGHTS sampled that step");
+        assert_eq!(native.rows.len(), 404);
+        assert_eq!(lig.rows.len(), 404);
+        // Spheres more than a diameter above the plate at the start fall freely for these 5 ms:
+        // the engines agree to rounding. The lowest layer meets the vibrating plate, which
+        // LIGGGHTS moves by its velocity times dt (viblin), not by the exact stroke: there they
+        // differ by about A w dt / 2 = 5e-7 m.
+        let plate = Scene::builtin().file.apparatus.geometry.feed_plate_z();
+        let start = &read_dump(&dir.path().join("native/dump/particles_0.liggghts"))[0];
+        let (mut free, mut touched): (f64, f64) = (0.0, 0.0);
+        let mut falling = 0;
+        for ((a, b), s) in native.rows.iter().zip(&lig.rows).zip(&start.rows) {
+            assert_eq!(a[0], b[0], "same atoms in id order");
+            let d = ["x", "y", "z"]
+                .iter()
+                .map(|c| (a[native.col(c)] - b[lig.col(c)]).abs())
+                .fold(0.0, f64::max);
+            if s[start.col("z")] > plate + 0.015 {
+                falling += 1;
+                free = free.max(d);
+            } else {
+                touched = touched.max(d);
+            }
+        }
+        assert!(falling > 100, "only {falling} spheres fell freely");
+        assert!(free < 1e-12, "free fall differs by {free:e} m");
+        assert!(
+            touched < 2e-6,
+            "on the plate the engines differ by {touched:e} m"
+        );
+        for row in thermo(&log, "Step") {
+            let (total, added) = (row[8], row[9]);
+            assert!(
+                (total - added).abs() <= 1e-10 * added,
+                "step {}: ledger {total:e} != put in {added:e}",
+                row[0]
+            );
+        }
+        for file in ["fraction_retained.csv", "liquid.csv", "counts.csv"] {
+            let header = |run: &str| {
+                std::fs::read_to_string(dir.path().join(run).join(file))
+                    .unwrap()
+                    .lines()
+                    .next()
+                    .unwrap()
+                    .to_string()
+            };
+            assert_eq!(header("native"), header("lig"), "{file}: one schema");
+        }
+        let header = std::fs::read_to_string(dir.path().join("lig/fraction_retained.csv")).unwrap();
+        assert!(
+            header.starts_with("time,step,Y,Y small,Y near-mesh,Y large,Y undersize"),
+            "{header}"
+        );
+    }
+}
