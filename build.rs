@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 const DEFAULT_LIGGGHTS_INCLUDE: &str = "/usr/include/liggghts";
 const MPI_INCLUDE: &str = "/usr/lib/x86_64-linux-gnu/openmpi/include";
+const DPKG_LIST: &str = "/var/lib/dpkg/info/libliggghts-dev:amd64.list";
 
 fn main() {
     println!("cargo::rustc-check-cfg=cfg(wetdem_liggghts)");
@@ -20,6 +21,9 @@ fn main() {
     println!("cargo::rerun-if-changed=cpp_bridge");
     println!("cargo::rerun-if-changed=src/ffi");
     println!("cargo::rerun-if-changed={liggghts_include}/library.h");
+    // Debian installs the headers with their release timestamps, older than any earlier build:
+    // the package's file list, written at install time, tells that LIGGGHTS came or went.
+    println!("cargo::rerun-if-changed={DPKG_LIST}");
 
     let have_headers = Path::new(liggghts_include).join("library.h").is_file()
         && Path::new(MPI_INCLUDE).join("mpi.h").is_file();

@@ -3,7 +3,7 @@
 
 use super::CliResult;
 use std::path::PathBuf;
-use wetdem::liggghts::{Run, AVAILABLE, INSTALL_HINT};
+use wetdem::liggghts::{Run, AVAILABLE, INSTALL_HINT, SWITCHES};
 
 #[derive(clap::Args)]
 #[command(
@@ -35,6 +35,7 @@ fn parse(words: &[String]) -> Result<Parsed, String> {
     let mut script = None;
     let mut vars = Vec::new();
     let mut ranks = None;
+    let mut switches = Vec::new();
     let mut k = 0;
     while k < words.len() {
         let word = words[k].as_str();
@@ -57,9 +58,23 @@ fn parse(words: &[String]) -> Result<Parsed, String> {
                 vars.push((name.clone(), value.clone()));
                 k += 3;
             }
+            "-in" | "-i" => {
+                let file = words.get(k + 1).ok_or("-in needs the input script")?;
+                if script.replace(PathBuf::from(file)).is_some() {
+                    return Err(format!("a second input script {file}: give one script"));
+                }
+                k += 2;
+            }
+            _ if SWITCHES.contains(&word) => {
+                let value = words
+                    .get(k + 1)
+                    .ok_or_else(|| format!("{word} needs a value, as with liggghts"))?;
+                switches.push((word.to_string(), value.clone()));
+                k += 2;
+            }
             _ if word.starts_with('-') => {
                 return Err(format!(
-                    "unknown option {word} (options: --np N, -var NAME VALUE)"
+                    "unknown option {word} (options: --np N, -var NAME VALUE, -in FILE, -log FILE, -echo STYLE, -screen FILE)"
                 ))
             }
             _ if script.is_none() => {
@@ -73,7 +88,11 @@ fn parse(words: &[String]) -> Result<Parsed, String> {
         "no input script given (wetdem liggghts IN.script [--np N] [-var NAME VALUE ...])",
     )?;
     Ok(Parsed {
-        run: Run { script, vars },
+        run: Run {
+            script,
+            vars,
+            switches,
+        },
         ranks,
     })
 }
@@ -122,6 +141,17 @@ mod tests {
             .err()
             .unwrap()
             .contains("second input script in.b"));
+        let p = parse(&words("-in in.a -log none -echo screen -screen none")).unwrap();
+        assert_eq!(p.run.script, PathBuf::from("in.a"));
+        assert_eq!(
+            p.run.switches,
+            [
+                ("-log".to_string(), "none".to_string()),
+                ("-echo".into(), "screen".into()),
+                ("-screen".into(), "none".into())
+            ]
+        );
+        assert!(parse(&words("-in in.a in.b")).is_err());
         assert!(parse(&words("--np 2"))
             .err()
             .unwrap()

@@ -112,6 +112,7 @@ fn run_liggghts(scene: &Scene, out: &Path, ranks: usize) -> CliResult {
     let run = wetdem::liggghts::Run {
         script: PathBuf::from(SCRIPT),
         vars: Vec::new(),
+        switches: Vec::new(),
     };
     let result = if ranks > 1 {
         run.run_under_mpirun(ranks)

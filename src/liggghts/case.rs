@@ -119,9 +119,10 @@ fn build(scene: &Scene) -> Build {
     }
 }
 
-/// Room beside the apparatus [m]: a particle thrown off the impact plate over the collecting
-/// bin's rim falls below the rim (and leaves the run) long before it reaches the box's side.
-const SIDE_ROOM: f64 = 0.2;
+/// Room beside and above the apparatus [m]: spheres thrown off the screen over the frame (at up
+/// to about 2 m/s in the built-in scene) or off the impact plate fall below the collecting bin's
+/// rim, and leave the run there, long before they would reach the box's faces.
+const ROOM: f64 = 0.3;
 
 /// The simulation box: the apparatus in its triangle form, widened by the stroke, with room at
 /// the sides, and every particle. LIGGGHTS 3.8 silently drops an atom leaving it, and its
@@ -131,9 +132,8 @@ fn domain(scene: &Scene, particles: &crate::dem::engine::Particles) -> (Vec3, Ve
     let walls = scene.file.apparatus.geometry.walls(&build(scene));
     let (mut lo, mut hi) = walls.extent().expect("the apparatus has walls");
     let margin = scene.motion().reach() + 0.01;
-    let room = Vec3::new(SIDE_ROOM, SIDE_ROOM, margin);
-    lo -= room;
-    hi += room;
+    lo -= Vec3::new(ROOM, ROOM, margin);
+    hi += Vec3::new(ROOM, ROOM, ROOM);
     for (x, r) in particles.x.iter().zip(&particles.radius) {
         lo = lo.inf(&(x - Vec3::repeat(2.0 * r)));
         hi = hi.sup(&(x + Vec3::repeat(2.0 * r)));

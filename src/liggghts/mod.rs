@@ -28,7 +28,13 @@ pub const FIX_STYLE: &str = "liquidbridge";
 pub struct Run {
     pub script: PathBuf,
     pub vars: Vec<(String, String)>,
+    /// LIGGGHTS's own one-value switches, as given (`-log FILE`, `-echo screen`, `-screen none`).
+    pub switches: Vec<(String, String)>,
 }
+
+/// The switches of the `liggghts` executable that `wetdem liggghts` passes on (each takes one
+/// value); `-in FILE` names the script.
+pub const SWITCHES: [&str; 3] = ["-log", "-echo", "-screen"];
 
 #[derive(Debug)]
 pub enum LiggghtsError {
@@ -112,6 +118,9 @@ impl Run {
         for (name, value) in &self.vars {
             args.extend(["-var".to_string(), name.clone(), value.clone()]);
         }
+        for (switch, value) in &self.switches {
+            args.extend([switch.clone(), value.clone()]);
+        }
         args
     }
 
@@ -142,6 +151,9 @@ impl Run {
         cmd.arg(exe).arg("liggghts").arg(&self.script);
         for (name, value) in &self.vars {
             cmd.arg("-var").arg(name).arg(value);
+        }
+        for (switch, value) in &self.switches {
+            cmd.arg(switch).arg(value);
         }
         let status = cmd.status().map_err(|e| LiggghtsError::Launch {
             program: "mpirun (package openmpi-bin)".into(),
@@ -249,6 +261,7 @@ mod tests {
         let missing = Run {
             script: "/nonexistent/in.wet".into(),
             vars: vec![],
+            switches: Vec::new(),
         };
         let e = missing.validate().unwrap_err().to_string();
         assert!(e.starts_with("/nonexistent/in.wet: cannot read"), "{e}");
@@ -259,6 +272,7 @@ mod tests {
         let bad_var = Run {
             script: script.clone(),
             vars: vec![("a b".into(), "1".into())],
+            switches: Vec::new(),
         };
         assert!(bad_var
             .validate()
@@ -280,6 +294,7 @@ mod tests {
         let e = Run {
             script: binary,
             vars: vec![],
+            switches: Vec::new(),
         }
         .validate()
         .unwrap_err()
