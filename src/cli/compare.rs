@@ -1,26 +1,117 @@
-//! `wetdem compare`: the difference between two post-processed runs.
+//! `wetdem compare`: the difference between two post-processed runs, or between two groups of
+//! runs (seeds) by their bands.
 
 use super::CliResult;
 use std::io::Write;
 use std::path::PathBuf;
 use wetdem::output::{write_atomic, write_csv};
 use wetdem::plot::{line_chart, Chart, Series};
-use wetdem::post::compare::{compare, load};
+use wetdem::post::compare::{compare, load, RunCurves};
+use wetdem::post::ensemble::compare_groups;
 
 #[derive(clap::Args)]
+#[command(
+    override_usage = "wetdem compare RUN_A RUN_B [--out DIR]\n       wetdem compare RUN_A1 RUN_A2 ... --against RUN_B1 RUN_B2 ... [--out DIR]"
+)]
 pub struct Args {
-    /// Output directory of `wetdem post` for the first run.
-    run_a: PathBuf,
-    /// Output directory of `wetdem post` for the second run.
-    run_b: PathBuf,
-    /// Where to write compare.png, compare.csv and compare.json.
+    /// Output directories of runs (`wetdem post` or `wetdem screen`): two runs, or with
+    /// --against the first group (seeds of one engine or setting).
+    #[arg(required = true)]
+    runs: Vec<PathBuf>,
+    /// The second group: the groups are compared by their means against their seed-to-seed
+    /// spread.
+    #[arg(long, num_args = 1.., value_name = "RUN")]
+    against: Vec<PathBuf>,
+    /// Where to write compare.png, compare.csv and compare.json (ensemble.* for groups).
     #[arg(long, default_value = "out/compare")]
     out: PathBuf,
 }
 
+fn load_all(dirs: &[PathBuf]) -> Result<Vec<RunCurves>, wetdem::post::compare::CompareError> {
+    dirs.iter().map(|d| load(d)).collect()
+}
+
+/// Two groups: their mean curves and bands, and whether they agree within the spread.
+fn groups(args: &Args) -> CliResult {
+    let (a, b) = (load_all(&args.runs)?, load_all(&args.against)?);
+    let e = compare_groups(&a, &b)?;
+    let fmt = |v: f64| format!("{v:e}");
+    let mut header = vec!["time".to_string()];
+    for band in &e.bands {
+        for what in ["mean A", "std A", "mean B", "std B"] {
+            header.push(format!("{} {what}", band.curve));
+        }
+    }
+    let times = &e.bands[0].times;
+    let rows = (0..times.len()).map(|k| {
+        let mut row = vec![fmt(times[k])];
+        for band in &e.bands {
+            let at = |v: &[f64]| {
+                band.times
+                    .iter()
+                    .position(|t| *t == times[k])
+                    .map_or(String::new(), |i| fmt(v[i]))
+            };
+            row.extend([
+                at(&band.mean[0]),
+                at(&band.std[0]),
+                at(&band.mean[1]),
+                at(&band.std[1]),
+            ]);
+        }
+        row
+    });
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_csv(&args.out.join("ensemble.csv"), &h, rows)?;
+    let mut series = Vec::new();
+    let total = e
+        .bands
+        .iter()
+        .find(|b| b.curve == "Y")
+        .unwrap_or(&e.bands[0]);
+    for (g, name) in ["A", "B"].iter().enumerate() {
+        let line = |sign: f64| -> Vec<(f64, f64)> {
+            total
+                .times
+                .iter()
+                .enumerate()
+                .map(|(k, &t)| (t, total.mean[g][k] + sign * total.std[g][k]))
+                .collect()
+        };
+        series.push(Series::line(
+            format!("{name}: mean {}", total.curve),
+            line(0.0),
+        ));
+        series.push(Series::line(format!("{name}: mean - std"), line(-1.0)));
+        series.push(Series::line(format!("{name}: mean + std"), line(1.0)));
+    }
+    let chart = Chart {
+        title: "Fraction retained: seed bands of A and B".into(),
+        x_label: format!("time [{}]", e.time_unit),
+        y_label: "Y [-]".into(),
+    };
+    line_chart(&args.out.join("ensemble.png"), &chart, &series)?;
+    write_atomic(&args.out.join("ensemble.json"), |w| {
+        serde_json::to_writer_pretty(&mut *w, &e).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    })?;
+    print!("{}", e.table());
+    Ok(())
+}
+
 pub fn run(args: Args) -> CliResult {
-    let a = load(&args.run_a)?;
-    let b = load(&args.run_b)?;
+    if !args.against.is_empty() {
+        return groups(&args);
+    }
+    let [run_a, run_b] = args.runs.as_slice() else {
+        return Err(format!(
+            "give two runs, or groups with --against (got {} run(s))",
+            args.runs.len()
+        )
+        .into());
+    };
+    let a = load(run_a)?;
+    let b = load(run_b)?;
     let c = compare(&a, &b)?;
     let fmt = |v: f64| format!("{v:e}");
     write_csv(
