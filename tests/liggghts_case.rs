@@ -185,4 +185,40 @@ mod in_liggghts {
             "{header}"
         );
     }
+
+    /// The short scene on one and on two MPI ranks: the same samples while no sphere has three
+    /// contacts (LIGGGHTS sums its own contact forces in neighbour-list order, which differs
+    /// between rank counts), the ledger balanced on both.
+    #[test]
+    fn one_and_two_ranks_run_the_screening_case_alike() {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = short_scene(dir.path());
+        let scene = scene.to_str().unwrap();
+        let mut logs = Vec::new();
+        for (out, np) in [("np1", "1"), ("np2", "2")] {
+            logs.push(wetdem(
+                dir.path(),
+                &[
+                    "screen", scene, "--engine", "liggghts", "--np", np, "--out", out,
+                ],
+            ));
+        }
+        let samples =
+            |out: &str| read_dump(&dir.path().join(out).join("case/post/samples.liggghts"));
+        let (one, two) = (samples("np1"), samples("np2"));
+        assert_eq!(one.len(), two.len());
+        let first = (&one[1], &two[1]);
+        assert_eq!(first.0.step, 1469);
+        assert_eq!(
+            first.0.rows, first.1.rows,
+            "step 1469 differs between 1 and 2 ranks"
+        );
+        for log in &logs {
+            let rows = thermo(log, "Step");
+            assert!(rows.len() > 5);
+            for row in rows {
+                assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
+            }
+        }
+    }
 }
