@@ -511,6 +511,19 @@ impl WetdemFix {
                  its ratio is the table's end value (reported once)"
             );
         }
+        if self.outcome.unvisited > 0 {
+            // The run stops on these: say which bridges they were.
+            for key in self.liquid.unvisited().into_iter().take(5) {
+                let partner = match key {
+                    BridgeKey::Particles(_, b) => format!("atom {b}"),
+                    BridgeKey::Wall(_, w) => format!("wall {} of the fix's list", w + 1),
+                };
+                eprintln!(
+                    "ERROR: fix liquidbridge: the bridge of atom {} and {partner} was not presented this step",
+                    key.first()
+                );
+            }
+        }
         self.outcome.unvisited
     }
 

@@ -153,6 +153,14 @@ impl Liquid {
     }
 
     /// An unregistered wall is dry and has no area.
+    /// The bridges the last finished step kept although no pair call presented them
+    /// ([`Unvisited::Keep`]), in key order.
+    pub fn unvisited(&self) -> Vec<BridgeKey> {
+        let mut keys: Vec<BridgeKey> = self.bridges.unseen(self.step).collect();
+        keys.sort_unstable();
+        keys
+    }
+
     pub fn wall_liquid(&self, wall: WallId) -> f64 {
         self.walls.get(wall as usize).map_or(0.0, |w| w.liquid)
     }
