@@ -765,9 +765,10 @@ void FixLiquidBridge::grow_arrays(int nmax) {
 
 // With delflag LIGGGHTS overwrites j because it leaves this rank: by exchange (packed just
 // before) or deleted (fix delete, delete_atoms ...), whose liquid the ledger books as removed.
+// AtomVec::copy has already overwritten atom->tag[j] with i's tag: j's own is in own_tag.
 void FixLiquidBridge::copy_arrays(int i, int j, int delflag) {
   if (delflag && j != exported && j < atom->nlocal && liquid[j] >= 0.0) {
-    removed_tags.push_back(atom->tag[j]);
+    removed_tags.push_back(own_tag[j]);
     removed_liquid.push_back(liquid[j]);
   }
   exported = -1;

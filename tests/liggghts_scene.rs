@@ -370,7 +370,8 @@ mod restart_and_insertion {
 
     /// A deleted atom's liquid, and its share of its bridges, are booked as removed: the ledger
     /// still adds up to what was put in, and the partner got its share back.
-    /// Three touching spheres with bridges; the middle-right one is deleted after 20 steps.
+    /// Four touching spheres in a row with bridges; the first is deleted after 20 steps (not the
+    /// last in LIGGGHTS's atom arrays, so another atom is moved into its place).
     fn delete_script(dir: &Path, compress: &str) -> std::path::PathBuf {
         let script = dir.join("in.delete");
         std::fs::write(
@@ -381,12 +382,13 @@ mod restart_and_insertion {
              fix m3 all property/global gamman peratomtypepair 1 200\nfix m4 all property/global gammat peratomtypepair 1 100\n\
              fix m5 all property/global coefficientFriction peratomtypepair 1 0.4\n\
              pair_style gran model hooke/stiffness tangential history\npair_coeff * *\ntimestep 1e-5\n\
-             create_atoms 1 single 0 0 0 units box\ncreate_atoms 1 single 0.002002 0 0 units box\n\
-             create_atoms 1 single -0.002002 0 0 units box\nset group all diameter 0.002 density 2500\n\
+             create_atoms 1 single -0.003003 0 0 units box\ncreate_atoms 1 single -0.001001 0 0 units box\n\
+             create_atoms 1 single 0.001001 0 0 units box\ncreate_atoms 1 single 0.003003 0 0 units box\n\
+             set group all diameter 0.002 density 2500\n\
              fix integrate all nve/sphere\n\
              fix wet all liquidbridge surface_tension 0.07 contact_angle 30 film_thickness 1e-5\n\
-             thermo_style custom step atoms f_wet[1] f_wet[3] f_wet[6] f_wet[7]\nthermo_modify format float %.17g\nthermo 10\n\
-             run 20\nregion gone sphere 0.002002 0 0 0.0005 units box\ndelete_atoms region gone compress {compress}\nrun 20\n"),
+             thermo_style custom step atoms f_wet[1] f_wet[3] f_wet[6] f_wet[7] f_wet[5]\nthermo_modify format float %.17g\nthermo 10\n\
+             run 20\nregion gone sphere -0.003003 0 0 0.0005 units box\ndelete_atoms region gone compress {compress}\nrun 20\n"),
         )
         .unwrap();
         script
@@ -400,17 +402,27 @@ mod restart_and_insertion {
         let rows = thermo(&out, "Step");
         let before = rows
             .iter()
-            .find(|r| r[1] == 3.0 && r[2] == 2.0)
-            .expect("two bridges formed");
+            .find(|r| r[1] == 4.0 && r[2] == 3.0)
+            .expect("three bridges formed");
         let end = rows.last().unwrap();
         assert_eq!(
             (end[1], end[2]),
-            (2.0, 1.0),
+            (3.0, 2.0),
             "one atom and its bridge are gone"
         );
         assert!(
             end[3] < before[3],
-            "the remaining atoms hold less than all three did"
+            "the remaining atoms hold less than all four did"
+        );
+        // The row's three bridges formed in one step with equal volumes; the two survivors keep
+        // theirs (a bridge keeps its volume), so two thirds of the bridge liquid is left.
+        // (LIGGGHTS overwrites the deleted atom's tag before telling the fix: the moved atom's
+        // bridge used to be ended instead, and formed anew from other films.)
+        assert!(
+            (end[6] - 2.0 / 3.0 * before[6]).abs() <= 1e-12 * before[6],
+            "bridge liquid {:e} after, {:e} before",
+            end[6],
+            before[6]
         );
         assert!(
             (end[4] - end[5]).abs() <= 1e-12 * end[5],

@@ -468,8 +468,12 @@ impl WetdemFix {
         if let Some(exists) = deleted {
             let mut gone: Vec<Tag> = Vec::new();
             for key in self.liquid.bridges.keys() {
-                if let BridgeKey::Particles(a, b) = *key {
-                    gone.extend([a, b].into_iter().filter(|&t| !exists(t)));
+                match *key {
+                    BridgeKey::Particles(a, b) => {
+                        gone.extend([a, b].into_iter().filter(|&t| !exists(t)))
+                    }
+                    BridgeKey::Wall(a, _) if !exists(a) => gone.push(a),
+                    BridgeKey::Wall(..) => {}
                 }
             }
             for tag in gone {
