@@ -282,11 +282,12 @@ mod tests {
         let ok = Run {
             script,
             vars: vec![("speed".into(), "0.001".into())],
+            switches: vec![("-log".into(), "none".into())],
         };
         ok.validate().unwrap();
         assert_eq!(
             ok.liggghts_args(),
-            ["wetdem-liggghts", "-var", "speed", "0.001"]
+            ["wetdem-liggghts", "-var", "speed", "0.001", "-log", "none"]
         );
 
         let binary = dir.path().join("in.bin");
