@@ -43,7 +43,7 @@ run_one() {
 }
 export -f run_one
 export work wetdem
-xargs -P 2 -L 1 bash -c 'run_one "$0" "$1"' < "$jobs_file"
+xargs -P 2 -L 1 bash -c 'run_one "$0" "$1"' < "$jobs_file" || echo "some runs failed: the comparisons below leave out their groups" >&2
 
 # The comparisons: LIGGGHTS against the native engine on the same meshes (like with like), and
 # the native engine's exact wires and tubes against its meshes.
