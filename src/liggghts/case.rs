@@ -124,6 +124,10 @@ fn build(scene: &Scene) -> Build {
 /// rim, and leave the run there, long before they would reach the box's faces.
 const ROOM: f64 = 0.3;
 
+/// Room kept between a sphere that has flown out of reach and the box's side: more than such a
+/// sphere (at about 2 m/s) travels in a sample interval.
+const ESCAPE_MARGIN: f64 = 0.05;
+
 /// The simulation box: the apparatus in its triangle form, widened by the stroke, with room at
 /// the sides, and every particle. LIGGGHTS 3.8 silently drops an atom leaving it, and its
 /// liquid with it (the fix's ledger, f_wet[6] against f_wet[7], then shows the loss; `thermo_modify
@@ -443,6 +447,18 @@ impl Case {
         line!("# they leave the run after every sample (native wetdem removes them at once; both count them from");
         line!("# the moment they cross the rim).");
         line!("region bin block INF INF INF INF INF {bin:e} units box");
+        let (lo, hi) = domain(
+            scene,
+            &scene
+                .start_particles()
+                .map_err(|e| refuse("particles.start", e.to_string()))?,
+        );
+        let escape = (hi.x - lo.x).min(hi.y - lo.y) / 2.0 - ESCAPE_MARGIN;
+        line!("# Spheres thrown over the frame far beyond the apparatus leave too (r > {escape:e} m from the axis), before");
+        line!("# they reach the box's faces, where LIGGGHTS would drop them and their liquid with them (native");
+        line!("# wetdem counts them once they fall below the rim).");
+        line!("region escaped cylinder z 0 0 {escape:e} INF INF side out units box");
+        line!("region gone union 2 bin escaped");
         let first = release_step / sample_every + 1;
         let last = total_steps / sample_every;
         if first <= last {
@@ -450,7 +466,7 @@ impl Case {
             line!("label screening");
             line!("variable upto equal ${{sample}}*{sample_every}");
             line!("run ${{upto}} upto");
-            line!("delete_atoms region bin compress no");
+            line!("delete_atoms region gone compress no");
             line!("next sample");
             line!("jump SELF screening");
         }
