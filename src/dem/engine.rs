@@ -140,6 +140,8 @@ pub struct Engine {
     x_at_build: Vec<Vec3>,
     walls_at_build: Vec<Vec3>,
     walls_active_at_build: Vec<bool>,
+    /// Particles whose wall candidates reach the largest rupture gap (they hold a wall bridge).
+    wall_bridged: Vec<bool>,
     pool: Arc<rayon::ThreadPool>,
     /// Liquid state; `None` for a dry scene, which then computes nothing of it.
     pub wet: Option<Wet>,
@@ -189,6 +191,7 @@ impl Engine {
             x_at_build: Vec::new(),
             walls_at_build: vec![Vec3::zeros(); groups],
             walls_active_at_build: Vec::new(),
+            wall_bridged: Vec::new(),
             pool,
             wet,
             index_of: Vec::new(),
@@ -310,6 +313,7 @@ impl Engine {
             None => Vec::new(),
         };
         let liquid_of = |i: usize| self.wet.as_ref().map_or(0.0, |w| w.particle_liquid[i]);
+        let mut widen = false;
         for &i in &gone {
             self.collected.push(Collected {
                 id: p.id[i],
@@ -332,8 +336,12 @@ impl Engine {
                 let i = self.index_of[c.tag as usize] as usize;
                 wet.particle_liquid[i] = c.apply(wet.particle_liquid[i]);
             }
+            widen = outcome.formed > 0;
         }
         if gone.is_empty() {
+            if widen {
+                self.widen_new_wall_bridges();
+            }
             return;
         }
         let mut keep = vec![true; p.len()];
@@ -383,35 +391,61 @@ impl Engine {
         2.0 * moved > self.settings.skin || moved + walls_moved > self.settings.skin
     }
 
-    /// Builds the neighbour lists (cells of the largest interaction range) and the wall
-    /// candidates.
+    /// Builds the neighbour lists and the wall candidates. A pair is listed when it touches or
+    /// could form a bridge before the next build (within the formation gap plus the skin), or
+    /// holds a bridge: a bridge keeps its partner listed however far it stretches, so the lists
+    /// need not reach the largest rupture gap. A particle's wall candidates reach that far only
+    /// while it holds a wall bridge (its closest element moves as it slides along the wall); the
+    /// others reach the formation gap, and [`Engine::widen_new_wall_bridges`] widens them when
+    /// a wall bridge forms.
     pub fn rebuild(&mut self) {
         self.rebuilds += 1;
+        let (mut formation, mut wall_formation) = (0.0, 0.0);
         if let Some(wet) = self.wet.as_mut() {
             self.settings.reach = wet.reach(&self.particles.radius);
             wet.formation_reach = wet.formation_reach(&self.particles.radius);
+            formation = wet.formation_reach;
+            wall_formation = wet.wall_formation_reach();
         }
         let p = &self.particles;
         let n = p.len();
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
         let s = &self.settings;
-        let range = 2.0 * r_max + s.reach + s.skin;
+        let range = 2.0 * r_max + formation + s.skin;
         let cell = |x: &Vec3| x.map(|c| (c / range).floor() as i32);
         let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
         for i in 0..n {
             let c = cell(&p.x[i]);
             grid.entry([c.x, c.y, c.z]).or_default().push(i as u32);
         }
+        let mut bridged: Vec<Vec<u32>> = vec![Vec::new(); n];
+        self.wall_bridged.clear();
+        self.wall_bridged.resize(n, false);
+        if let Some(wet) = &self.wet {
+            for key in wet.liquid.bridges.keys() {
+                match *key {
+                    BridgeKey::Particles(a, b) => {
+                        let (ia, ib) = (self.index_of[a as usize], self.index_of[b as usize]);
+                        bridged[ia as usize].push(ib);
+                        bridged[ib as usize].push(ia);
+                    }
+                    BridgeKey::Wall(a, _) => {
+                        self.wall_bridged[self.index_of[a as usize] as usize] = true
+                    }
+                }
+            }
+        }
         let (reach, skin, time) = (s.reach, s.skin, self.time);
         let walls = &self.walls;
+        let wall_bridged = &self.wall_bridged;
         self.neighbors.resize_with(n, Vec::new);
         self.candidates.resize_with(n, Vec::new);
         self.books.resize_with(n, Book::default);
         self.pool.install(|| {
-            (&mut self.neighbors, &mut self.candidates)
+            (&mut self.neighbors, &mut self.candidates, bridged)
                 .into_par_iter()
                 .enumerate()
-                .for_each(|(i, (list, cands))| {
+                .for_each(|(i, (list, cands, bridged))| {
                     list.clear();
                     let c = cell(&p.x[i]);
                     for dx in -1..=1 {
@@ -425,7 +459,7 @@ impl Engine {
                                     if j_ == i {
                                         continue;
                                     }
-                                    let lim = p.radius[i] + p.radius[j_] + reach + skin;
+                                    let lim = p.radius[i] + p.radius[j_] + formation + skin;
                                     if (p.x[i] - p.x[j_]).norm_squared() < lim * lim {
                                         list.push(j);
                                     }
@@ -433,8 +467,15 @@ impl Engine {
                             }
                         }
                     }
+                    list.extend(bridged);
                     list.sort_unstable();
-                    walls.candidates(&p.x[i], p.radius[i] + reach + skin, time, cands);
+                    list.dedup();
+                    let wall_reach = if wall_bridged[i] {
+                        reach
+                    } else {
+                        wall_formation
+                    };
+                    walls.candidates(&p.x[i], p.radius[i] + wall_reach + skin, time, cands);
                 });
         });
         self.x_at_build.clone_from(&p.x);
@@ -445,6 +486,25 @@ impl Engine {
             .map(|g| g.displacement(time))
             .collect();
         self.walls_active_at_build = self.walls.walls.iter().map(|w| w.active(time)).collect();
+    }
+
+    /// A particle that formed its first wall bridge since the last build gets wall candidates
+    /// reaching the largest rupture gap: from where it is now, with twice the skin, since it
+    /// may move a skin from here (relative to the walls) before the next build.
+    fn widen_new_wall_bridges(&mut self) {
+        let Some(wet) = &self.wet else { return };
+        let (p, s) = (&self.particles, &self.settings);
+        for key in wet.liquid.bridges.keys() {
+            if let BridgeKey::Wall(a, _) = *key {
+                let i = self.index_of[a as usize] as usize;
+                if !self.wall_bridged[i] {
+                    self.wall_bridged[i] = true;
+                    let range = p.radius[i] + s.reach + 2.0 * s.skin;
+                    self.walls
+                        .candidates(&p.x[i], range, self.time, &mut self.candidates[i]);
+                }
+            }
+        }
     }
 
     /// Neighbour indices of particle i (within interaction range plus skin), ascending.

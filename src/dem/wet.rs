@@ -148,6 +148,25 @@ impl Wet {
     }
 }
 
+impl Wet {
+    /// Largest gap at which a particle can form a bridge with a wall until the next neighbour
+    /// build: its film (half of [`Wet::formation_reach`]'s two) plus the thickest wall film.
+    pub fn wall_formation_reach(&self) -> f64 {
+        match self.laws.formation {
+            crate::bridge::FormationCriterion::Contact => 0.0,
+            crate::bridge::FormationCriterion::Film => {
+                let wall_film = self
+                    .liquid
+                    .walls()
+                    .iter()
+                    .map(|w| w.film())
+                    .fold(0.0, f64::max);
+                0.5 * self.formation_reach + wall_film
+            }
+        }
+    }
+}
+
 /// The bridge size class of a wall.
 pub fn site_size(size: GeometrySize) -> WallSize {
     match size {
