@@ -84,6 +84,8 @@ group() { for s in $seeds; do printf '%s ' "$work/$1-s$s"; done; }
         done
     done
     echo
+    cat validation/screening-engines.findings.md
+    echo
     echo "## Liquid ledgers"
     echo
     echo "| run | largest relative ledger drift |"
