@@ -113,12 +113,7 @@ impl Wet {
             .iter()
             .map(|(_, b)| b.volume)
             .fold(0.0, f64::max);
-        let wall_film = self
-            .liquid
-            .walls()
-            .iter()
-            .map(|w| w.film())
-            .fold(0.0, f64::max);
+        let wall_film = self.thickest_wall_film();
         let wall_share = wall_film * std::f64::consts::PI * r_max * r_max;
         let volume = (2.0 * (l_max + wall_share)).max(bridge_max);
         let rupture = [
@@ -133,6 +128,25 @@ impl Wet {
         (dynamic * rupture).max(2.0 * film + wall_film)
     }
 
+    fn thickest_wall_film(&self) -> f64 {
+        self.liquid
+            .walls()
+            .iter()
+            .map(|w| w.film())
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest gap at which a particle can form a bridge with a wall until the next neighbour
+    /// build: its film (half of [`Wet::formation_reach`]'s two) plus the thickest wall film.
+    pub fn wall_formation_reach(&self) -> f64 {
+        match self.laws.formation {
+            crate::bridge::FormationCriterion::Contact => 0.0,
+            crate::bridge::FormationCriterion::Film => {
+                0.5 * self.formation_reach + self.thickest_wall_film()
+            }
+        }
+    }
+
     /// Largest film-formation gap between two particles until the next neighbour build (films
     /// of twice the largest holding, as in [`Wet::reach`]); contact formation needs gap <= 0.
     pub fn formation_reach(&self, radii: &[f64]) -> f64 {
@@ -143,25 +157,6 @@ impl Wet {
                 let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
                 // A thinner sphere carries a thicker film for the same liquid.
                 2.0 * crate::bridge::film::thickness(r_min, 2.0 * l_max)
-            }
-        }
-    }
-}
-
-impl Wet {
-    /// Largest gap at which a particle can form a bridge with a wall until the next neighbour
-    /// build: its film (half of [`Wet::formation_reach`]'s two) plus the thickest wall film.
-    pub fn wall_formation_reach(&self) -> f64 {
-        match self.laws.formation {
-            crate::bridge::FormationCriterion::Contact => 0.0,
-            crate::bridge::FormationCriterion::Film => {
-                let wall_film = self
-                    .liquid
-                    .walls()
-                    .iter()
-                    .map(|w| w.film())
-                    .fold(0.0, f64::max);
-                0.5 * self.formation_reach + wall_film
             }
         }
     }

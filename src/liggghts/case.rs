@@ -242,30 +242,22 @@ impl Case {
                     .map(|(i, j)| f(pair(i, j))),
             )
         };
-        line!(
-            "fix m1 all property/global kn peratomtypepair {m} {}",
-            matrix(&|p| p.kn)
-        );
-        line!(
-            "fix m2 all property/global kt peratomtypepair {m} {}",
-            matrix(&|p| p.kt)
-        );
-        line!(
-            "fix m3 all property/global gamman_abs peratomtypepair {m} {}",
-            matrix(&|p| p.gamma_n)
-        );
-        line!(
-            "fix m4 all property/global gammat_abs peratomtypepair {m} {}",
-            matrix(&|p| p.gamma_t)
-        );
-        line!(
-            "fix m5 all property/global coefficientFriction peratomtypepair {m} {}",
-            matrix(&|p| p.friction)
-        );
-        line!(
-            "fix m6 all property/global coefficientRollingFriction peratomtypepair {m} {}",
-            matrix(&|p| p.rolling)
-        );
+        type Coefficient = fn(&crate::dem::contact::PairParams) -> f64;
+        let coefficients: [(&str, Coefficient); 6] = [
+            ("kn", |p| p.kn),
+            ("kt", |p| p.kt),
+            ("gamman_abs", |p| p.gamma_n),
+            ("gammat_abs", |p| p.gamma_t),
+            ("coefficientFriction", |p| p.friction),
+            ("coefficientRollingFriction", |p| p.rolling),
+        ];
+        for (k, (name, value)) in coefficients.iter().enumerate() {
+            line!(
+                "fix m{} all property/global {name} peratomtypepair {m} {}",
+                k + 1,
+                matrix(value)
+            );
+        }
         let rolling = match table.rolling {
             RollingModel::Off => String::new(),
             RollingModel::Cdt => " rolling_friction cdt".into(),
