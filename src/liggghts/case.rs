@@ -10,6 +10,7 @@
 
 use crate::apparatus::{Apparatus, Build, Part};
 use crate::dem::contact::RollingModel;
+use crate::dem::engine::Particles;
 use crate::dem::scene::Scene;
 use crate::dem::start;
 use crate::dem::Vec3;
@@ -87,19 +88,19 @@ pub struct Case {
     pub script: String,
     pub schedule: Schedule,
     scene: Scene,
+    start: Particles,
+    /// The simulation box.
+    bounds: (Vec3, Vec3),
 }
 
 /// The fix's reach as LIGGGHTS wants it, a multiple of r_i + r_j: the liquid's largest rupture
 /// gap (the bound the native engine's neighbour lists use) over the smallest radius, which
 /// covers particle pairs ((f - 1)(r_i + r_j)) and walls (about (f - 1) r_i) alike.
-fn reach_factor(scene: &Scene) -> Result<f64, CaseError> {
-    let particles = scene
-        .start_particles()
-        .map_err(|e| refuse("particles.start", e.to_string()))?;
+fn reach_factor(scene: &Scene, particles: &Particles) -> Result<f64, CaseError> {
     let geometry = &scene.file.apparatus.geometry;
     let walls = geometry.walls(&build(scene));
     let wet = scene
-        .wet_state(&particles, &walls)
+        .wet_state(particles, &walls)
         .map_err(|e| refuse("liquid", e.to_string()))?;
     let r_min = particles
         .radius
@@ -132,7 +133,7 @@ const ESCAPE_MARGIN: f64 = 0.05;
 /// the sides, and every particle. LIGGGHTS 3.8 silently drops an atom leaving it, and its
 /// liquid with it (the fix's ledger, f_wet[6] against f_wet[7], then shows the loss; `thermo_modify
 /// lost error` misfires after `delete_atoms` in 3.8).
-fn domain(scene: &Scene, particles: &crate::dem::engine::Particles) -> (Vec3, Vec3) {
+fn domain(scene: &Scene, particles: &Particles) -> (Vec3, Vec3) {
     let walls = scene.file.apparatus.geometry.walls(&build(scene));
     let (mut lo, mut hi) = walls.extent().expect("the apparatus has walls");
     let margin = scene.motion().reach() + 0.01;
@@ -183,6 +184,10 @@ fn check(scene: &Scene) -> Result<(), CaseError> {
 impl Case {
     pub fn of(scene: &Scene) -> Result<Case, CaseError> {
         check(scene)?;
+        let start = scene
+            .start_particles()
+            .map_err(|e| refuse("particles.start", e.to_string()))?;
+        let bounds = domain(scene, &start);
         let s = &scene.file;
         let schedule = Schedule::of(scene);
         let Schedule {
@@ -352,7 +357,7 @@ impl Case {
                  walls {} wall_contact_angle {:e} wire_radius {}",
                 l.capillary, l.viscous_normal, l.viscous_tangential, l.viscosity, l.surface_tension,
                 list(angles.iter().copied()), l.rupture, if l.dynamic_rupture { "yes" } else { "no" }, l.formation,
-                scene.moisture_percent(), l.density, l.transfer_points, reach_factor(scene)?,
+                scene.moisture_percent(), l.density, l.transfer_points, reach_factor(scene, &start)?,
                 parts.join(" "), materials[wall].contact_angle.to_degrees(), list(radii)
             );
             columns.extend(["f_wet[1]", "f_wet[5]"]);
@@ -439,12 +444,7 @@ impl Case {
         line!("# they leave the run after every sample (native wetdem removes them at once; both count them from");
         line!("# the moment they cross the rim).");
         line!("region bin block INF INF INF INF INF {bin:e} units box");
-        let (lo, hi) = domain(
-            scene,
-            &scene
-                .start_particles()
-                .map_err(|e| refuse("particles.start", e.to_string()))?,
-        );
+        let (lo, hi) = bounds;
         let escape = (hi.x - lo.x).min(hi.y - lo.y) / 2.0 - ESCAPE_MARGIN;
         line!("# Spheres thrown over the frame far beyond the apparatus leave too (r > {escape:e} m from the axis), before");
         line!("# they reach the box's faces, where LIGGGHTS would drop them and their liquid with them (native");
@@ -469,6 +469,8 @@ impl Case {
             script: o,
             schedule,
             scene: scene.clone(),
+            start,
+            bounds,
         })
     }
 
@@ -498,14 +500,9 @@ impl Case {
                 .apparatus
                 .geometry
                 .write_stl(&tmp.join("stl"))?;
-            let particles = self
-                .scene
-                .start_particles()
-                .map_err(|e| std::io::Error::other(e.to_string()))?;
-            let bounds = domain(&self.scene, &particles);
             let types = self.scene.particle_types().len() + 1;
             let title = self.scene.file.title.as_deref().unwrap_or("wetdem scene");
-            start::write(&tmp.join(START), title, &particles, types, bounds)?;
+            start::write(&tmp.join(START), title, &self.start, types, self.bounds)?;
             if dir.exists() {
                 std::fs::remove_dir_all(dir)?;
             }
