@@ -27,6 +27,25 @@ pub struct Args {
     out: PathBuf,
 }
 
+/// The plot and the JSON of a comparison, `STEM.png` and `STEM.json` in `out`, and its table on
+/// stdout.
+fn finish(
+    out: &std::path::Path,
+    stem: &str,
+    chart: &Chart,
+    series: &[Series],
+    result: &impl serde::Serialize,
+    table: String,
+) -> CliResult {
+    line_chart(&out.join(format!("{stem}.png")), chart, series)?;
+    write_atomic(&out.join(format!("{stem}.json")), |w| {
+        serde_json::to_writer_pretty(&mut *w, result).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    })?;
+    print!("{table}");
+    Ok(())
+}
+
 fn load_all(dirs: &[PathBuf]) -> Result<Vec<RunCurves>, wetdem::post::compare::CompareError> {
     dirs.iter().map(|d| load(d)).collect()
 }
@@ -90,13 +109,7 @@ fn groups(args: &Args) -> CliResult {
         x_label: format!("time [{}]", e.time_unit),
         y_label: "Y [-]".into(),
     };
-    line_chart(&args.out.join("ensemble.png"), &chart, &series)?;
-    write_atomic(&args.out.join("ensemble.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, &e).map_err(std::io::Error::other)?;
-        w.write_all(b"\n")
-    })?;
-    print!("{}", e.table());
-    Ok(())
+    finish(&args.out, "ensemble", &chart, &series, &e, e.table())
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -134,11 +147,5 @@ pub fn run(args: Args) -> CliResult {
         x_label: format!("time [{}]", c.time_unit),
         y_label: "Y [-]".into(),
     };
-    line_chart(&args.out.join("compare.png"), &chart, &series)?;
-    write_atomic(&args.out.join("compare.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, &c).map_err(std::io::Error::other)?;
-        w.write_all(b"\n")
-    })?;
-    print!("{}", c.table());
-    Ok(())
+    finish(&args.out, "compare", &chart, &series, &c, c.table())
 }
