@@ -6,8 +6,9 @@
 //!
 //! Sign conventions are LIGGGHTS's: `en` points from the partner to particle i, `vn < 0` on
 //! approach, the overlap `deltan > 0` in contact. Every function is written so that evaluating a
-//! pair from j's side gives the exact negation of i's side (bit for bit), which lets the engine
-//! evaluate each particle's contacts independently and in parallel.
+//! pair from j's side gives the exact negation of i's side (bit for bit), and one evaluation
+//! also gives j's torque exactly as j's own evaluation would: the engine evaluates each pair
+//! once, and the result does not depend on which side it took.
 
 use super::Vec3;
 
@@ -87,11 +88,14 @@ pub struct Touch {
     pub omega_j: Vec3,
 }
 
-/// Force and torque on particle i.
+/// Force and torque on particle i, and the torque on its partner particle (the partner's force
+/// is `-force`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Reaction {
     pub force: Vec3,
     pub torque: Vec3,
+    /// Zero against a wall.
+    pub torque_partner: Vec3,
     /// Normal force magnitude (elastic plus damping), for diagnostics.
     pub fn_total: f64,
 }
@@ -111,15 +115,12 @@ pub fn evaluate(
     let vn = vr.dot(&en);
     let vt = vr - en * vn;
     let deltan = t.deltan;
-    let (cri, wr) = match t.radius_j {
-        None => {
-            let cr = t.radius_i - 0.5 * deltan;
-            (cr, t.omega_i * (cr * rinv))
-        }
+    let cri = t.radius_i - 0.5 * deltan;
+    let (crj, wr) = match t.radius_j {
+        None => (0.0, t.omega_i * (cri * rinv)),
         Some(rj) => {
-            let cri = t.radius_i - 0.5 * deltan;
             let crj = rj - 0.5 * deltan;
-            (cri, (t.omega_i * cri + t.omega_j * crj) * rinv)
+            (crj, (t.omega_i * cri + t.omega_j * crj) * rinv)
         }
     };
     // vtr = vt - (wr x delta) in LIGGGHTS's component form, i.e. vt + delta x wr.
@@ -145,9 +146,6 @@ pub fn evaluate(
     } else {
         ft -= vtr * p.gamma_t;
     }
-    let tor = en.cross(&ft);
-    let mut torque = -tor * cri;
-
     let reff = match t.radius_j {
         None => t.radius_i,
         Some(rj) => t.radius_i * rj / (t.radius_i + rj),
@@ -158,14 +156,15 @@ pub fn evaluate(
         None => wr,
         Some(_) => t.omega_i - t.omega_j,
     };
-    match rolling {
-        RollingModel::Off => {}
+    let rolling_torque = match rolling {
+        RollingModel::Off => Vec3::zeros(),
         RollingModel::Cdt => {
             let mag = spin.norm();
             if mag > 0.0 {
-                let mut r_torque = spin * (p.rolling * p.kn * deltan * reff / mag);
-                r_torque -= en * r_torque.dot(&en);
-                torque -= r_torque;
+                let r_torque = spin * (p.rolling * p.kn * deltan * reff / mag);
+                r_torque - en * r_torque.dot(&en)
+            } else {
+                Vec3::zeros()
             }
         }
         RollingModel::Epsd2 => {
@@ -178,12 +177,20 @@ pub fn evaluate(
                 r_torque *= max / mag;
             }
             history.roll_torque = r_torque;
-            torque -= r_torque;
+            r_torque
         }
-    }
+    };
+    // j's own evaluation has en and ft both negated, hence the same en x ft, and the negated
+    // rolling torque.
+    let tor = en.cross(&ft);
+    let torque_partner = match t.radius_j {
+        None => Vec3::zeros(),
+        Some(_) => -tor * crj + rolling_torque,
+    };
     Reaction {
         force: en * fn_total + ft,
-        torque,
+        torque: -tor * cri - rolling_torque,
+        torque_partner,
         fn_total,
     }
 }
@@ -233,6 +240,8 @@ mod tests {
                 let a = evaluate(&touch(1.0), &params(), rolling, &mut hi, 1e-5);
                 let b = evaluate(&touch(-1.0), &params(), rolling, &mut hj, 1e-5);
                 assert_eq!(a.force, -b.force);
+                assert_eq!(a.torque_partner, b.torque);
+                assert_eq!(b.torque_partner, a.torque);
                 assert_eq!(hi.shear, -hj.shear);
                 assert_eq!(a.fn_total, b.fn_total);
             }

@@ -1,13 +1,14 @@
 //! The time loop: velocity Verlet as LIGGGHTS's `nve/sphere`, neighbour lists with a skin,
 //! contact forces with history, mesh walls in motion, removal of collected particles.
 //!
-//! Determinism: every particle sums its own contacts (particles in ascending index, then wall
-//! elements in ascending index) and each pair is evaluated from both sides with formulas that
-//! are exact negations of each other (see [`super::contact`]), so no cross-thread reduction
-//! exists and the result is bit-identical for any number of threads.
+//! Determinism: each particle pair is evaluated once into its own slot ([`super::pairs`]), then
+//! every particle sums its pairs' loads (partners in ascending index) and its wall contacts
+//! (elements in ascending index) itself, so no cross-thread reduction exists and the result is
+//! bit-identical for any number of threads.
 
 use super::contact::{evaluate, History, Touch};
 use super::material::{ContactTable, ParticleType};
+use super::pairs::{Carried, PairList, PairLoad};
 use super::wall::Walls;
 use super::wet::Wet;
 use super::Vec3;
@@ -18,6 +19,7 @@ use crate::liquid::{
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// Particles per parallel job in loops of a few operations per particle (integration): below
 /// this, waking a second thread costs more than it saves.
@@ -85,28 +87,25 @@ pub struct Collected {
     pub time: f64,
 }
 
-/// Who a contact is with: a particle (by id) or a wall element.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Partner {
-    Particle(u32),
-    Element(u32),
-}
-
-/// Contact histories of one particle: last step's and this step's, swapped every step.
+/// Wall-contact histories of one particle by wall element: last step's and this step's,
+/// swapped every step.
 #[derive(Clone, Debug, Default)]
 struct Book {
-    previous: Vec<(Partner, History)>,
-    current: Vec<(Partner, History)>,
+    previous: Vec<(u32, History)>,
+    current: Vec<(u32, History)>,
 }
 
 impl Book {
-    fn take(&self, who: Partner) -> History {
+    fn take(&self, element: u32) -> History {
         self.previous
             .iter()
-            .find(|(p, _)| *p == who)
+            .find(|(e, _)| *e == element)
             .map_or_else(History::default, |(_, h)| *h)
     }
 }
+
+/// Pairs per parallel job of the pair pass.
+const PAIR_CHUNK: usize = 1024;
 
 /// Engine settings that are not part of the particles or walls.
 #[derive(Clone, Debug)]
@@ -123,6 +122,35 @@ pub struct Settings {
     pub threads: usize,
 }
 
+/// Where the engine's time went, by phase of the step (what LIGGGHTS prints after a run as its
+/// timing breakdown).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timings {
+    /// Both half-steps of velocity Verlet and the rebuild test.
+    pub integrate: Duration,
+    /// Neighbour lists and wall candidates.
+    pub neighbours: Duration,
+    /// Particle pairs: contacts and bridges.
+    pub pairs: Duration,
+    /// Each particle's sum of its pairs, its wall contacts and wall bridges.
+    pub walls: Duration,
+    /// The liquid update of the step and the removal of collected particles.
+    pub liquid: Duration,
+}
+
+impl Timings {
+    /// (name, seconds) in the order of the step.
+    pub fn phases(&self) -> [(&'static str, f64); 5] {
+        [
+            ("integrate", self.integrate.as_secs_f64()),
+            ("neighbours", self.neighbours.as_secs_f64()),
+            ("pairs", self.pairs.as_secs_f64()),
+            ("particles and walls", self.walls.as_secs_f64()),
+            ("liquid and collection", self.liquid.as_secs_f64()),
+        ]
+    }
+}
+
 pub struct Engine {
     pub particles: Particles,
     pub types: Vec<ParticleType>,
@@ -134,7 +162,8 @@ pub struct Engine {
     pub collected: Vec<Collected>,
     /// Number of neighbour-list builds so far.
     pub rebuilds: u64,
-    neighbors: Vec<Vec<u32>>,
+    pub timings: Timings,
+    pairs: PairList,
     candidates: Vec<Vec<u32>>,
     books: Vec<Book>,
     x_at_build: Vec<Vec3>,
@@ -185,7 +214,8 @@ impl Engine {
             step: 0,
             collected: Vec::new(),
             rebuilds: 0,
-            neighbors: vec![Vec::new(); n],
+            timings: Timings::default(),
+            pairs: PairList::default(),
             candidates: vec![Vec::new(); n],
             books: vec![Book::default(); n],
             x_at_build: Vec::new(),
@@ -222,6 +252,7 @@ impl Engine {
     fn advance_on_pool(&mut self) -> Result<(), EngineError> {
         let dt = self.settings.dt;
         let half = 0.5 * dt;
+        let started = Instant::now();
         let p = &mut self.particles;
         self.pool.install(|| {
             (
@@ -240,11 +271,14 @@ impl Engine {
         });
         self.time = (self.step + 1) as f64 * dt;
         self.step += 1;
-        if self.needs_rebuild() {
+        let rebuild = self.needs_rebuild();
+        self.timings.integrate += started.elapsed();
+        if rebuild {
             self.check_finite()?;
             self.rebuild();
         }
         let events = self.compute_forces(true);
+        let started = Instant::now();
         let p = &mut self.particles;
         self.pool.install(|| {
             (
@@ -259,7 +293,10 @@ impl Engine {
                     *w += t * (half / (0.4 * m * r * r));
                 });
         });
+        self.timings.integrate += started.elapsed();
+        let (started, rebuilding) = (Instant::now(), self.timings.neighbours);
         self.collect(events);
+        self.timings.liquid += started.elapsed() - (self.timings.neighbours - rebuilding);
         Ok(())
     }
 
@@ -344,6 +381,7 @@ impl Engine {
             }
             return;
         }
+        let carried = self.pairs.carried(&p.id);
         let mut keep = vec![true; p.len()];
         gone.iter().for_each(|&i| keep[i] = false);
         for &i in &gone {
@@ -359,7 +397,7 @@ impl Engine {
                 .retain(|_| *k.next().expect("one holding per particle"));
         }
         self.reindex();
-        self.rebuild();
+        self.rebuild_carrying(carried);
     }
 
     fn needs_rebuild(&self) -> bool {
@@ -399,6 +437,13 @@ impl Engine {
     /// others reach the formation gap, and [`Engine::widen_new_wall_bridges`] widens them when
     /// a wall bridge forms.
     pub fn rebuild(&mut self) {
+        let carried = self.pairs.carried(&self.particles.id);
+        self.rebuild_carrying(carried);
+    }
+
+    /// [`Engine::rebuild`] with the contact histories of the last list, keyed by id.
+    fn rebuild_carrying(&mut self, carried: Carried) {
+        let started = Instant::now();
         self.rebuilds += 1;
         let (mut formation, mut wall_formation) = (0.0, 0.0);
         if let Some(wet) = self.wet.as_mut() {
@@ -418,7 +463,8 @@ impl Engine {
             let c = cell(&p.x[i]);
             grid.entry([c.x, c.y, c.z]).or_default().push(i as u32);
         }
-        let mut bridged: Vec<Vec<u32>> = vec![Vec::new(); n];
+        // Each particle lists its partners of higher index.
+        let mut partners: Vec<Vec<u32>> = vec![Vec::new(); n];
         self.wall_bridged.clear();
         self.wall_bridged.resize(n, false);
         if let Some(wet) = &self.wet {
@@ -426,8 +472,7 @@ impl Engine {
                 match *key {
                     BridgeKey::Particles(a, b) => {
                         let (ia, ib) = (self.index_of[a as usize], self.index_of[b as usize]);
-                        bridged[ia as usize].push(ib);
-                        bridged[ib as usize].push(ia);
+                        partners[ia.min(ib) as usize].push(ia.max(ib));
                     }
                     BridgeKey::Wall(a, _) => {
                         self.wall_bridged[self.index_of[a as usize] as usize] = true
@@ -438,15 +483,13 @@ impl Engine {
         let (reach, skin, time) = (s.reach, s.skin, self.time);
         let walls = &self.walls;
         let wall_bridged = &self.wall_bridged;
-        self.neighbors.resize_with(n, Vec::new);
         self.candidates.resize_with(n, Vec::new);
         self.books.resize_with(n, Book::default);
         self.pool.install(|| {
-            (&mut self.neighbors, &mut self.candidates, bridged)
+            (&mut partners, &mut self.candidates)
                 .into_par_iter()
                 .enumerate()
-                .for_each(|(i, (list, cands, bridged))| {
-                    list.clear();
+                .for_each(|(i, (list, cands))| {
                     let c = cell(&p.x[i]);
                     for dx in -1..=1 {
                         for dy in -1..=1 {
@@ -456,7 +499,7 @@ impl Engine {
                                 };
                                 for &j in bucket {
                                     let j_ = j as usize;
-                                    if j_ == i {
+                                    if j_ <= i {
                                         continue;
                                     }
                                     let lim = p.radius[i] + p.radius[j_] + formation + skin;
@@ -467,7 +510,6 @@ impl Engine {
                             }
                         }
                     }
-                    list.extend(bridged);
                     list.sort_unstable();
                     list.dedup();
                     let wall_reach = if wall_bridged[i] {
@@ -478,6 +520,7 @@ impl Engine {
                     walls.candidates(&p.x[i], p.radius[i] + wall_reach + skin, time, cands);
                 });
         });
+        self.pairs = PairList::build(&partners, &carried, &p.id);
         self.x_at_build.clone_from(&p.x);
         self.walls_at_build = self
             .walls
@@ -486,6 +529,7 @@ impl Engine {
             .map(|g| g.displacement(time))
             .collect();
         self.walls_active_at_build = self.walls.walls.iter().map(|w| w.active(time)).collect();
+        self.timings.neighbours += started.elapsed();
     }
 
     /// A particle that formed its first wall bridge since the last build gets wall candidates
@@ -505,16 +549,6 @@ impl Engine {
                 }
             }
         }
-    }
-
-    /// Neighbour indices of particle i (within interaction range plus skin), ascending.
-    pub fn neighbors(&self, i: usize) -> &[u32] {
-        &self.neighbors[i]
-    }
-
-    /// Wall elements near particle i, ascending.
-    pub fn wall_candidates(&self, i: usize) -> &[u32] {
-        &self.candidates[i]
     }
 
     /// Gravity, contact forces and (moist scenes) bridge forces; `advance_history` is false for
@@ -538,7 +572,99 @@ impl Engine {
         }
     }
 
+    /// The pair pass, then the particle pass; their events merged.
     fn force_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> P::Events {
+        let started = Instant::now();
+        let events = self.pair_pass(pass, advance_history);
+        let between = Instant::now();
+        let events = P::merge(events, self.particle_pass(pass, advance_history));
+        self.timings.pairs += between - started;
+        self.timings.walls += between.elapsed();
+        events
+    }
+
+    /// Every particle pair once: its contact and its bridge, into the pair's load.
+    fn pair_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> P::Events {
+        let Particles {
+            id,
+            kind,
+            radius,
+            x,
+            v,
+            omega,
+            ..
+        } = &self.particles;
+        let (dt, table) = (self.settings.dt, &self.table);
+        let PairList {
+            first,
+            second,
+            history,
+            load,
+            ..
+        } = &mut self.pairs;
+        self.pool.install(|| {
+            (load, history, &*first, &*second)
+                .into_par_iter()
+                .with_min_len(PAIR_CHUNK)
+                .fold(P::Events::default, |mut events, (load, history, &i, &j)| {
+                    let (i, j) = (i as usize, j as usize);
+                    *load = PairLoad::ZERO;
+                    let delta = x[i] - x[j];
+                    let (ri, rj) = (radius[i], radius[j]);
+                    let radsum = ri + rj;
+                    let r2 = delta.norm_squared();
+                    if P::WET {
+                        let r = r2.sqrt();
+                        let rel = Relative {
+                            n: -delta / r,
+                            v: v[i] - v[j],
+                            w_s: omega[i] * ri + omega[j] * rj,
+                        };
+                        let body_i = pass.body(i, id[i], kind[i] as usize, ri);
+                        let body_j = pass.body(j, id[j], kind[j] as usize, rj);
+                        if let Some(b) = pass.pair(&body_i, &body_j, r - radsum, &rel, &mut events)
+                        {
+                            load.add(b.force_a, b.torque_a, b.torque_b);
+                        }
+                    }
+                    if r2 >= radsum * radsum {
+                        if advance_history {
+                            *history = None;
+                        }
+                        return events;
+                    }
+                    let r = r2.sqrt();
+                    let touch = Touch {
+                        delta,
+                        r,
+                        deltan: radsum - r,
+                        radius_i: ri,
+                        radius_j: Some(rj),
+                        v_i: v[i],
+                        v_j: v[j],
+                        omega_i: omega[i],
+                        omega_j: omega[j],
+                    };
+                    let mut h = history.unwrap_or_default();
+                    let re = evaluate(
+                        &touch,
+                        table.pair(kind[i] as usize, kind[j] as usize),
+                        table.rolling,
+                        &mut h,
+                        dt,
+                    );
+                    load.add(re.force, re.torque, re.torque_partner);
+                    if advance_history {
+                        *history = Some(h);
+                    }
+                    events
+                })
+                .reduce(P::Events::default, P::merge)
+        })
+    }
+
+    /// Every particle: gravity, its pairs' loads, its wall contacts and wall bridges.
+    fn particle_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> P::Events {
         let Particles {
             id,
             kind,
@@ -562,7 +688,7 @@ impl Engine {
             .iter()
             .map(|gr| (gr.displacement(time), gr.velocity(time)))
             .collect();
-        let neighbors = &self.neighbors;
+        let pairs = &self.pairs;
         let candidates = &self.candidates;
         self.pool.install(|| {
             (force, torque, &mut self.books)
@@ -573,56 +699,13 @@ impl Engine {
                     let ri = radius[i];
                     let mut sum_f = g * mass[i];
                     let mut sum_t = Vec3::zeros();
+                    for (k, second) in pairs.of(i) {
+                        let (pf, pt) = pairs.load_on(k, second);
+                        sum_f += pf;
+                        sum_t += pt;
+                    }
                     book.current.clear();
                     let body_i = pass.body(i, id[i], ki, ri);
-                    for &j in &neighbors[i] {
-                        let j = j as usize;
-                        let delta = x[i] - x[j];
-                        let radsum = ri + radius[j];
-                        let r2 = delta.norm_squared();
-                        if P::WET {
-                            let r = r2.sqrt();
-                            let rel = Relative {
-                                n: -delta / r,
-                                v: v[i] - v[j],
-                                w_s: omega[i] * ri + omega[j] * radius[j],
-                            };
-                            let body_j = pass.body(j, id[j], kind[j] as usize, radius[j]);
-                            if let Some(b) =
-                                pass.pair(&body_i, &body_j, r - radsum, &rel, &mut events)
-                            {
-                                sum_f += b.force_a;
-                                sum_t += b.torque_a;
-                            }
-                        }
-                        if r2 >= radsum * radsum {
-                            continue;
-                        }
-                        let r = r2.sqrt();
-                        let touch = Touch {
-                            delta,
-                            r,
-                            deltan: radsum - r,
-                            radius_i: ri,
-                            radius_j: Some(radius[j]),
-                            v_i: v[i],
-                            v_j: v[j],
-                            omega_i: omega[i],
-                            omega_j: omega[j],
-                        };
-                        let who = Partner::Particle(id[j]);
-                        let mut h = book.take(who);
-                        let re = evaluate(
-                            &touch,
-                            table.pair(ki, kind[j] as usize),
-                            table.rolling,
-                            &mut h,
-                            dt,
-                        );
-                        sum_f += re.force;
-                        sum_t += re.torque;
-                        book.current.push((who, h));
-                    }
                     // Closest element of the wall being scanned, for its bridge: (wall, element,
                     // offset from the element to the centre).
                     let mut closest: Option<(usize, usize, Vec3)> = None;
@@ -680,8 +763,7 @@ impl Engine {
                             omega_i: omega[i],
                             omega_j: Vec3::zeros(),
                         };
-                        let who = Partner::Element(e as u32);
-                        let mut h = book.take(who);
+                        let mut h = book.take(e as u32);
                         let re = evaluate(
                             &touch,
                             table.wall(ki, wall.material),
@@ -691,7 +773,7 @@ impl Engine {
                         );
                         sum_f += re.force;
                         sum_t += re.torque;
-                        book.current.push((who, h));
+                        book.current.push((e as u32, h));
                     }
                     if let Some(c) = closest {
                         wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);

@@ -10,6 +10,7 @@ pub mod dump;
 pub mod engine;
 pub mod material;
 pub mod mesh;
+mod pairs;
 pub mod scene;
 pub mod screening;
 pub mod start;

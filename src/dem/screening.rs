@@ -2,7 +2,7 @@
 //! fraction retained over time (total and per class) and the summary, all written atomically.
 
 use super::dump::{write_dump, write_particles_vtk, write_walls_vtk};
-use super::engine::{Engine, EngineError};
+use super::engine::{Engine, EngineError, Timings};
 use super::scene::Scene;
 use super::Vec3;
 use crate::liquid::BridgeKey;
@@ -15,7 +15,7 @@ use crate::post::report;
 use crate::post::snapshot::{Snapshot, Table};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Longest silence of the plain progress lines [s] (long runs advance 5 % in hours).
 const LINE_EVERY_S: u64 = 60;
@@ -83,6 +83,9 @@ pub struct Outcome {
     /// Sum over steps of the particles simulated in that step.
     pub particle_steps: u64,
     pub wall_seconds: f64,
+    /// The engine's time by phase, and the time spent sampling and writing outputs.
+    pub timings: Timings,
+    pub output_seconds: f64,
     pub neighbour_builds: u64,
     pub final_positions: Vec<(u32, Vec3)>,
     pub files: Vec<PathBuf>,
@@ -325,6 +328,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     let mut ledger_drift: f64 = 0.0;
     write_snapshot(&engine, &mut files)?;
     let mut particle_steps = 0u64;
+    let mut output = Duration::ZERO;
     let mut next_line = 1;
     let mut last_line = Instant::now();
     let mut warned_fit_range = false;
@@ -333,6 +337,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         while engine.step < total_steps {
             particle_steps += engine.particles.len() as u64;
             engine.advance()?;
+            let writing = Instant::now();
             if engine.step % sample_every == 0 || engine.step == total_steps {
                 record(engine, &settings, &mut post)?;
                 if let Some(l) = liquid_sample(&engine) {
@@ -344,6 +349,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
             if dump_every.is_some_and(|n| engine.step % n == 0) || engine.step == total_steps {
                 write_snapshot(&engine, &mut files)?;
             }
+            output += writing.elapsed();
             if !warned_fit_range && engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range) {
                 warned_fit_range = true;
                 let warning = "screen: warning: a bridge formed outside its capillary law's fit range (the law still gives finite values)";
@@ -400,6 +406,8 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         ledger_drift,
         particle_steps,
         wall_seconds,
+        timings: engine.timings,
+        output_seconds: output.as_secs_f64(),
         neighbour_builds: engine.rebuilds,
         final_positions,
         files,
@@ -576,7 +584,22 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
             o.wall_seconds,
             o.particle_steps as f64 / o.wall_seconds,
             o.neighbour_builds
-        )
+        )?;
+        writeln!(w, "time by phase, s and ns per particle-step:")?;
+        let phases = o.timings.phases();
+        let accounted: f64 = phases.iter().map(|(_, t)| t).sum::<f64>() + o.output_seconds;
+        let rows = phases.into_iter().chain([
+            ("output", o.output_seconds),
+            ("other", o.wall_seconds - accounted),
+        ]);
+        for (name, seconds) in rows {
+            writeln!(
+                w,
+                "  {name:<22} {seconds:>9.2} {:>9.1}",
+                seconds * 1e9 / o.particle_steps.max(1) as f64
+            )?;
+        }
+        Ok(())
     })?;
     Ok(())
 }
