@@ -8,6 +8,7 @@ pub mod apparatus;
 pub mod bridge;
 pub mod dem;
 pub mod ffi;
+mod hashing;
 pub mod liggghts;
 pub mod liquid;
 pub mod output;

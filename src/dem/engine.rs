@@ -13,11 +13,12 @@ use super::wall::Walls;
 use super::wet::Wet;
 use super::Vec3;
 use crate::bridge::{CapillaryLaw, Relative};
+use crate::hashing::KeyMap;
 use crate::liquid::{
-    Body, BridgeForce, BridgeKey, LawSet, LawSetVisitor, StepEvents, Unvisited, WallSite,
+    Body, BridgeForce, BridgeHint, BridgeKey, LawSet, LawSetVisitor, StepEvents, Unvisited,
+    WallSite,
 };
 use rayon::prelude::*;
-use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -458,7 +459,7 @@ impl Engine {
         let s = &self.settings;
         let range = 2.0 * r_max + formation + s.skin;
         let cell = |x: &Vec3| x.map(|c| (c / range).floor() as i32);
-        let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
+        let mut grid: KeyMap<[i32; 3], Vec<u32>> = KeyMap::default();
         for i in 0..n {
             let c = cell(&p.x[i]);
             grid.entry([c.x, c.y, c.z]).or_default().push(i as u32);
@@ -599,66 +600,71 @@ impl Engine {
             first,
             second,
             history,
+            hint,
             load,
             ..
         } = &mut self.pairs;
         self.pool.install(|| {
-            (load, history, &*first, &*second)
+            (load, history, hint, (&*first, &*second))
                 .into_par_iter()
                 .with_min_len(PAIR_CHUNK)
-                .fold(P::Events::default, |mut events, (load, history, &i, &j)| {
-                    let (i, j) = (i as usize, j as usize);
-                    *load = PairLoad::ZERO;
-                    let delta = x[i] - x[j];
-                    let (ri, rj) = (radius[i], radius[j]);
-                    let radsum = ri + rj;
-                    let r2 = delta.norm_squared();
-                    if P::WET {
+                .fold(
+                    P::Events::default,
+                    |mut events, (load, history, hint, (&i, &j))| {
+                        let (i, j) = (i as usize, j as usize);
+                        *load = PairLoad::ZERO;
+                        let delta = x[i] - x[j];
+                        let (ri, rj) = (radius[i], radius[j]);
+                        let radsum = ri + rj;
+                        let r2 = delta.norm_squared();
+                        if P::WET {
+                            let r = r2.sqrt();
+                            let rel = Relative {
+                                n: -delta / r,
+                                v: v[i] - v[j],
+                                w_s: omega[i] * ri + omega[j] * rj,
+                            };
+                            let body_i = pass.body(i, id[i], kind[i] as usize, ri);
+                            let body_j = pass.body(j, id[j], kind[j] as usize, rj);
+                            if let Some(b) =
+                                pass.pair(&body_i, &body_j, r - radsum, &rel, hint, &mut events)
+                            {
+                                load.add(b.force_a, b.torque_a, b.torque_b);
+                            }
+                        }
+                        if r2 >= radsum * radsum {
+                            if advance_history {
+                                *history = None;
+                            }
+                            return events;
+                        }
                         let r = r2.sqrt();
-                        let rel = Relative {
-                            n: -delta / r,
-                            v: v[i] - v[j],
-                            w_s: omega[i] * ri + omega[j] * rj,
+                        let touch = Touch {
+                            delta,
+                            r,
+                            deltan: radsum - r,
+                            radius_i: ri,
+                            radius_j: Some(rj),
+                            v_i: v[i],
+                            v_j: v[j],
+                            omega_i: omega[i],
+                            omega_j: omega[j],
                         };
-                        let body_i = pass.body(i, id[i], kind[i] as usize, ri);
-                        let body_j = pass.body(j, id[j], kind[j] as usize, rj);
-                        if let Some(b) = pass.pair(&body_i, &body_j, r - radsum, &rel, &mut events)
-                        {
-                            load.add(b.force_a, b.torque_a, b.torque_b);
-                        }
-                    }
-                    if r2 >= radsum * radsum {
+                        let mut h = history.unwrap_or_default();
+                        let re = evaluate(
+                            &touch,
+                            table.pair(kind[i] as usize, kind[j] as usize),
+                            table.rolling,
+                            &mut h,
+                            dt,
+                        );
+                        load.add(re.force, re.torque, re.torque_partner);
                         if advance_history {
-                            *history = None;
+                            *history = Some(h);
                         }
-                        return events;
-                    }
-                    let r = r2.sqrt();
-                    let touch = Touch {
-                        delta,
-                        r,
-                        deltan: radsum - r,
-                        radius_i: ri,
-                        radius_j: Some(rj),
-                        v_i: v[i],
-                        v_j: v[j],
-                        omega_i: omega[i],
-                        omega_j: omega[j],
-                    };
-                    let mut h = history.unwrap_or_default();
-                    let re = evaluate(
-                        &touch,
-                        table.pair(kind[i] as usize, kind[j] as usize),
-                        table.rolling,
-                        &mut h,
-                        dt,
-                    );
-                    load.add(re.force, re.torque, re.torque_partner);
-                    if advance_history {
-                        *history = Some(h);
-                    }
-                    events
-                })
+                        events
+                    },
+                )
                 .reduce(P::Events::default, P::merge)
         })
     }
@@ -843,6 +849,7 @@ trait Pass: Sync {
         b: &Body,
         gap: f64,
         rel: &Relative,
+        hint: &mut BridgeHint,
         events: &mut Self::Events,
     ) -> Option<BridgeForce>;
     fn wall(
@@ -870,7 +877,15 @@ impl Pass for Dry {
             liquid: 0.0,
         }
     }
-    fn pair(&self, _: &Body, _: &Body, _: f64, _: &Relative, _: &mut ()) -> Option<BridgeForce> {
+    fn pair(
+        &self,
+        _: &Body,
+        _: &Body,
+        _: f64,
+        _: &Relative,
+        _: &mut BridgeHint,
+        _: &mut (),
+    ) -> Option<BridgeForce> {
         None
     }
     fn wall(
@@ -908,9 +923,8 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
             liquid: self.wet.particle_liquid[i],
         }
     }
-    /// Pairs beyond the bridge reach are left out (a bridge there ruptures as unvisited, the
-    /// same outcome as presenting it), and so are pairs without a bridge too far apart to form
-    /// one: this spares the kernel its film thicknesses for most neighbours.
+    /// Pairs beyond the bridge reach are left out: a bridge there ruptures as unvisited, the
+    /// same outcome as presenting it.
     #[inline]
     fn pair(
         &self,
@@ -918,21 +932,14 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
         b: &Body,
         gap: f64,
         rel: &Relative,
+        hint: &mut BridgeHint,
         events: &mut StepEvents,
     ) -> Option<BridgeForce> {
-        if gap > self.reach
-            || (gap > self.wet.formation_reach
-                && self
-                    .wet
-                    .liquid
-                    .bridges
-                    .get(&BridgeKey::particles(a.tag, b.tag))
-                    .is_none())
-        {
+        if gap > self.reach {
             return None;
         }
         self.laws
-            .particles(&self.wet.liquid, a, b, gap, rel, events)
+            .particles_hinted(&self.wet.liquid, a, b, gap, rel, hint, events)
     }
     #[inline]
     fn wall(

@@ -5,6 +5,7 @@
 
 use super::contact::History;
 use super::Vec3;
+use crate::liquid::BridgeHint;
 
 /// What one pair's evaluation puts on its particles: `force` on the first (the second gets
 /// `-force`) and a torque on each.
@@ -51,6 +52,8 @@ pub(super) struct PairList {
     pub second: Vec<u32>,
     /// The contact history of each pair, `None` when it did not touch in the last step.
     pub history: Vec<Option<History>>,
+    /// Where each pair's bridge sits in the bridge store (moist scenes).
+    pub hint: Vec<BridgeHint>,
     /// This step's loads.
     pub load: Vec<PairLoad>,
     /// Particle i's slots are `slots[start[i]..start[i + 1]]`, each `k << 1 | side` with side 1
@@ -97,6 +100,7 @@ impl PairList {
             fill[i as usize] += 1;
         }
         PairList {
+            hint: vec![BridgeHint::UNKNOWN; total],
             load: vec![PairLoad::ZERO; total],
             first,
             second,

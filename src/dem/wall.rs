@@ -3,7 +3,7 @@
 
 use super::mesh::Mesh;
 use super::Vec3;
-use std::collections::HashMap;
+use crate::hashing::KeyMap;
 use std::f64::consts::PI;
 
 /// Sinusoidal translation per axis, shared by every wall of a group:
@@ -98,7 +98,7 @@ pub struct Element {
 pub struct Group {
     pub motion: Option<Motion>,
     /// Elements in this group whose bounding box is small: bucketed in a grid.
-    grid: HashMap<[i32; 3], Vec<u32>>,
+    grid: KeyMap<[i32; 3], Vec<u32>>,
     /// Large elements (tubes, discs) checked for every particle.
     everywhere: Vec<u32>,
 }

@@ -112,7 +112,7 @@ impl<C: CapillaryLaw> Kernel for LawSet<C> {
         rel: &Relative,
         events: &mut StepEvents,
     ) {
-        LawSet::form_particles(self, a, b, gap, rel, events)
+        LawSet::form_particles(self, a, b, gap, rel, events);
     }
     fn wall(
         &self,

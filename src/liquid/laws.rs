@@ -1,7 +1,7 @@
 //! The law set of a scene and the per-bridge kernel: form, act or rupture.
 
 use super::step::{Formation, StepEvents};
-use super::store::{Bridge, BridgeConstants, BridgeKey, Tag, WallId};
+use super::store::{Bridge, BridgeConstants, BridgeHint, BridgeKey, Tag, WallId};
 use super::Liquid;
 use crate::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_sphere_volumes};
 use crate::bridge::rupture::capillary_number;
@@ -165,17 +165,36 @@ impl<C: CapillaryLaw> LawSet<C> {
         rel: &Relative,
         events: &mut StepEvents,
     ) -> Option<BridgeForce> {
+        let mut hint = BridgeHint::UNKNOWN;
+        self.particles_hinted(liquid, a, b, gap, rel, &mut hint, events)
+    }
+
+    /// [`LawSet::particles`] for an engine that keeps the pair's [`BridgeHint`] from step to
+    /// step (reset to [`BridgeHint::UNKNOWN`] whenever its pair list is rebuilt).
+    #[allow(clippy::too_many_arguments)]
+    pub fn particles_hinted(
+        &self,
+        liquid: &Liquid,
+        a: &Body,
+        b: &Body,
+        gap: f64,
+        rel: &Relative,
+        hint: &mut BridgeHint,
+        events: &mut StepEvents,
+    ) -> Option<BridgeForce> {
         let key = BridgeKey::particles(a.tag, b.tag);
         let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
-        if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair) {
+        if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair, hint) {
             return self.existing(key, bridge, constants, 0, &pair, gap, rel, events);
         }
-        self.form_particles(a, b, gap, rel, events);
+        if self.form_particles(a, b, gap, rel, events) {
+            *hint = BridgeHint::UNKNOWN;
+        }
         None
     }
 
     /// A particle pair known to have no bridge (arguments as in [`LawSet::particles`]): records
-    /// a formation in `events` when the formation criterion is reached.
+    /// a formation in `events` when the formation criterion is reached, and says whether it did.
     pub fn form_particles(
         &self,
         a: &Body,
@@ -183,17 +202,17 @@ impl<C: CapillaryLaw> LawSet<C> {
         gap: f64,
         rel: &Relative,
         events: &mut StepEvents,
-    ) {
+    ) -> bool {
         // A film is never thicker than its liquid spread flat over the sphere (L >= 4 pi r^2 h):
         // when even that cannot close the gap, no criterion is reached and the film thicknesses
         // (two cube roots) are not needed.
         if gap > 0.0 && gap > (flat_film(a) + flat_film(b)) * (1.0 + 1e-9) {
-            return;
+            return false;
         }
         let h_a = film::thickness(a.radius, a.liquid);
         let h_b = film::thickness(b.radius, b.liquid);
         if !self.formation.reached(gap, h_a, h_b) {
-            return;
+            return false;
         }
         let key = BridgeKey::particles(a.tag, b.tag);
         let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
@@ -220,7 +239,7 @@ impl<C: CapillaryLaw> LawSet<C> {
             first.radius,
             0,
             events,
-        );
+        )
     }
 
     /// A particle and the closest element of one wall, `rel` seen from the particle (n towards
@@ -236,7 +255,8 @@ impl<C: CapillaryLaw> LawSet<C> {
     ) -> Option<BridgeForce> {
         let key = BridgeKey::wall(p.tag, site.wall);
         let pair = Pair::wall(p.radius, p.theta, site.theta);
-        if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair) {
+        let mut hint = BridgeHint::UNKNOWN;
+        if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair, &mut hint) {
             return self.existing(
                 key,
                 bridge,
@@ -297,10 +317,11 @@ impl<C: CapillaryLaw> LawSet<C> {
         liquid: &'l Liquid,
         key: &BridgeKey,
         pair: &Pair,
+        hint: &mut BridgeHint,
     ) -> Option<(&'l Bridge, &'l BridgeConstants)> {
         liquid
             .bridges
-            .present(key, liquid.presenting_stamp(), |b| BridgeConstants {
+            .present(key, hint, liquid.presenting_stamp(), |b| BridgeConstants {
                 pair: pair.constants(),
                 static_gap: (!self.rupture.dynamic).then(|| self.rupture.gap(pair, b.volume, 0.0)),
             })
@@ -347,10 +368,10 @@ impl<C: CapillaryLaw> LawSet<C> {
         r_first: f64,
         element: u64,
         events: &mut StepEvents,
-    ) {
+    ) -> bool {
         let volume = given[0] + given[1];
         if volume.is_nan() || volume <= 0.0 || gap >= self.rupture_gap(pair, volume, rel) {
-            return;
+            return false;
         }
         if !self.capillary.in_fit_range(pair, volume) {
             events.out_of_fit_range = true;
@@ -363,5 +384,6 @@ impl<C: CapillaryLaw> LawSet<C> {
             element,
             r_h: shape.r_h(r_first),
         });
+        true
     }
 }

@@ -64,7 +64,8 @@ pub use step::{
     WallChange,
 };
 pub use store::{
-    Bridge, BridgeKey, BridgeLiquid, BridgeStore, PackError, Tag, WallId, PACKED_BRIDGE_LEN,
+    Bridge, BridgeHint, BridgeKey, BridgeLiquid, BridgeStore, PackError, Tag, WallId,
+    PACKED_BRIDGE_LEN,
 };
 
 /// The liquid held by one wall (mesh), spread over its area.

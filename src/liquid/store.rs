@@ -3,51 +3,10 @@
 
 use crate::bridge::transfer::{TransferPartner, TransferShape};
 use crate::bridge::PairConstants;
-use std::collections::{BTreeMap, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+use crate::hashing::KeyMap;
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
-
-/// A multiply-rotate hasher for the integer keys of the store: the default SipHash costs more
-/// than the bridge laws themselves on the per-pair path, and the keys are not attacker-chosen.
-#[derive(Clone, Copy, Default)]
-struct KeyHasher(u64);
-
-impl KeyHasher {
-    fn mix(&mut self, word: u64) {
-        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.mix(u64::from_le_bytes(word));
-        }
-    }
-    fn write_u8(&mut self, n: u8) {
-        self.mix(n as u64);
-    }
-    fn write_u32(&mut self, n: u32) {
-        self.mix(n as u64);
-    }
-    fn write_u64(&mut self, n: u64) {
-        self.mix(n);
-    }
-    fn write_usize(&mut self, n: usize) {
-        self.mix(n as u64);
-    }
-    fn write_isize(&mut self, n: isize) {
-        self.mix(n as u64);
-    }
-}
-
-type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;
 
 /// A particle's id: the LIGGGHTS atom tag, or the native engine's particle id.
 pub type Tag = u64;
@@ -170,13 +129,36 @@ impl Clone for Entry {
     }
 }
 
-/// All bridges of one rank (or of the whole native run), with an index from each particle to
-/// its bridges so that one particle's bridges can be moved out and in quickly, and every
-/// bridge's volume and share (constant over its life) in key order, so that sums and ordered
-/// passes over all bridges need no sorting.
+/// Where a pair's bridge was found in the store the last time the pair was presented. A bridge's
+/// place is stable while it lives and reused after it ends, so the store checks the key before
+/// trusting it; an engine that keeps one per listed pair looks most bridges up without hashing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BridgeHint(u32);
+
+impl BridgeHint {
+    /// Nothing known: the key is looked up.
+    pub const UNKNOWN: BridgeHint = BridgeHint(u32::MAX);
+    /// The pair had no bridge when last presented, and has proposed none since (pair bridges
+    /// form only from their own pair's proposal).
+    const NONE: BridgeHint = BridgeHint(u32::MAX - 1);
+}
+
+impl Default for BridgeHint {
+    fn default() -> Self {
+        BridgeHint::UNKNOWN
+    }
+}
+
+/// All bridges of one rank (or of the whole native run), each in a place of its own
+/// ([`BridgeHint`]) found by key through an index, with an index from each particle to its
+/// bridges so that one particle's bridges can be moved out and in quickly, and every bridge's
+/// volume and share (constant over its life) in key order, so that sums and ordered passes over
+/// all bridges need no sorting.
 #[derive(Clone, Debug, Default)]
 pub struct BridgeStore {
-    bridges: KeyMap<BridgeKey, Entry>,
+    places: Vec<Option<(BridgeKey, Entry)>>,
+    free: Vec<u32>,
+    place_of: KeyMap<BridgeKey, u32>,
     by_particle: KeyMap<Tag, Vec<BridgeKey>>,
     in_key_order: BTreeMap<BridgeKey, BridgeLiquid>,
     /// Counts insertions and removals, so that callers can tell an unchanged store cheaply.
@@ -185,11 +167,16 @@ pub struct BridgeStore {
 
 impl BridgeStore {
     pub fn len(&self) -> usize {
-        self.bridges.len()
+        self.place_of.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.bridges.is_empty()
+        self.place_of.is_empty()
+    }
+
+    fn entry(&self, key: &BridgeKey) -> Option<&Entry> {
+        let place = *self.place_of.get(key)?;
+        self.places[place as usize].as_ref().map(|(_, e)| e)
     }
 
     /// Changes whenever a bridge is inserted, replaced or removed: per-particle figures derived
@@ -199,18 +186,36 @@ impl BridgeStore {
     }
 
     pub fn get(&self, key: &BridgeKey) -> Option<&Bridge> {
-        self.bridges.get(key).map(|e| &e.bridge)
+        self.entry(key).map(|e| &e.bridge)
     }
 
     /// The bridge a pair call presents in step `stamp`, stamped as seen, with its constants
-    /// (from `compute` the first time).
+    /// (from `compute` the first time); found through `hint`, which it updates.
     pub(crate) fn present(
         &self,
         key: &BridgeKey,
+        hint: &mut BridgeHint,
         stamp: u64,
         compute: impl FnOnce(&Bridge) -> BridgeConstants,
     ) -> Option<(&Bridge, &BridgeConstants)> {
-        let entry = self.bridges.get(key)?;
+        let at_hint = match *hint {
+            BridgeHint::NONE => return None,
+            BridgeHint(place) => match self.places.get(place as usize) {
+                Some(Some((k, entry))) if k == key => Some((place, entry)),
+                _ => None,
+            },
+        };
+        let found = at_hint.or_else(|| {
+            let place = *self.place_of.get(key)?;
+            self.places[place as usize]
+                .as_ref()
+                .map(|(_, entry)| (place, entry))
+        });
+        let Some((place, entry)) = found else {
+            *hint = BridgeHint::NONE;
+            return None;
+        };
+        *hint = BridgeHint(place);
         entry.seen.store(stamp, Ordering::Relaxed);
         let constants = entry.constants.get_or_init(|| compute(&entry.bridge));
         Some((&entry.bridge, constants))
@@ -231,7 +236,20 @@ impl BridgeStore {
                 first_share: bridge.first_share,
             },
         );
-        if self.bridges.insert(key, entry).is_none() {
+        if let Some(&place) = self.place_of.get(&key) {
+            self.places[place as usize] = Some((key, entry));
+        } else {
+            let place = match self.free.pop() {
+                Some(place) => {
+                    self.places[place as usize] = Some((key, entry));
+                    place
+                }
+                None => {
+                    self.places.push(Some((key, entry)));
+                    (self.places.len() - 1) as u32
+                }
+            };
+            self.place_of.insert(key, place);
             let mut index = |tag: Tag| self.by_particle.entry(tag).or_default().push(key);
             match key {
                 BridgeKey::Particles(a, b) => {
@@ -246,7 +264,10 @@ impl BridgeStore {
     }
 
     pub fn remove(&mut self, key: &BridgeKey) -> Option<Bridge> {
-        let bridge = self.bridges.remove(key)?.bridge;
+        let place = self.place_of.remove(key)?;
+        let (_, entry) = self.places[place as usize].take()?;
+        self.free.push(place);
+        let bridge = entry.bridge;
         self.generation += 1;
         self.in_key_order.remove(key);
         let mut unindex = |tag: Tag| {
@@ -269,15 +290,18 @@ impl BridgeStore {
 
     /// Moves a wall bridge to the element it sits on now.
     pub(crate) fn move_to_element(&mut self, key: &BridgeKey, element: u64) {
-        if let Some(entry) = self.bridges.get_mut(key) {
-            entry.bridge.element = element;
+        if let Some(&place) = self.place_of.get(key) {
+            if let Some((_, entry)) = &mut self.places[place as usize] {
+                entry.bridge.element = element;
+            }
         }
     }
 
     /// Keys of bridges not stamped with `stamp`, in no particular order.
     pub(crate) fn unseen(&self, stamp: u64) -> impl Iterator<Item = BridgeKey> + '_ {
-        self.bridges
+        self.places
             .iter()
+            .flatten()
             .filter(move |(_, e)| e.seen.load(Ordering::Relaxed) != stamp)
             .map(|(k, _)| *k)
     }
@@ -291,7 +315,7 @@ impl BridgeStore {
     /// those of its own atoms, once atoms have migrated).
     pub fn retain_particles(&mut self, keep: impl Fn(Tag) -> bool) {
         let gone: Vec<BridgeKey> = self
-            .bridges
+            .place_of
             .keys()
             .filter(|key| match **key {
                 BridgeKey::Particles(a, b) => !keep(a) && !keep(b),
@@ -306,7 +330,7 @@ impl BridgeStore {
 
     /// Every key, in no particular order.
     pub fn keys(&self) -> impl Iterator<Item = &BridgeKey> + '_ {
-        self.bridges.keys()
+        self.place_of.keys()
     }
 
     /// The keys of one particle's bridges, sorted.
@@ -329,7 +353,7 @@ impl BridgeStore {
     pub fn sorted(&self) -> Vec<(BridgeKey, Bridge)> {
         self.in_key_order
             .keys()
-            .map(|k| (*k, self.bridges[k].bridge))
+            .map(|k| (*k, *self.get(k).expect("every key in order has a bridge")))
             .collect()
     }
 
@@ -351,7 +375,9 @@ impl BridgeStore {
         let keys = self.keys_of(tag);
         buffer.push(keys.len() as f64);
         for key in keys {
-            let b = &self.bridges[&key].bridge;
+            let b = self
+                .get(&key)
+                .expect("every key of a particle has a bridge");
             let (kind, first, second) = match key {
                 BridgeKey::Particles(a, c) => (0.0, a, c),
                 BridgeKey::Wall(a, w) => (1.0, a, w as u64),
