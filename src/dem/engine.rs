@@ -601,22 +601,24 @@ impl Engine {
             second,
             history,
             hint,
+            acting,
             load,
             ..
         } = &mut self.pairs;
         self.pool.install(|| {
-            (load, history, hint, (&*first, &*second))
+            (load, acting, history, (hint, &*first, &*second))
                 .into_par_iter()
                 .with_min_len(PAIR_CHUNK)
                 .fold(
                     P::Events::default,
-                    |mut events, (load, history, hint, (&i, &j))| {
+                    |mut events, (load, acting, history, (hint, &i, &j))| {
                         let (i, j) = (i as usize, j as usize);
-                        *load = PairLoad::ZERO;
                         let delta = x[i] - x[j];
                         let (ri, rj) = (radius[i], radius[j]);
                         let radsum = ri + rj;
                         let r2 = delta.norm_squared();
+                        let mut here = PairLoad::ZERO;
+                        *acting = false;
                         if P::WET {
                             let r = r2.sqrt();
                             let rel = Relative {
@@ -629,38 +631,43 @@ impl Engine {
                             if let Some(b) =
                                 pass.pair(&body_i, &body_j, r - radsum, &rel, hint, &mut events)
                             {
-                                load.add(b.force_a, b.torque_a, b.torque_b);
+                                here.add(b.force_a, b.torque_a, b.torque_b);
+                                *acting = true;
                             }
                         }
                         if r2 >= radsum * radsum {
                             if advance_history {
                                 *history = None;
                             }
-                            return events;
+                        } else {
+                            let r = r2.sqrt();
+                            let touch = Touch {
+                                delta,
+                                r,
+                                deltan: radsum - r,
+                                radius_i: ri,
+                                radius_j: Some(rj),
+                                v_i: v[i],
+                                v_j: v[j],
+                                omega_i: omega[i],
+                                omega_j: omega[j],
+                            };
+                            let mut h = history.unwrap_or_default();
+                            let re = evaluate(
+                                &touch,
+                                table.pair(kind[i] as usize, kind[j] as usize),
+                                table.rolling,
+                                &mut h,
+                                dt,
+                            );
+                            here.add(re.force, re.torque, re.torque_partner);
+                            *acting = true;
+                            if advance_history {
+                                *history = Some(h);
+                            }
                         }
-                        let r = r2.sqrt();
-                        let touch = Touch {
-                            delta,
-                            r,
-                            deltan: radsum - r,
-                            radius_i: ri,
-                            radius_j: Some(rj),
-                            v_i: v[i],
-                            v_j: v[j],
-                            omega_i: omega[i],
-                            omega_j: omega[j],
-                        };
-                        let mut h = history.unwrap_or_default();
-                        let re = evaluate(
-                            &touch,
-                            table.pair(kind[i] as usize, kind[j] as usize),
-                            table.rolling,
-                            &mut h,
-                            dt,
-                        );
-                        load.add(re.force, re.torque, re.torque_partner);
-                        if advance_history {
-                            *history = Some(h);
+                        if *acting {
+                            *load = here;
                         }
                         events
                     },
@@ -706,9 +713,10 @@ impl Engine {
                     let mut sum_f = g * mass[i];
                     let mut sum_t = Vec3::zeros();
                     for (k, second) in pairs.of(i) {
-                        let (pf, pt) = pairs.load_on(k, second);
-                        sum_f += pf;
-                        sum_t += pt;
+                        if let Some((pf, pt)) = pairs.load_on(k, second) {
+                            sum_f += pf;
+                            sum_t += pt;
+                        }
                     }
                     book.current.clear();
                     let body_i = pass.body(i, id[i], ki, ri);

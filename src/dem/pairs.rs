@@ -54,7 +54,9 @@ pub(super) struct PairList {
     pub history: Vec<Option<History>>,
     /// Where each pair's bridge sits in the bridge store (moist scenes).
     pub hint: Vec<BridgeHint>,
-    /// This step's loads.
+    /// Whether the pair touched or held a bridge this step, and if so its load: most listed
+    /// pairs do neither, and the gather then skips their loads.
+    pub acting: Vec<bool>,
     pub load: Vec<PairLoad>,
     /// Particle i's slots are `slots[start[i]..start[i + 1]]`, each `k << 1 | side` with side 1
     /// when i is the pair's second particle, in ascending order of the partner's index.
@@ -101,6 +103,7 @@ impl PairList {
         }
         PairList {
             hint: vec![BridgeHint::UNKNOWN; total],
+            acting: vec![false; total],
             load: vec![PairLoad::ZERO; total],
             first,
             second,
@@ -134,15 +137,18 @@ impl PairList {
             .map(|&s| ((s >> 1) as usize, s & 1 == 1))
     }
 
-    /// The load particle i gets from pair `k`: (force, torque).
+    /// The load particle i gets from pair `k` this step, (force, torque), if the pair acts.
     #[inline]
-    pub fn load_on(&self, k: usize, second: bool) -> (Vec3, Vec3) {
+    pub fn load_on(&self, k: usize, second: bool) -> Option<(Vec3, Vec3)> {
+        if !self.acting[k] {
+            return None;
+        }
         let l = &self.load[k];
-        if second {
+        Some(if second {
             (-l.force, l.torque_second)
         } else {
             (l.force, l.torque_first)
-        }
+        })
     }
 }
 
