@@ -120,6 +120,8 @@ pub struct Walls {
     pub elements: Vec<Element>,
     pub groups: Vec<Group>,
     cell: f64,
+    /// Each element's axis-aligned bounds in its group's frame, from [`Walls::index`].
+    boxes: Vec<(Vec3, Vec3)>,
 }
 
 const GRID_CELL: f64 = 0.01;
@@ -175,8 +177,13 @@ impl Walls {
             g.grid.clear();
             g.everywhere.clear();
         }
+        self.boxes = self
+            .elements
+            .iter()
+            .map(|el| self.bounds(&el.shape))
+            .collect();
         for (e, el) in self.elements.iter().enumerate() {
-            let (lo, hi) = self.bounds(&el.shape);
+            let (lo, hi) = self.boxes[e];
             let group = &mut self.groups[self.walls[el.wall as usize].group];
             let a = lo.map(|v| (v / GRID_CELL).floor() as i32);
             let b = hi.map(|v| (v / GRID_CELL).floor() as i32);
@@ -251,17 +258,26 @@ impl Walls {
                 }
             }
             out.extend_from_slice(&g.everywhere);
-            let mut i = before;
-            while i < out.len() {
+            // An element spanning several of the cells is listed once per cell: each is tested
+            // once, against its box first (cheap) and only then exactly.
+            out[before..].sort_unstable();
+            let (mut kept, mut previous) = (before, None);
+            for i in before..out.len() {
                 let e = out[i] as usize;
-                let keep = self.walls[self.elements[e].wall as usize].active(t)
+                if previous.replace(e) == Some(e) {
+                    continue;
+                }
+                let (lo, hi) = self.boxes[e];
+                let outside = (lo - q).sup(&(q - hi)).sup(&Vec3::zeros());
+                let keep = outside.norm_squared() <= reach * reach
+                    && self.walls[self.elements[e].wall as usize].active(t)
                     && (q - self.closest_point(e, &q)).norm() <= reach;
                 if keep {
-                    i += 1;
-                } else {
-                    out.swap_remove(i);
+                    out[kept] = e as u32;
+                    kept += 1;
                 }
             }
+            out.truncate(kept);
         }
         out.sort_unstable();
         out.dedup();
