@@ -989,3 +989,65 @@ fn retain_drops_foreign_bridges_and_keep_counts_unvisited() {
         (0, 3, 0)
     );
 }
+
+/// A pair's hint to its bridge's place survives the place being given to another bridge: the
+/// stale hint finds nothing for its own pair (and no force from the stranger), and a hint that
+/// found its bridge gives the same force as a lookup by key.
+#[test]
+fn a_stale_bridge_hint_never_reaches_another_pairs_bridge() {
+    struct Run;
+    impl LawSetVisitor for Run {
+        type Out = ();
+        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
+            let body = |tag: Tag| Body {
+                tag,
+                radius: 1e-4,
+                theta: 0.3,
+                liquid: 1e-13,
+            };
+            let rel = Relative {
+                n: Vec3::new(0.0, 0.0, 1.0),
+                v: Vec3::new(0.0, 0.0, 1e-3),
+                w_s: Vec3::zeros(),
+            };
+            let bridge = Bridge {
+                volume: 1e-13,
+                element: 0,
+                shape: TransferShape {
+                    partner: TransferPartner::Sphere,
+                    ratio: 1.0,
+                    theta_i: 0.3,
+                    theta_j: 0.3,
+                },
+                first_share: 0.5e-13,
+            };
+            let gap = 2e-6;
+            let mut liquid = Liquid::new();
+            liquid.bridges.insert(BridgeKey::particles(1, 2), bridge);
+            let mut events = StepEvents::default();
+            let mut hint = BridgeHint::UNKNOWN;
+            let (a, b, c, d) = (body(1), body(2), body(3), body(4));
+            let hinted = laws.particles_hinted(&liquid, &a, &b, gap, &rel, &mut hint, &mut events);
+            let looked_up = laws.particles(&liquid, &a, &b, gap, &rel, &mut events);
+            assert!(hinted.is_some());
+            assert_eq!(hinted, looked_up);
+            assert_ne!(hint, BridgeHint::UNKNOWN);
+            let stale = hint;
+            liquid.bridges.remove(&BridgeKey::particles(1, 2));
+            liquid.bridges.insert(BridgeKey::particles(3, 4), bridge);
+            // Far beyond any formation gap: nothing is proposed either.
+            let far = 1e-3;
+            let mut again = stale;
+            let gone = laws.particles_hinted(&liquid, &a, &b, far, &rel, &mut again, &mut events);
+            assert_eq!(gone, None);
+            let mut borrowed = stale;
+            let other =
+                laws.particles_hinted(&liquid, &c, &d, gap, &rel, &mut borrowed, &mut events);
+            assert_eq!(
+                other, looked_up,
+                "the bridge now in that place is 3-4's own"
+            );
+        }
+    }
+    laws(FormationCriterion::Film).dispatch(Run);
+}
