@@ -134,7 +134,7 @@ pub struct Timings {
     /// Particle pairs: contacts and bridges.
     pub pairs: Duration,
     /// Each particle's sum of its pairs, its wall contacts and wall bridges.
-    pub walls: Duration,
+    pub particles: Duration,
     /// The liquid update of the step and the removal of collected particles.
     pub liquid: Duration,
 }
@@ -146,7 +146,7 @@ impl Timings {
             ("integrate", self.integrate.as_secs_f64()),
             ("neighbours", self.neighbours.as_secs_f64()),
             ("pairs", self.pairs.as_secs_f64()),
-            ("particles and walls", self.walls.as_secs_f64()),
+            ("particles and walls", self.particles.as_secs_f64()),
             ("liquid and collection", self.liquid.as_secs_f64()),
         ]
     }
@@ -580,7 +580,7 @@ impl Engine {
         let between = Instant::now();
         let events = P::merge(events, self.particle_pass(pass, advance_history));
         self.timings.pairs += between - started;
-        self.timings.walls += between.elapsed();
+        self.timings.particles += between.elapsed();
         events
     }
 
@@ -617,10 +617,12 @@ impl Engine {
                         let (ri, rj) = (radius[i], radius[j]);
                         let radsum = ri + rj;
                         let r2 = delta.norm_squared();
+                        let touching = r2 < radsum * radsum;
+                        // A dry pair apart needs no distance.
+                        let r = if P::WET || touching { r2.sqrt() } else { 0.0 };
                         let mut here = PairLoad::ZERO;
                         *acting = false;
                         if P::WET {
-                            let r = r2.sqrt();
                             let rel = Relative {
                                 n: -delta / r,
                                 v: v[i] - v[j],
@@ -635,12 +637,11 @@ impl Engine {
                                 *acting = true;
                             }
                         }
-                        if r2 >= radsum * radsum {
+                        if !touching {
                             if advance_history {
                                 *history = None;
                             }
                         } else {
-                            let r = r2.sqrt();
                             let touch = Touch {
                                 delta,
                                 r,

@@ -34,9 +34,14 @@ impl PairLoad {
 /// carries over from one list to the next, since indices change when particles leave.
 pub(super) struct Carried(Vec<((u32, u32), History)>);
 
+/// The ids of a pair, smaller first.
+fn id_key(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
+
 impl Carried {
     fn get(&self, a: u32, b: u32) -> Option<History> {
-        let key = (a.min(b), a.max(b));
+        let key = id_key(a, b);
         self.0
             .binary_search_by_key(&key, |(k, _)| *k)
             .ok()
@@ -120,8 +125,11 @@ impl PairList {
             .iter()
             .enumerate()
             .filter_map(|(k, h)| {
-                let (a, b) = (id[self.first[k] as usize], id[self.second[k] as usize]);
-                h.map(|h| ((a.min(b), a.max(b)), h))
+                let h = (*h)?;
+                Some((
+                    id_key(id[self.first[k] as usize], id[self.second[k] as usize]),
+                    h,
+                ))
             })
             .collect();
         out.sort_unstable_by_key(|(k, _)| *k);

@@ -174,9 +174,16 @@ impl BridgeStore {
         self.place_of.is_empty()
     }
 
-    fn entry(&self, key: &BridgeKey) -> Option<&Entry> {
+    /// The place of `key`'s bridge, with its entry.
+    fn placed(&self, key: &BridgeKey) -> Option<(u32, &Entry)> {
         let place = *self.place_of.get(key)?;
-        self.places[place as usize].as_ref().map(|(_, e)| e)
+        self.places[place as usize]
+            .as_ref()
+            .map(|(_, e)| (place, e))
+    }
+
+    fn entry(&self, key: &BridgeKey) -> Option<&Entry> {
+        self.placed(key).map(|(_, e)| e)
     }
 
     /// Changes whenever a bridge is inserted, replaced or removed: per-particle figures derived
@@ -205,12 +212,7 @@ impl BridgeStore {
                 _ => None,
             },
         };
-        let found = at_hint.or_else(|| {
-            let place = *self.place_of.get(key)?;
-            self.places[place as usize]
-                .as_ref()
-                .map(|(_, entry)| (place, entry))
-        });
+        let found = at_hint.or_else(|| self.placed(key));
         let Some((place, entry)) = found else {
             *hint = BridgeHint::NONE;
             return None;
