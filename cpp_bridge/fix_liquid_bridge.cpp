@@ -41,6 +41,12 @@ namespace {
 const int OUTPUT_COLUMNS = 5;
 // Bridges one atom may hold at once; bounds the exchange and restart buffers.
 const int MAX_BRIDGES_PER_ATOM = 32;
+// [m]: far above the rounding of a gap at apparatus coordinates (~1e-17 m), far below any gap
+// that matters.
+const double BOUND_MARGIN = 1e-12;
+// How much thicker than at the start of a run the films may grow before the neighbour lists no
+// longer cover them (list_films).
+const double FILM_GROWTH = 4.0;
 // Per element: the wall's film thickness (m) and the liquid it holds (m3, film x element area).
 const char *ELEMENT_PROPERTIES[2] = {"liquid_film", "liquid_volume"};
 enum { COMM_LIQUID, COMM_SCALE };
@@ -112,9 +118,9 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
   if (atom->map_style == 0)
     error->all(FLERR, "Fix liquidbridge needs an atom map (atom_modify map array)");
 
+  // The reach widens no neighbour list: bridged pairs are found through the atom map and bridged
+  // walls in the core's grid, and the films that form new bridges are thinner than the skin.
   parse(narg, arg);
-
-  neighbor->register_contact_dist_factor(reach);
 
   peratom_flag = 1;
   size_peratom_cols = OUTPUT_COLUMNS;
@@ -134,7 +140,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
   atom->add_callback(0);
   atom->add_callback(1);
   for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
-  decide_charge_film();
+  list_films();
   comm->maxexchange_fix += 1 + wetdem_fix_packed_size_max(MAX_BRIDGES_PER_ATOM);
 }
 
@@ -309,10 +315,58 @@ void FixLiquidBridge::init() {
 
 void FixLiquidBridge::init_list(int, NeighList *ptr) { list = ptr; }
 
+// The thickest wall film now.
+double FixLiquidBridge::thickest_wall_film() const {
+  double thickest = 0.0;
+  for (size_t w = 0; w < walls.size(); w++) thickest = std::max(thickest, wetdem_fix_wall_film(core, static_cast<int>(w)));
+  return thickest;
+}
+
+// New bridges form where films touch, so the neighbour lists (granular contact distance times
+// LIGGGHTS's contact distance factor, plus the skin) must hold every pair and wall element within
+// the films' reach: a film h_i and a wall film h_w are covered while h_i + h_w <= (factor - 1) r_i.
+// The factor is set once, before LIGGGHTS sizes its lists, for films FILM_GROWTH times the
+// initial ones; post_force stops a run whose films grow beyond it. Without atoms yet (inserted
+// during the run) nothing bounds the films, and the lists reach as far as the bridges.
+void FixLiquidBridge::list_films() {
+  decide_charge_film();
+  double *radius = atom->radius, *rmass = atom->rmass;
+  const double wall_film = wetdem_fix_initial_wall_film(core);
+  double ratio = 0.0, count = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    const double h = liquid[i] >= 0.0 ? film[i]
+                                      : wetdem_fix_film_thickness(radius[i], wetdem_fix_initial_liquid(core, radius[i], rmass[i]));
+    ratio = std::max(ratio, (h + wall_film) / radius[i]);
+    count += 1.0;
+  }
+  double all[2] = {0.0, 0.0}, mine[2] = {ratio, count};
+  MPI_Allreduce(&mine[0], &all[0], 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&mine[1], &all[1], 1, MPI_DOUBLE, MPI_SUM, world);
+  neighbor->register_contact_dist_factor(all[1] > 0.0 ? 1.0 + FILM_GROWTH * all[0] : reach);
+}
+
+// Stops the run when a film outgrows what the neighbour lists cover (list_films).
+void FixLiquidBridge::check_films_listed() {
+  const double covered = neighbor->contactDistanceFactor - 1.0;
+  const double wall_film = thickest_wall_film();
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || film[i] + wall_film <= covered * atom->radius[i]) continue;
+    char msg[400];
+    snprintf(msg, sizeof(msg),
+             "Fix liquidbridge: at step " BIGINT_FORMAT " the film of atom %d (%g m, walls %g m) reaches beyond the "
+             "neighbour lists (contact distance factor %g covers %g m for its radius %g m): new bridges could be "
+             "missed; raise it with 'neigh_modify contact_distance_factor' to at least %g",
+             update->ntimestep, atom->tag[i], film[i], wall_film, neighbor->contactDistanceFactor,
+             covered * atom->radius[i], atom->radius[i], 1.0 + FILM_GROWTH * (film[i] + wall_film) / atom->radius[i]);
+    error->one(FLERR, msg);
+  }
+}
+
+// A bridged partner must be a ghost: within the reach times the largest contact distance. And
 // LIGGGHTS sends granular ghosts only within about half the ghost cutoff plus the atom's radius
-// (the contact point of two touching spheres lies between them); a bridge reaches further, and a
-// pair across a processor boundary would vanish from the list. The factor 2 undoes that halving.
-double FixLiquidBridge::extend_cut_ghost() { return 2.0 * (neighbor->cutneighmax - neighbor->skin); }
+// (the contact point of two touching spheres lies between them): the factor 2 undoes that halving.
+double FixLiquidBridge::extend_cut_ghost() { return 2.0 * reach * (neighbor->cutneighmax - neighbor->skin); }
 
 void FixLiquidBridge::setup(int vflag) {
   compute_wall_areas();
@@ -382,6 +436,7 @@ void FixLiquidBridge::post_force(int) {
     removed_liquid.clear();
   }
 
+  check_films_listed();
   pair_contacts();
   wall_contacts();
   if (advance) finish_step();
@@ -438,7 +493,78 @@ void FixLiquidBridge::pair_contacts() {
   wetdem_fix_pair_formations(core, &atoms, &neighbours);
 }
 
-// Each atom's wall bridges act after its particle bridges, in wall order.
+// Each wall's elements in the core's grid, by their boxes now: a bridged atom's elements within
+// its reach are found there until the next neighbour-list build (by when neither the atoms nor
+// the mesh have moved more than half the skin).
+void FixLiquidBridge::index_walls() {
+  indexed_elements.assign(walls.size(), -1);
+  std::vector<double> boxes;
+  for (size_t w = 0; w < walls.size(); w++) {
+    if (!walls[w]) continue;
+    TriMesh *mesh = walls[w]->triMesh();
+    const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
+    boxes.resize(6 * static_cast<size_t>(ntri));
+    for (int t = 0; t < ntri; t++) {
+      double *box = &boxes[6 * static_cast<size_t>(t)];
+      for (int n = 0; n < 3; n++) {
+        double node[3];
+        mesh->node(t, n, node);
+        for (int d = 0; d < 3; d++) {
+          box[d] = n == 0 ? node[d] : std::min(box[d], node[d]);
+          box[3 + d] = n == 0 ? node[d] : std::max(box[3 + d], node[d]);
+        }
+      }
+    }
+    wetdem_fix_index_wall(core, static_cast<int>(w), boxes.empty() ? NULL : &boxes[0], ntri, neighbor->cutneighmax);
+    indexed_elements[w] = ntri;
+  }
+}
+
+// Element t of the mesh as atom i's closest so far, unless one already found is closer. The
+// distance to the element's plane bounds the gap from below (`below`): an element that cannot
+// be closer is skipped; the margin covers the two computations' rounding, so the choice stays
+// exact. An exact tie (an atom on a shared edge) goes to the lower element id, whatever the
+// local element order on this rank.
+void FixLiquidBridge::consider_element(TriMesh *mesh, double ***nv, int t, int i, double below) {
+  if (reached[i] && below > closest[i].gap + BOUND_MARGIN) return;
+  if (!reached[i]) {
+    reached[i] = 1;
+    touched.push_back(i);
+    closest[i].gap = 1e300;
+    closest[i].element = INT_MAX;
+  }
+  double delta[3], bary[3];
+  int barysign;
+  const double gap = mesh->resolveTriSphereContactBary(i, t, atom->radius[i], atom->x[i], delta, bary, barysign);
+  WallContact &best = closest[i];
+  const int element = mesh->id(t);
+  if (gap > best.gap || (gap == best.gap && element > best.element)) return;
+  best.gap = gap;
+  best.element = element;
+  double node[3];
+  for (int d = 0; d < 3; d++) best.point[d] = best.velocity[d] = 0.0;
+  for (int n = 0; n < 3; n++) {
+    mesh->node(t, n, node);
+    for (int d = 0; d < 3; d++) {
+      best.point[d] += bary[n] * node[d];
+      if (nv) best.velocity[d] += bary[n] * nv[t][n][d];
+    }
+  }
+}
+
+// The gap from atom i to element t's plane, less its radius.
+static double below_plane(TriMesh *mesh, int t, const double *x, double radius) {
+  double origin[3], normal[3];
+  mesh->node(t, 0, origin);
+  mesh->surfaceNorm(t, normal);
+  return fabs(normal[0] * (x[0] - origin[0]) + normal[1] * (x[1] - origin[1]) + normal[2] * (x[2] - origin[2])) -
+         radius;
+}
+
+// Each atom's wall bridges act after its particle bridges, in wall order. An atom meets the
+// closest element of every wall its film reaches (those elements list it in LIGGGHTS's wall
+// neighbour lists, which reach a radius and the skin) and of every wall it is bridged with
+// (found in the core's grid within the fix's reach).
 void FixLiquidBridge::wall_contacts() {
   if (walls.empty()) return;
   double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
@@ -448,15 +574,21 @@ void FixLiquidBridge::wall_contacts() {
 
   if (static_cast<int>(closest.size()) < nlocal) closest.resize(nlocal);
   if (static_cast<int>(reached.size()) < nlocal) reached.resize(nlocal, 0);
-  // Only atoms with a wall bridge, or whose film reaches a wall, need their closest elements.
-  wall_bridged.assign(nlocal, 0);
+  if (static_cast<int>(wall_bridged.size()) < nlocal) wall_bridged.resize(nlocal, 0);
   const WetdemBridgeRef *bridges = NULL;
   const int nbridged = wetdem_fix_bridges(core, &bridges);
+  bridged_atoms.resize(walls.size());
+  for (size_t w = 0; w < walls.size(); w++) bridged_atoms[w].clear();
   for (int k = 0; k < nbridged; k++) {
     if (!bridges[k].wall) continue;
     const int i = atom->map(bridges[k].tag);
-    if (i >= 0 && i < nlocal) wall_bridged[i] = 1;
+    if (i >= 0 && i < nlocal && (mask[i] & groupbit)) bridged_atoms[bridges[k].partner].push_back(i);
   }
+  bool stale = neighbor->ago == 0 || indexed_elements.size() != walls.size();
+  for (size_t w = 0; w < walls.size() && !stale; w++)
+    stale = walls[w] && indexed_elements[w] != walls[w]->triMesh()->sizeLocal() + walls[w]->triMesh()->sizeGhost();
+  if (stale) index_walls();
+
   WetdemWallContact c;
   WetdemWallOutcome out;
   for (size_t w = 0; w < walls.size(); w++) {
@@ -469,56 +601,36 @@ void FixLiquidBridge::wall_contacts() {
     MultiVectorContainer<double, 3, 3> *node_v = mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v");
     double ***nv = node_v ? node_v->begin() : NULL;
     const double film_w = wetdem_fix_wall_film(core, static_cast<int>(w));
+    const std::vector<int> &bridged = bridged_atoms[w];
+    for (size_t k = 0; k < bridged.size(); k++) wall_bridged[bridged[k]] = 1;
     touched.clear();
     const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
     for (int t = 0; t < ntri; t++) {
       const std::vector<int> &near = candidates->get_contact_list(t);
-      if (near.empty()) continue;
-      double origin[3], normal[3];
-      mesh->node(t, 0, origin);
-      mesh->surfaceNorm(t, normal);
       for (size_t k = 0; k < near.size(); k++) {
         const int i = near[k];
-        if (i >= nlocal || !(mask[i] & groupbit)) continue;
-        // The distance to the element's plane bounds the distance to the element from below:
-        // an atom without wall bridges whose film cannot reach the plane has nothing to do here.
-        if (!wall_bridged[i]) {
-          const double above = fabs(normal[0] * (x[i][0] - origin[0]) + normal[1] * (x[i][1] - origin[1]) +
-                                    normal[2] * (x[i][2] - origin[2]));
-          if (above - radius[i] > film[i] + film_w) continue;
-        }
-        if (!reached[i]) {
-          reached[i] = 1;
-          touched.push_back(i);
-          closest[i].gap = 1e300;
-          closest[i].element = INT_MAX;
-        }
-        double delta[3], bary[3];
-        int barysign;
-        const double gap = mesh->resolveTriSphereContactBary(i, t, radius[i], x[i], delta, bary, barysign);
-        // An exact tie (a particle on a shared edge) goes to the lower element id, whatever the
-        // local element order on this rank.
-        WallContact &best = closest[i];
-        const int element = mesh->id(t);
-        if (gap > best.gap || (gap == best.gap && element > best.element)) continue;
-        best.gap = gap;
-        best.element = element;
-        double node[3];
-        for (int d = 0; d < 3; d++) best.point[d] = best.velocity[d] = 0.0;
-        for (int n = 0; n < 3; n++) {
-          mesh->node(t, n, node);
-          for (int d = 0; d < 3; d++) {
-            best.point[d] += bary[n] * node[d];
-            if (nv) best.velocity[d] += bary[n] * nv[t][n][d];
-          }
-        }
+        if (i >= nlocal || !(mask[i] & groupbit) || wall_bridged[i]) continue;
+        const double below = below_plane(mesh, t, x[i], radius[i]);
+        if (below > film[i] + film_w) continue;
+        consider_element(mesh, nv, t, i, below);
       }
+    }
+    for (size_t k = 0; k < bridged.size(); k++) {
+      const int i = bridged[k];
+      const double within = reach * radius[i] + neighbor->skin;
+      int n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), x[i], within,
+                                            near_elements.empty() ? NULL : &near_elements[0],
+                                            static_cast<int>(near_elements.size()));
+      if (n > static_cast<int>(near_elements.size())) {
+        near_elements.resize(n);
+        n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), x[i], within, &near_elements[0], n);
+      }
+      for (int e = 0; e < n; e++) consider_element(mesh, nv, near_elements[e], i, below_plane(mesh, near_elements[e], x[i], radius[i]));
     }
     for (size_t k = 0; k < touched.size(); k++) {
       const int i = touched[k];
       reached[i] = 0;
       const WallContact &best = closest[i];
-      if (best.gap > 1e299) continue;
       double d[3] = {best.point[0] - x[i][0], best.point[1] - x[i][1], best.point[2] - x[i][2]};
       const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       if (dist <= 0.0) continue;
@@ -542,6 +654,7 @@ void FixLiquidBridge::wall_contacts() {
         torque[i][d] += out.torque[d];
       }
     }
+    for (size_t k = 0; k < bridged.size(); k++) wall_bridged[bridged[k]] = 0;
   }
 }
 
@@ -645,7 +758,7 @@ void FixLiquidBridge::finish_step() {
     char msg[300];
     snprintf(msg, sizeof(msg),
              "Fix liquidbridge: %.0f bridge(s) lost their partner before rupturing (a particle beyond the ghost "
-             "cutoff, a wall beyond its neighbour list); raise the fix's 'reach' (now %g) or the neighbor skin",
+             "cutoff, a wall farther than the reach); raise the fix's 'reach' (now %g) or the neighbor skin",
              lost, reach);
     error->all(FLERR, msg);
   }

@@ -68,6 +68,11 @@ class FixLiquidBridge : public Fix {
   void check_tags_kept();
   void pair_contacts();
   void wall_contacts();
+  void list_films();
+  void check_films_listed();
+  double thickest_wall_film() const;
+  void index_walls();
+  void consider_element(class TriMesh *mesh, double ***nv, int t, int i, double below);
   std::vector<WallEvent> gather_sorted(const std::vector<WallEvent> &events);
   std::vector<double> gather(const std::vector<double> &mine);
   void compute_wall_areas();
@@ -97,8 +102,11 @@ class FixLiquidBridge : public Fix {
 
   std::vector<WallContact> closest;  // per local atom: its closest element of the current wall
   std::vector<char> reached;         // per local atom: has a candidate element of that wall
-  std::vector<char> wall_bridged;    // per local atom: holds a bridge with a wall
+  std::vector<char> wall_bridged;    // per local atom: holds a bridge with the current wall
   std::vector<int> touched;          // atoms with reached set
+  std::vector<std::vector<int> > bridged_atoms;  // per wall: the local atoms bridged with it
+  std::vector<int> indexed_elements;  // per wall: elements in the core's grid (-1: none)
+  std::vector<int> near_elements;     // a bridged atom's elements within reach
 
   int exported;                      // the atom pack_exchange packed last (it leaves next)
   std::vector<int> removed_tags;     // atoms deleted here since the last step

@@ -14,4 +14,5 @@ pub mod liquid;
 pub mod output;
 pub mod plot;
 pub mod post;
+pub mod spatial;
 pub mod validation;

@@ -119,29 +119,59 @@ mod scene {
         }
     }
 
-    /// The fix stops the run when a bridge loses its partner without rupturing: with a reach of
-    /// 1 (contact) and a 10 um skin the wet scene's wall bridges stretch past the walls'
-    /// neighbour lists.
-    #[test]
-    fn a_bridge_beyond_the_reach_is_an_error() {
-        let dir = tempfile::tempdir().unwrap();
+    fn run_with_reach(dir: &Path, reach: &str) -> (bool, String) {
         let out = run(
-            dir.path(),
+            dir,
             "wet_box.in",
             1,
             &[
                 ("steps", "2800".into()),
-                ("reach", "1.0".into()),
+                ("reach", reach.into()),
                 ("skin", "1e-5".into()),
-                ("out", dir.path().display().to_string()),
+                ("out", dir.display().to_string()),
             ],
         );
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert!(!out.status.success());
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+        )
+    }
+
+    /// The fix stops the run when a bridge loses its partner without rupturing: with a reach of
+    /// 1.03 (45 um beyond the 1.5 mm spheres) and a 10 um skin the wet scene's wall bridges
+    /// stretch past it.
+    #[test]
+    fn a_bridge_beyond_the_reach_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let (ok, text) = run_with_reach(dir.path(), "1.03");
+        assert!(!ok);
         assert!(
             text.contains("bridge(s) lost their partner before rupturing"),
             "{text}"
         );
+    }
+
+    /// The wet scene's atoms come after the fix, so the neighbour lists reach as far as the
+    /// bridges: with a reach of 1 (contact) they miss the 15 um films, and the fix says so at the
+    /// first step, with the contact distance factor that would cover them.
+    #[test]
+    fn films_beyond_the_neighbour_lists_are_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let (ok, text) = run_with_reach(dir.path(), "1.0");
+        assert!(!ok);
+        let error = text
+            .lines()
+            .find(|l| l.contains("reaches beyond the neighbour lists"))
+            .unwrap_or_else(|| panic!("no film error in:\n{text}"));
+        assert!(error.contains("at step 0"), "{error}");
+        let factor: f64 = error
+            .rsplit("to at least ")
+            .next()
+            .and_then(|t| t.split_whitespace().next())
+            .and_then(|t| t.parse().ok())
+            .unwrap_or_else(|| panic!("no factor in: {error}"));
+        // Four times the film over the radius: 1 + 4 x 15 um / 1.5 mm.
+        assert!((factor - 1.04).abs() < 2e-3, "{error}");
     }
 
     const SETUP: &str = "units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\n\

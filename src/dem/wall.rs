@@ -3,7 +3,7 @@
 
 use super::mesh::Mesh;
 use super::Vec3;
-use crate::hashing::KeyMap;
+use crate::spatial::BoxGrid;
 use std::f64::consts::PI;
 
 /// Sinusoidal translation per axis, shared by every wall of a group:
@@ -97,10 +97,8 @@ pub struct Element {
 #[derive(Clone, Debug, Default)]
 pub struct Group {
     pub motion: Option<Motion>,
-    /// Elements in this group whose bounding box is small: bucketed in a grid.
-    grid: KeyMap<[i32; 3], Vec<u32>>,
-    /// Large elements (tubes, discs) checked for every particle.
-    everywhere: Vec<u32>,
+    /// This group's elements by their bounds in its frame.
+    index: BoxGrid,
 }
 
 impl Group {
@@ -119,13 +117,10 @@ pub struct Walls {
     pub meshes: Vec<Mesh>,
     pub elements: Vec<Element>,
     pub groups: Vec<Group>,
-    cell: f64,
-    /// Each element's axis-aligned bounds in its group's frame, from [`Walls::index`].
-    boxes: Vec<(Vec3, Vec3)>,
 }
 
+/// [m]: about a particle diameter.
 const GRID_CELL: f64 = 0.01;
-const BIG_ELEMENT_CELLS: usize = 64;
 
 impl Walls {
     /// Adds a motion group and returns its index.
@@ -172,35 +167,12 @@ impl Walls {
 
     /// Buckets the elements for candidate search; call once all walls are added.
     pub fn index(&mut self) {
-        self.cell = GRID_CELL;
-        for g in &mut self.groups {
-            g.grid.clear();
-            g.everywhere.clear();
-        }
-        self.boxes = self
-            .elements
-            .iter()
-            .map(|el| self.bounds(&el.shape))
-            .collect();
+        let mut items = vec![Vec::new(); self.groups.len()];
         for (e, el) in self.elements.iter().enumerate() {
-            let (lo, hi) = self.boxes[e];
-            let group = &mut self.groups[self.walls[el.wall as usize].group];
-            let a = lo.map(|v| (v / GRID_CELL).floor() as i32);
-            let b = hi.map(|v| (v / GRID_CELL).floor() as i32);
-            let cells = ((b - a).map(|n| (n + 1) as usize))
-                .iter()
-                .product::<usize>();
-            if cells > BIG_ELEMENT_CELLS * BIG_ELEMENT_CELLS {
-                group.everywhere.push(e as u32);
-                continue;
-            }
-            for i in a.x..=b.x {
-                for j in a.y..=b.y {
-                    for k in a.z..=b.z {
-                        group.grid.entry([i, j, k]).or_default().push(e as u32);
-                    }
-                }
-            }
+            items[self.walls[el.wall as usize].group].push((e as u32, self.bounds(&el.shape)));
+        }
+        for (group, items) in self.groups.iter_mut().zip(items) {
+            group.index = BoxGrid::new(GRID_CELL, items);
         }
     }
 
@@ -245,34 +217,14 @@ impl Walls {
         out.clear();
         for g in &self.groups {
             let q = p - g.displacement(t);
-            let lo = (q - Vec3::repeat(reach)).map(|v| (v / self.cell).floor() as i32);
-            let hi = (q + Vec3::repeat(reach)).map(|v| (v / self.cell).floor() as i32);
             let before = out.len();
-            for i in lo.x..=hi.x {
-                for j in lo.y..=hi.y {
-                    for k in lo.z..=hi.z {
-                        if let Some(list) = g.grid.get(&[i, j, k]) {
-                            out.extend_from_slice(list);
-                        }
-                    }
-                }
-            }
-            out.extend_from_slice(&g.everywhere);
-            // An element spanning several of the cells is listed once per cell: each is tested
-            // once, against its box first (cheap) and only then exactly.
-            out[before..].sort_unstable();
-            let (mut kept, mut previous) = (before, None);
+            g.index.near(&q, reach, out);
+            let mut kept = before;
             for i in before..out.len() {
                 let e = out[i] as usize;
-                if previous.replace(e) == Some(e) {
-                    continue;
-                }
-                let (lo, hi) = self.boxes[e];
-                let outside = (lo - q).sup(&(q - hi)).sup(&Vec3::zeros());
-                let keep = outside.norm_squared() <= reach * reach
-                    && self.walls[self.elements[e].wall as usize].active(t)
-                    && (q - self.closest_point(e, &q)).norm() <= reach;
-                if keep {
+                if self.walls[self.elements[e].wall as usize].active(t)
+                    && (q - self.closest_point(e, &q)).norm() <= reach
+                {
                     out[kept] = e as u32;
                     kept += 1;
                 }

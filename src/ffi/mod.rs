@@ -19,6 +19,7 @@ use crate::liquid::{
     StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite, WallSize,
     PACKED_BRIDGE_LEN,
 };
+use crate::spatial::BoxGrid;
 use atoms::{Atoms, Neighbours};
 use std::ffi::{c_char, c_int, c_long, c_void, CStr};
 
@@ -162,6 +163,10 @@ pub struct WetdemFix {
     /// A bridge ruptured beyond the transfer tables' V* range (reported once).
     beyond_table: bool,
     bridge_list: BridgeList,
+    /// Per wall: this rank's elements (by local index) near a point, from their boxes at the last
+    /// neighbour-list build.
+    wall_index: Vec<BoxGrid>,
+    near_buffer: Vec<u32>,
 }
 
 /// One bridge of this rank as the shim reads it (`WetdemBridgeRef` in wetdem_ffi.h).
@@ -211,6 +216,8 @@ impl Default for WetdemFix {
             outside_fit: false,
             beyond_table: false,
             bridge_list: BridgeList::default(),
+            wall_index: Vec::new(),
+            near_buffer: Vec::new(),
         }
     }
 }
@@ -781,6 +788,61 @@ pub unsafe extern "C" fn wetdem_fix_wall_liquid(fix: *const WetdemFix, wall: c_i
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_film(fix: *const WetdemFix, wall: c_int) -> f64 {
     (*fix).liquid.wall_film(wall.max(0) as WallId)
+}
+
+/// # Safety
+/// `fix` is live; `boxes` holds `6 n` values (each element's lower corner, then upper corner).
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_index_wall(
+    fix: *mut WetdemFix,
+    wall: c_int,
+    boxes: *const f64,
+    n: c_int,
+    cell: f64,
+) {
+    let fix = &mut *fix;
+    let wall = wall.max(0) as usize;
+    if fix.wall_index.len() <= wall {
+        fix.wall_index.resize_with(wall + 1, BoxGrid::default);
+    }
+    let boxes: &[f64] = if n > 0 {
+        std::slice::from_raw_parts(boxes, 6 * n as usize)
+    } else {
+        &[]
+    };
+    let items = boxes.chunks_exact(6).enumerate().map(|(e, b)| {
+        (
+            e as u32,
+            (Vec3::new(b[0], b[1], b[2]), Vec3::new(b[3], b[4], b[5])),
+        )
+    });
+    fix.wall_index[wall] = BoxGrid::new(cell, items);
+}
+
+/// # Safety
+/// `fix` is live; `x` holds 3 values and `out` room for `cap`.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
+    fix: *mut WetdemFix,
+    wall: c_int,
+    x: *const f64,
+    reach: f64,
+    out: *mut c_int,
+    cap: c_int,
+) -> c_int {
+    let fix = &mut *fix;
+    let Some(index) = fix.wall_index.get(wall.max(0) as usize) else {
+        return 0;
+    };
+    let x = std::slice::from_raw_parts(x, 3);
+    let found = &mut fix.near_buffer;
+    found.clear();
+    index.near(&Vec3::new(x[0], x[1], x[2]), reach, found);
+    let out = std::slice::from_raw_parts_mut(out, cap.max(0) as usize);
+    for (slot, &e) in out.iter_mut().zip(found.iter()) {
+        *slot = e as c_int;
+    }
+    found.len() as c_int
 }
 
 /// # Safety
