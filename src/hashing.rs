@@ -16,8 +16,11 @@ impl KeyHasher {
 }
 
 impl Hasher for KeyHasher {
+    /// A product's low bits depend only on its factors' low bits, and hashbrown picks buckets by
+    /// the low bits: the well-mixed high bits are rotated down, or keys that differ only above
+    /// (pairs of atom tags) share buckets.
     fn finish(&self) -> u64 {
-        self.0
+        self.0.rotate_left(26)
     }
     fn write(&mut self, bytes: &[u8]) {
         for chunk in bytes.chunks(8) {

@@ -15,8 +15,8 @@ pub use atoms::{WetdemAtoms, WetdemNeighbours};
 use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
 use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
 use crate::liquid::{
-    formation_scale, Body, BridgeForce, BridgeKey, Giver, LawSet, LawSetVisitor, Laws, Liquid,
-    StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite, WallSize,
+    formation_scale, Body, BridgeForce, BridgeHint, BridgeKey, Giver, LawSet, LawSetVisitor, Laws,
+    Liquid, StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite, WallSize,
     PACKED_BRIDGE_LEN,
 };
 use crate::spatial::BoxGrid;
@@ -79,6 +79,7 @@ trait Kernel {
         b: &Body,
         gap: f64,
         rel: &Relative,
+        hint: &mut BridgeHint,
         events: &mut StepEvents,
     ) -> Option<BridgeForce>;
     fn form_particles(&self, a: &Body, b: &Body, gap: f64, rel: &Relative, events: &mut StepEvents);
@@ -101,9 +102,10 @@ impl<C: CapillaryLaw> Kernel for LawSet<C> {
         b: &Body,
         gap: f64,
         rel: &Relative,
+        hint: &mut BridgeHint,
         events: &mut StepEvents,
     ) -> Option<BridgeForce> {
-        LawSet::particles(self, liquid, a, b, gap, rel, events)
+        LawSet::particles_hinted(self, liquid, a, b, gap, rel, hint, events)
     }
     fn form_particles(
         &self,
@@ -343,7 +345,7 @@ impl WetdemFix {
     fn pair_bridges(&mut self, atoms: &Atoms) {
         let (liquid, kernel, events, theta) = self.pass_parts();
         let nlocal = atoms.nlocal();
-        for (key, _) in liquid.bridges.liquid_in_key_order() {
+        for (key, mut hint) in liquid.bridges.hints_in_key_order() {
             // Particle pairs come first in key order.
             let BridgeKey::Particles(tag_a, tag_b) = *key else {
                 break;
@@ -357,7 +359,8 @@ impl WetdemFix {
                 a = atoms.closest_image(b, a);
             }
             let c = atoms.contact(a, b, &theta);
-            if let Some(f) = kernel.particles(liquid, &c.a, &c.b, c.gap, &c.rel, events) {
+            if let Some(f) = kernel.particles(liquid, &c.a, &c.b, c.gap, &c.rel, &mut hint, events)
+            {
                 // newton off: the rank owning a ghost applies that atom's part itself.
                 if a < nlocal {
                     atoms.add(a, &f.force_a, &f.torque_a);

@@ -160,7 +160,8 @@ pub struct BridgeStore {
     free: Vec<u32>,
     place_of: KeyMap<BridgeKey, u32>,
     by_particle: KeyMap<Tag, Vec<BridgeKey>>,
-    in_key_order: BTreeMap<BridgeKey, BridgeLiquid>,
+    /// Each bridge's liquid and place.
+    in_key_order: BTreeMap<BridgeKey, (BridgeLiquid, u32)>,
     /// Counts insertions and removals, so that callers can tell an unchanged store cheaply.
     generation: u64,
 }
@@ -231,15 +232,13 @@ impl BridgeStore {
             constants: OnceLock::new(),
         };
         self.generation += 1;
-        self.in_key_order.insert(
-            key,
-            BridgeLiquid {
-                volume: bridge.volume,
-                first_share: bridge.first_share,
-            },
-        );
+        let liquid = BridgeLiquid {
+            volume: bridge.volume,
+            first_share: bridge.first_share,
+        };
         if let Some(&place) = self.place_of.get(&key) {
             self.places[place as usize] = Some((key, entry));
+            self.in_key_order.insert(key, (liquid, place));
         } else {
             let place = match self.free.pop() {
                 Some(place) => {
@@ -252,6 +251,7 @@ impl BridgeStore {
                 }
             };
             self.place_of.insert(key, place);
+            self.in_key_order.insert(key, (liquid, place));
             let mut index = |tag: Tag| self.by_particle.entry(tag).or_default().push(key);
             match key {
                 BridgeKey::Particles(a, b) => {
@@ -361,12 +361,19 @@ impl BridgeStore {
 
     /// Every bridge's liquid, in key order.
     pub fn liquid_in_key_order(&self) -> impl Iterator<Item = (&BridgeKey, &BridgeLiquid)> + '_ {
-        self.in_key_order.iter()
+        self.in_key_order.iter().map(|(k, (liquid, _))| (k, liquid))
+    }
+
+    /// Every bridge's key in key order, with the hint that finds it without hashing.
+    pub fn hints_in_key_order(&self) -> impl Iterator<Item = (&BridgeKey, BridgeHint)> + '_ {
+        self.in_key_order
+            .iter()
+            .map(|(k, (_, place))| (k, BridgeHint(*place)))
     }
 
     /// Total bridge liquid, summed in key order so it does not depend on history.
     pub fn volume(&self) -> f64 {
-        self.in_key_order.values().map(|b| b.volume).sum()
+        self.in_key_order.values().map(|(b, _)| b.volume).sum()
     }
 
     /// Appends all bridges of `tag` to `buffer` as `[count, bridge...]`, each bridge
