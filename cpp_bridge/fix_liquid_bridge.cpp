@@ -498,6 +498,9 @@ void FixLiquidBridge::pair_contacts() {
 // the mesh have moved more than half the skin).
 void FixLiquidBridge::index_walls() {
   indexed_elements.assign(walls.size(), -1);
+  // A cell as wide as the largest search (wall_contacts): a search then spans at most two cells
+  // per axis, and a long element (a wire's facet) is listed in few cells.
+  const double cell = 2.0 * (reach * 0.5 * (neighbor->cutneighmax - neighbor->skin) + 2.0 * neighbor->skin);
   std::vector<double> boxes;
   for (size_t w = 0; w < walls.size(); w++) {
     if (!walls[w]) continue;
@@ -515,7 +518,7 @@ void FixLiquidBridge::index_walls() {
         }
       }
     }
-    wetdem_fix_index_wall(core, static_cast<int>(w), boxes.empty() ? NULL : &boxes[0], ntri, neighbor->cutneighmax);
+    wetdem_fix_index_wall(core, static_cast<int>(w), boxes.empty() ? NULL : &boxes[0], ntri, cell);
     indexed_elements[w] = ntri;
   }
 }
@@ -617,13 +620,15 @@ void FixLiquidBridge::wall_contacts() {
     }
     for (size_t k = 0; k < bridged.size(); k++) {
       const int i = bridged[k];
-      const double within = reach * radius[i] + neighbor->skin;
-      int n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), x[i], within,
+      // Kept until the next neighbour-list build: by then the atom and the wall have each moved
+      // less than half the skin.
+      const double within = reach * radius[i] + 2.0 * neighbor->skin;
+      int n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), i, x[i], within,
                                             near_elements.empty() ? NULL : &near_elements[0],
                                             static_cast<int>(near_elements.size()));
       if (n > static_cast<int>(near_elements.size())) {
         near_elements.resize(n);
-        n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), x[i], within, &near_elements[0], n);
+        n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), i, x[i], within, &near_elements[0], n);
       }
       for (int e = 0; e < n; e++) consider_element(mesh, nv, near_elements[e], i, below_plane(mesh, near_elements[e], x[i], radius[i]));
     }

@@ -14,6 +14,7 @@ pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
 use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
 use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
+use crate::hashing::KeyMap;
 use crate::liquid::{
     formation_scale, Body, BridgeForce, BridgeHint, BridgeKey, Giver, LawSet, LawSetVisitor, Laws,
     Liquid, StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite, WallSize,
@@ -165,10 +166,17 @@ pub struct WetdemFix {
     /// A bridge ruptured beyond the transfer tables' V* range (reported once).
     beyond_table: bool,
     bridge_list: BridgeList,
-    /// Per wall: this rank's elements (by local index) near a point, from their boxes at the last
-    /// neighbour-list build.
-    wall_index: Vec<BoxGrid>,
-    near_buffer: Vec<u32>,
+    wall_index: Vec<WallIndex>,
+}
+
+/// One wall's elements on this rank (by local index) from their boxes at the last neighbour-list
+/// build, and what each atom asked of it since: until the next build neither the atom nor the
+/// wall moves more than half the skin, which the shim's search radius allows for.
+#[derive(Default)]
+struct WallIndex {
+    grid: BoxGrid,
+    /// Per local atom index: its elements within reach.
+    near: KeyMap<c_int, Vec<u32>>,
 }
 
 /// One bridge of this rank as the shim reads it (`WetdemBridgeRef` in wetdem_ffi.h).
@@ -219,7 +227,6 @@ impl Default for WetdemFix {
             beyond_table: false,
             bridge_list: BridgeList::default(),
             wall_index: Vec::new(),
-            near_buffer: Vec::new(),
         }
     }
 }
@@ -806,7 +813,7 @@ pub unsafe extern "C" fn wetdem_fix_index_wall(
     let fix = &mut *fix;
     let wall = wall.max(0) as usize;
     if fix.wall_index.len() <= wall {
-        fix.wall_index.resize_with(wall + 1, BoxGrid::default);
+        fix.wall_index.resize_with(wall + 1, WallIndex::default);
     }
     let boxes: &[f64] = if n > 0 {
         std::slice::from_raw_parts(boxes, 6 * n as usize)
@@ -819,7 +826,10 @@ pub unsafe extern "C" fn wetdem_fix_index_wall(
             (Vec3::new(b[0], b[1], b[2]), Vec3::new(b[3], b[4], b[5])),
         )
     });
-    fix.wall_index[wall] = BoxGrid::new(cell, items);
+    fix.wall_index[wall] = WallIndex {
+        grid: BoxGrid::new(cell, items),
+        near: KeyMap::default(),
+    };
 }
 
 /// # Safety
@@ -828,19 +838,24 @@ pub unsafe extern "C" fn wetdem_fix_index_wall(
 pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
     fix: *mut WetdemFix,
     wall: c_int,
+    atom: c_int,
     x: *const f64,
     reach: f64,
     out: *mut c_int,
     cap: c_int,
 ) -> c_int {
     let fix = &mut *fix;
-    let Some(index) = fix.wall_index.get(wall.max(0) as usize) else {
+    let Some(index) = fix.wall_index.get_mut(wall.max(0) as usize) else {
         return 0;
     };
-    let x = std::slice::from_raw_parts(x, 3);
-    let found = &mut fix.near_buffer;
-    found.clear();
-    index.near(&Vec3::new(x[0], x[1], x[2]), reach, found);
+    let found = index.near.entry(atom).or_insert_with(|| {
+        let x = std::slice::from_raw_parts(x, 3);
+        let mut found = Vec::new();
+        index
+            .grid
+            .near(&Vec3::new(x[0], x[1], x[2]), reach, &mut found);
+        found
+    });
     let out = std::slice::from_raw_parts_mut(out, cap.max(0) as usize);
     for (slot, &e) in out.iter_mut().zip(found.iter()) {
         *slot = e as c_int;
