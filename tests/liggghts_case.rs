@@ -221,4 +221,115 @@ mod in_liggghts {
             }
         }
     }
+
+    /// A small wet screening run in both engines on the same meshes, three seeds each (each seed
+    /// its own jittered charge, one start for both engines): 162 spheres, the plate pulled out at
+    /// 0.01 s, 0.6 s, 10 steps per contact time. The engines' mean fraction retained differs by
+    /// less than the seed-to-seed spread (max and RMS, as `wetdem compare` judges it), and every
+    /// liquid ledger balances to 1e-10.
+    #[test]
+    fn both_engines_screen_alike_within_the_seed_spread() {
+        let dir = tempfile::tempdir().unwrap();
+        let base = BUILTIN
+            .replace("scale = 0.1", "scale = 0.04")
+            .replace("duration = 1.2", "duration = 0.6")
+            .replace("release = 0.08", "release = 0.01")
+            .replace("steps_per_contact = 20", "steps_per_contact = 10")
+            .replace("dump_interval = 0.05", "dump_interval = 0.0")
+            .replace("vtk = true", "vtk = false")
+            .replace("natural_geometry = true", "natural_geometry = false");
+        let seeds = [1, 2, 3];
+        let runs: Vec<(String, Vec<String>)> = seeds
+            .iter()
+            .flat_map(|seed| {
+                let text = base.replace("seed = 1", &format!("seed = {seed}"));
+                let scene = Scene::parse(&text, "small.toml").expect("a valid scene");
+                assert_eq!(scene.counts().iter().sum::<usize>(), 162);
+                let path = dir.path().join(format!("s{seed}.toml"));
+                std::fs::write(&path, text).unwrap();
+                let path = path.to_str().unwrap().to_string();
+                [
+                    (
+                        format!("native-s{seed}"),
+                        path.clone(),
+                        vec!["--threads", "1"],
+                    ),
+                    (format!("lig-s{seed}"), path, vec!["--engine", "liggghts"]),
+                ]
+            })
+            .map(|(out, scene, extra)| {
+                let mut args = vec!["screen".to_string(), scene, "--out".into(), out.clone()];
+                args.extend(extra.iter().map(|a| a.to_string()));
+                (out, args)
+            })
+            .collect();
+        let logs: Vec<(String, String)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = runs
+                .iter()
+                .map(|(out, args)| {
+                    scope.spawn(|| {
+                        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+                        (out.clone(), wetdem(dir.path(), &args))
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for (out, log) in &logs {
+            if out.starts_with("lig") {
+                let rows = thermo(log, "Step");
+                assert!(rows.len() > 10, "{out}: {} thermo rows", rows.len());
+                for row in rows {
+                    assert!(
+                        (row[8] - row[9]).abs() <= 1e-10 * row[9],
+                        "{out}: ledger {row:?}"
+                    );
+                }
+            } else {
+                let summary =
+                    std::fs::read_to_string(dir.path().join(out).join("summary.txt")).unwrap();
+                let drift: f64 = summary
+                    .split("ledger drift at most ")
+                    .nth(1)
+                    .and_then(|t| t.split_whitespace().next())
+                    .and_then(|t| t.parse().ok())
+                    .unwrap_or_else(|| panic!("{out}: no ledger in summary.txt"));
+                assert!(drift <= 1e-10, "{out}: ledger drift {drift:e}");
+            }
+        }
+        let group = |engine: &str| seeds.map(|s| format!("{engine}-s{s}"));
+        let mut args = vec!["compare".to_string()];
+        args.extend(group("lig"));
+        args.push("--against".into());
+        args.extend(group("native"));
+        args.extend(["--out".into(), "compared".into()]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let table = wetdem(dir.path(), &args);
+        let report: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join("compared/ensemble.json")).unwrap(),
+        )
+        .unwrap();
+        let total = report["curves"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["curve"] == "Y")
+            .expect("the total fraction retained is compared");
+        // Screening has begun: the charge's mean Y has fallen well below 1 in both engines.
+        let final_y = |run: &str| -> f64 {
+            let summary: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.path().join(run).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            summary["characteristics"]["final_y"].as_f64().unwrap()
+        };
+        for engine in ["lig", "native"] {
+            let mean = group(engine).iter().map(|r| final_y(r)).sum::<f64>() / 3.0;
+            assert!(
+                mean < 0.95,
+                "{engine}: mean final Y {mean}: little screened\n{table}"
+            );
+        }
+        assert_eq!(total["within_spread"], true, "{table}");
+    }
 }
