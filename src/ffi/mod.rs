@@ -833,7 +833,7 @@ pub unsafe extern "C" fn wetdem_fix_index_wall(
 }
 
 /// # Safety
-/// `fix` is live; `x` holds 3 values and `out` room for `cap`.
+/// `fix` is live; `x` holds 3 values and `out` room for `cap` (null when `cap` is 0).
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
     fix: *mut WetdemFix,
@@ -856,9 +856,12 @@ pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
             .near(&Vec3::new(x[0], x[1], x[2]), reach, &mut found);
         found
     });
-    let out = std::slice::from_raw_parts_mut(out, cap.max(0) as usize);
-    for (slot, &e) in out.iter_mut().zip(found.iter()) {
-        *slot = e as c_int;
+    // The shim's buffer starts empty (a null pointer): it asks again with room for the count.
+    if cap > 0 {
+        let out = std::slice::from_raw_parts_mut(out, cap as usize);
+        for (slot, &e) in out.iter_mut().zip(found.iter()) {
+            *slot = e as c_int;
+        }
     }
     found.len() as c_int
 }
