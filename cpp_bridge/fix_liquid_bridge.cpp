@@ -140,6 +140,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
   atom->add_callback(0);
   atom->add_callback(1);
   for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
+  decide_charge_film();
   list_films();
   comm->maxexchange_fix += 1 + wetdem_fix_packed_size_max(MAX_BRIDGES_PER_ATOM);
 }
@@ -329,7 +330,6 @@ double FixLiquidBridge::thickest_wall_film() const {
 // initial ones; post_force stops a run whose films grow beyond it. Without atoms yet (inserted
 // during the run) nothing bounds the films, and the lists reach as far as the bridges.
 void FixLiquidBridge::list_films() {
-  decide_charge_film();
   double *radius = atom->radius, *rmass = atom->rmass;
   const double wall_film = wetdem_fix_initial_wall_film(core);
   double ratio = 0.0, count = 0.0;
@@ -622,15 +622,13 @@ void FixLiquidBridge::wall_contacts() {
       const int i = bridged[k];
       // Kept until the next neighbour-list build: by then the atom and the wall have each moved
       // less than half the skin.
-      const double within = reach * radius[i] + 2.0 * neighbor->skin;
-      int n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), i, x[i], within,
-                                            near_elements.empty() ? NULL : &near_elements[0],
-                                            static_cast<int>(near_elements.size()));
-      if (n > static_cast<int>(near_elements.size())) {
-        near_elements.resize(n);
-        n = wetdem_fix_wall_elements_near(core, static_cast<int>(w), i, x[i], within, &near_elements[0], n);
+      int n = 0;
+      const unsigned *near = wetdem_fix_wall_elements_near(core, static_cast<int>(w), i, x[i],
+                                                           reach * radius[i] + 2.0 * neighbor->skin, &n);
+      for (int e = 0; e < n; e++) {
+        const int t = static_cast<int>(near[e]);
+        consider_element(mesh, nv, t, i, below_plane(mesh, t, x[i], radius[i]));
       }
-      for (int e = 0; e < n; e++) consider_element(mesh, nv, near_elements[e], i, below_plane(mesh, near_elements[e], x[i], radius[i]));
     }
     for (size_t k = 0; k < touched.size(); k++) {
       const int i = touched[k];

@@ -106,7 +106,6 @@ class FixLiquidBridge : public Fix {
   std::vector<int> touched;          // atoms with reached set
   std::vector<std::vector<int> > bridged_atoms;  // per wall: the local atoms bridged with it
   std::vector<int> indexed_elements;  // per wall: elements in the core's grid (-1: none)
-  std::vector<int> near_elements;     // a bridged atom's elements within reach
 
   int exported;                      // the atom pack_exchange packed last (it leaves next)
   std::vector<int> removed_tags;     // atoms deleted here since the last step

@@ -87,11 +87,11 @@ double wetdem_fix_wall_liquid(const WetdemFix *fix, int wall);
 double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
 /* Wall elements near an atom: index_wall buckets this rank's elements of a wall (local index
    k's box is boxes[6k..6k+5], lower corner then upper) in cells of side `cell`, at every
-   neighbour-list build; wall_elements_near writes (up to cap) the elements whose box came within
-   reach of local atom `atom` at x when it first asked since, ascending, and returns how many
-   there are. */
+   neighbour-list build; wall_elements_near returns the elements whose box came within reach of
+   local atom `atom` at x when it first asked since, ascending, their count in *n; the list is
+   the core's, valid until the wall is indexed again. */
 void wetdem_fix_index_wall(WetdemFix *fix, int wall, const double *boxes, int n, double cell);
-int wetdem_fix_wall_elements_near(WetdemFix *fix, int wall, int atom, const double *x, double reach, int *out, int cap);
+const unsigned *wetdem_fix_wall_elements_near(WetdemFix *fix, int wall, int atom, const double *x, double reach, int *n);
 
 /* One step (crate::liquid's recipe for ranks with newton off):
    step_begin books the atoms this rank deleted since the last step (tags and liquid), forgets

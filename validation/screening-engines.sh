@@ -6,8 +6,8 @@
 #
 # Usage: [CASE=N DURATION=S] validation/screening-engines.sh [WORK_DIR]
 #   without CASE: the built-in scene over its whole run, into validation/screening-engines.md;
-#   CASE=N: Table 4 case N with its full charge, run for DURATION seconds (default: the release
-#   and 1 s of screening), into validation/screening-engines-caseN.md.
+#   CASE=N: Table 4 case N with its full charge, for the release and 1 s of screening, into
+#   validation/screening-engines-caseN.md; DURATION=S runs either for S seconds instead.
 # Env: SEEDS (default "1 2 3"), MOISTURES (default "5 0"), PARALLEL runs at a time (default 2,
 # one core each; LIGGGHTS runs come first). Resumable: a run whose summary.json exists is kept,
 # so a campaign longer than a sitting is carried on by calling the script again.
@@ -23,20 +23,30 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 "$wetdem" screen ${CASE:+--case "$CASE"} --write-scene "$work/scene.toml" 2>/dev/null
 release=$(awk -F' = ' '$1 == "release" {print $2}' "$work/scene.toml")
-duration=${DURATION:-$(awk -v r="$release" 'BEGIN {print r + 1}')}
-[ -n "${CASE:-}" ] || duration=$(awk -F' = ' '$1 == "duration" {print $2}' "$work/scene.toml")
+if [ -n "${CASE:-}" ]; then
+    duration=${DURATION:-$(awk -v r="$release" 'BEGIN {print r + 1}')}
+else
+    duration=${DURATION:-$(awk -F' = ' '$1 == "duration" {print $2}' "$work/scene.toml")}
+fi
 jobs_file="$work/jobs"
 : > "$jobs_file"
+for moisture in $moistures; do
+    for seed in $seeds; do
+        for geometry in mesh natural; do
+            natural=$([ "$geometry" = natural ] && echo true || echo false)
+            sed -e "s/^seed = .*/seed = ${seed}/" \
+                -e "s/^natural_geometry = .*/natural_geometry = ${natural}/" \
+                -e "s/^percent = .*/percent = ${moisture}.0/" \
+                -e "s/^duration = .*/duration = ${duration}/" \
+                -e "s/^vtk = .*/vtk = false/" "$work/scene.toml" > "$work/m${moisture}-${geometry}-s${seed}.toml"
+        done
+    done
+done
+# LIGGGHTS (on meshes) first: its runs are the long ones.
 for engine in liggghts native; do
     for moisture in $moistures; do
         for seed in $seeds; do
             for geometry in mesh natural; do
-                natural=$([ "$geometry" = natural ] && echo true || echo false)
-                sed -e "s/^seed = .*/seed = ${seed}/" \
-                    -e "s/^natural_geometry = .*/natural_geometry = ${natural}/" \
-                    -e "s/^percent = .*/percent = ${moisture}.0/" \
-                    -e "s/^duration = .*/duration = ${duration}/" \
-                    -e "s/^vtk = .*/vtk = false/" "$work/scene.toml" > "$work/m${moisture}-${geometry}-s${seed}.toml"
                 [ "$engine" = native ] || [ "$geometry" = mesh ] && echo "$engine m${moisture}-${geometry}-s${seed}" >> "$jobs_file"
             done
         done
@@ -57,8 +67,8 @@ xargs -P "${PARALLEL:-2}" -L 1 bash -c 'run_one "$0" "$1"' < "$jobs_file" || ech
 
 # The comparisons: LIGGGHTS against the native engine on the same meshes (like with like), and
 # the native engine's exact wires and tubes against its meshes.
-doc=validation/screening-engines$([ -n "${CASE:-}" ] && echo "-$name").md
 figures=validation/screening-engines$([ -n "${CASE:-}" ] && echo "-$name")
+doc=$figures.md
 mkdir -p "$figures"
 group() { for s in $seeds; do printf '%s ' "$work/$1-s$s"; done; }
 {

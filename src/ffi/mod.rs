@@ -73,6 +73,8 @@ enum InitialLiquid {
 /// The per-pair kernel with the capillary law chosen once per fix: one indirect call per
 /// contact, monomorphised inside.
 trait Kernel {
+    /// [`LawSet::particles_hinted`].
+    #[allow(clippy::too_many_arguments)]
     fn particles(
         &self,
         liquid: &Liquid,
@@ -833,7 +835,8 @@ pub unsafe extern "C" fn wetdem_fix_index_wall(
 }
 
 /// # Safety
-/// `fix` is live; `x` holds 3 values and `out` room for `cap` (null when `cap` is 0).
+/// `fix` is live; `x` holds 3 values; `n` is writable. The list stays valid until the wall is
+/// indexed again.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
     fix: *mut WetdemFix,
@@ -841,12 +844,12 @@ pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
     atom: c_int,
     x: *const f64,
     reach: f64,
-    out: *mut c_int,
-    cap: c_int,
-) -> c_int {
+    n: *mut c_int,
+) -> *const u32 {
     let fix = &mut *fix;
     let Some(index) = fix.wall_index.get_mut(wall.max(0) as usize) else {
-        return 0;
+        *n = 0;
+        return std::ptr::null();
     };
     let found = index.near.entry(atom).or_insert_with(|| {
         let x = std::slice::from_raw_parts(x, 3);
@@ -856,14 +859,8 @@ pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
             .near(&Vec3::new(x[0], x[1], x[2]), reach, &mut found);
         found
     });
-    // The shim's buffer starts empty (a null pointer): it asks again with room for the count.
-    if cap > 0 {
-        let out = std::slice::from_raw_parts_mut(out, cap as usize);
-        for (slot, &e) in out.iter_mut().zip(found.iter()) {
-            *slot = e as c_int;
-        }
-    }
-    found.len() as c_int
+    *n = found.len() as c_int;
+    found.as_ptr()
 }
 
 /// # Safety
