@@ -1051,3 +1051,45 @@ fn a_stale_bridge_hint_never_reaches_another_pairs_bridge() {
     }
     laws(FormationCriterion::Film).dispatch(Run);
 }
+
+#[test]
+fn pairs_beyond_the_formation_bound_never_form_a_bridge() {
+    struct Run;
+    impl LawSetVisitor for Run {
+        type Out = ();
+        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
+            let mut rng = Rng(0x5eed_f11e);
+            let mut excluded = 0;
+            for _ in 0..200 {
+                let s = scene(&mut rng, 8);
+                let radius: Vec<f64> = s.bodies.iter().map(|b| b.radius).collect();
+                let held: Vec<f64> = s.bodies.iter().map(|b| b.liquid).collect();
+                let bound = FormationBound::of(&radius, &held);
+                let thickest = s.bodies.iter().map(|b| film::thickness(b.radius, b.liquid));
+                let reach = 2.0 * thickest.fold(0.0, f64::max);
+                for (i, a) in s.bodies.iter().enumerate() {
+                    for b in &s.bodies[i + 1..] {
+                        // Gaps around the films' reach, where the bound must decide.
+                        let gap = rng.uniform(-0.2, 2.5) * reach;
+                        let radsum = a.radius + b.radius;
+                        let r2 = (radsum + gap) * (radsum + gap);
+                        let rel = Relative {
+                            n: Vec3::new(0.0, 0.0, 1.0),
+                            v: Vec3::new(0.0, 0.0, rng.uniform(-1e-2, 1e-2)),
+                            w_s: Vec3::zeros(),
+                        };
+                        let mut events = StepEvents::default();
+                        let formed = laws.form_particles(a, b, gap, &rel, &mut events);
+                        if bound.excludes(r2, radsum) {
+                            excluded += 1;
+                            assert!(!formed, "gap {gap} beyond the bound formed a bridge");
+                        }
+                    }
+                }
+            }
+            assert!(excluded > 1000, "the sweep must reach past the bound ({excluded})");
+        }
+    }
+    laws(FormationCriterion::Film).dispatch(Run);
+    laws(FormationCriterion::Contact).dispatch(Run);
+}

@@ -90,7 +90,43 @@ impl Rabinovich {
     }
 }
 
+/// `phi.sin_cos()` within two ulps, inlined: the half-filling angle of a bridge is below pi/4
+/// up to V* of about 0.25, where a Taylor series to x^17 is exact to rounding; past that the
+/// library is called. Inlining lets an engine overlap consecutive bridges' evaluations.
+#[inline]
+fn sin_cos_half_filling(phi: f64) -> (f64, f64) {
+    // NaN goes to the library too.
+    if phi.is_nan() || phi.abs() > std::f64::consts::FRAC_PI_4 {
+        return phi.sin_cos();
+    }
+    let x2 = phi * phi;
+    // 1/(2k+1)! and 1/(2k)!, k = 1..8.
+    const SIN: [f64; 8] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362880.0,
+        -1.0 / 39916800.0,
+        1.0 / 6227020800.0,
+        -1.0 / 1307674368000.0,
+        1.0 / 355687428096000.0,
+    ];
+    const COS: [f64; 8] = [
+        -1.0 / 2.0,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40320.0,
+        -1.0 / 3628800.0,
+        1.0 / 479001600.0,
+        -1.0 / 87178291200.0,
+        1.0 / 20922789888000.0,
+    ];
+    let horner = |c: &[f64; 8]| c.iter().rev().fold(0.0, |acc, &k| acc * x2 + k);
+    (phi + phi * x2 * horner(&SIN), 1.0 + x2 * horner(&COS))
+}
+
 impl CapillaryLaw for Rabinovich {
+    #[inline]
     fn force_with(&self, pair: &Pair, c: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
         if !usable(pair, volume, sigma) {
             return 0.0;
@@ -110,7 +146,7 @@ impl CapillaryLaw for Rabinovich {
         };
         let phi = (2.0 * d * c.inv_r_h).sqrt();
         // sin(theta_m + phi) expanded: the angles' part is the bridge's, only phi is this step's.
-        let (sin_phi, cos_phi) = phi.sin_cos();
+        let (sin_phi, cos_phi) = sin_cos_half_filling(phi);
         let meniscus = scale * d_first / (d_first + s_eff);
         let tension =
             2.0 * PI * sigma * r * sin_phi * (c.sin_mean * cos_phi + c.cos_mean * sin_phi);
@@ -338,5 +374,31 @@ impl FromStr for CapillaryModel {
             .into_iter()
             .find(|m| m.name() == s)
             .ok_or_else(|| UnknownCapillaryModel(s.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos_half_filling;
+
+    fn ulps(a: f64, b: f64) -> f64 {
+        (a - b).abs() / (f64::EPSILON * b.abs().max(f64::MIN_POSITIVE))
+    }
+
+    #[test]
+    fn the_inlined_sine_and_cosine_of_the_half_filling_angle_agree_with_the_library() {
+        let n = 200_000;
+        for k in 0..=n {
+            let phi = std::f64::consts::FRAC_PI_4 * (2.0 * k as f64 / n as f64 - 1.0);
+            let (s, c) = sin_cos_half_filling(phi);
+            let (s_ref, c_ref) = phi.sin_cos();
+            assert!(ulps(s, s_ref) <= 2.0, "sin({phi}) = {s}, library {s_ref}");
+            assert!(ulps(c, c_ref) <= 2.0, "cos({phi}) = {c}, library {c_ref}");
+        }
+        for phi in [0.8, 1.2, std::f64::consts::FRAC_PI_2, 3.0, f64::NAN] {
+            let (s, c) = sin_cos_half_filling(phi);
+            let (s_ref, c_ref) = phi.sin_cos();
+            assert!(s.to_bits() == s_ref.to_bits() && c.to_bits() == c_ref.to_bits());
+        }
     }
 }

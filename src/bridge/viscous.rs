@@ -118,6 +118,7 @@ impl Viscous {
 
     /// [`Viscous::force`] with the pair's constants at hand (engines keep them per bridge):
     /// one division by the gap, the rest products.
+    #[inline]
     pub fn force_with(
         &self,
         pair: &Pair,

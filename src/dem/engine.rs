@@ -15,8 +15,8 @@ use super::Vec3;
 use crate::bridge::{CapillaryLaw, Relative};
 use crate::hashing::KeyMap;
 use crate::liquid::{
-    Body, BridgeForce, BridgeHint, BridgeKey, LawSet, LawSetVisitor, StepEvents, Unvisited,
-    WallSite,
+    Body, BridgeForce, BridgeHint, BridgeKey, FormationBound, Held, LawSet, LawSetVisitor,
+    StepEvents, Unvisited, WallSite,
 };
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -105,8 +105,8 @@ impl Book {
     }
 }
 
-/// Pairs per parallel job of the pair pass.
-const PAIR_CHUNK: usize = 1024;
+/// Pairs per chunk of the pair pass: its bridges that hold stay in the first-level cache until their laws are evaluated.
+const PAIR_CHUNK: usize = 256;
 
 /// Engine settings that are not part of the particles or walls.
 #[derive(Clone, Debug)]
@@ -605,74 +605,103 @@ impl Engine {
             load,
             ..
         } = &mut self.pairs;
+        // Chunk by chunk: contacts at once, the bridges that hold gathered and their laws
+        // evaluated after, in one loop over independent bridges.
+        let chunks = (
+            load.par_chunks_mut(PAIR_CHUNK),
+            acting.par_chunks_mut(PAIR_CHUNK),
+            history.par_chunks_mut(PAIR_CHUNK),
+            hint.par_chunks_mut(PAIR_CHUNK),
+            first.par_chunks(PAIR_CHUNK),
+            second.par_chunks(PAIR_CHUNK),
+        );
         self.pool.install(|| {
-            (load, acting, history, (hint, &*first, &*second))
+            chunks
                 .into_par_iter()
-                .with_min_len(PAIR_CHUNK)
                 .fold(
-                    P::Events::default,
-                    |mut events, (load, acting, history, (hint, &i, &j))| {
-                        let (i, j) = (i as usize, j as usize);
-                        let delta = x[i] - x[j];
-                        let (ri, rj) = (radius[i], radius[j]);
-                        let radsum = ri + rj;
-                        let r2 = delta.norm_squared();
-                        let touching = r2 < radsum * radsum;
-                        // A dry pair apart needs no distance.
-                        let r = if P::WET || touching { r2.sqrt() } else { 0.0 };
-                        let mut here = PairLoad::ZERO;
-                        *acting = false;
-                        if P::WET {
-                            let rel = Relative {
-                                n: -delta / r,
-                                v: v[i] - v[j],
-                                w_s: omega[i] * ri + omega[j] * rj,
-                            };
-                            let body_i = pass.body(i, id[i], kind[i] as usize, ri);
-                            let body_j = pass.body(j, id[j], kind[j] as usize, rj);
-                            if let Some(b) =
-                                pass.pair(&body_i, &body_j, r - radsum, &rel, hint, &mut events)
-                            {
-                                here.add(b.force_a, b.torque_a, b.torque_b);
-                                *acting = true;
+                    || (P::Events::default(), Vec::new()),
+                    |(mut events, mut held), (load, acting, history, hint, first, second)| {
+                        held.clear();
+                        for m in 0..load.len() {
+                            let (i, j) = (first[m] as usize, second[m] as usize);
+                            let delta = x[i] - x[j];
+                            let (ri, rj) = (radius[i], radius[j]);
+                            let radsum = ri + rj;
+                            let r2 = delta.norm_squared();
+                            let touching = r2 < radsum * radsum;
+                            let bridging = pass.may_bridge(hint[m], r2, radsum);
+                            acting[m] = false;
+                            // Most listed pairs neither touch nor can bridge: no distance needed.
+                            if !touching && !bridging {
+                                if advance_history {
+                                    history[m] = None;
+                                }
+                                continue;
+                            }
+                            let r = r2.sqrt();
+                            let mut here = PairLoad::ZERO;
+                            if bridging {
+                                let rel = Relative {
+                                    n: -delta / r,
+                                    v: v[i] - v[j],
+                                    w_s: omega[i] * ri + omega[j] * rj,
+                                };
+                                let body_i = pass.body(i, id[i], kind[i] as usize, ri);
+                                let body_j = pass.body(j, id[j], kind[j] as usize, rj);
+                                if let Some(h) = pass.pair(
+                                    &body_i,
+                                    &body_j,
+                                    r - radsum,
+                                    &rel,
+                                    &mut hint[m],
+                                    &mut events,
+                                ) {
+                                    held.push((m as u32, h));
+                                    acting[m] = true;
+                                }
+                            }
+                            if !touching {
+                                if advance_history {
+                                    history[m] = None;
+                                }
+                            } else {
+                                let touch = Touch {
+                                    delta,
+                                    r,
+                                    deltan: radsum - r,
+                                    radius_i: ri,
+                                    radius_j: Some(rj),
+                                    v_i: v[i],
+                                    v_j: v[j],
+                                    omega_i: omega[i],
+                                    omega_j: omega[j],
+                                };
+                                let mut h = history[m].unwrap_or_default();
+                                let re = evaluate(
+                                    &touch,
+                                    table.pair(kind[i] as usize, kind[j] as usize),
+                                    table.rolling,
+                                    &mut h,
+                                    dt,
+                                );
+                                here.add(re.force, re.torque, re.torque_partner);
+                                acting[m] = true;
+                                if advance_history {
+                                    history[m] = Some(h);
+                                }
+                            }
+                            if acting[m] {
+                                load[m] = here;
                             }
                         }
-                        if !touching {
-                            if advance_history {
-                                *history = None;
-                            }
-                        } else {
-                            let touch = Touch {
-                                delta,
-                                r,
-                                deltan: radsum - r,
-                                radius_i: ri,
-                                radius_j: Some(rj),
-                                v_i: v[i],
-                                v_j: v[j],
-                                omega_i: omega[i],
-                                omega_j: omega[j],
-                            };
-                            let mut h = history.unwrap_or_default();
-                            let re = evaluate(
-                                &touch,
-                                table.pair(kind[i] as usize, kind[j] as usize),
-                                table.rolling,
-                                &mut h,
-                                dt,
-                            );
-                            here.add(re.force, re.torque, re.torque_partner);
-                            *acting = true;
-                            if advance_history {
-                                *history = Some(h);
-                            }
+                        for (m, h) in &held {
+                            let b = pass.act(h);
+                            load[*m as usize].add(b.force_a, b.torque_a, b.torque_b);
                         }
-                        if *acting {
-                            *load = here;
-                        }
-                        events
+                        (events, held)
                     },
                 )
+                .map(|(events, _)| events)
                 .reduce(P::Events::default, P::merge)
         })
     }
@@ -849,9 +878,13 @@ fn bridge_to_wall<P: Pass>(
 /// Monomorphised, so a dry scene carries no liquid code in its loop.
 trait Pass: Sync {
     type Events: Send + Default;
+    /// A pair bridge that holds this step, for [`Pass::act`].
+    type Held: Send;
     const WET: bool;
     fn merge(a: Self::Events, b: Self::Events) -> Self::Events;
     fn body(&self, i: usize, id: u32, kind: usize, radius: f64) -> Body;
+    /// Whether a pair apart (`r2` its centres' squared distance) may hold or start a bridge.
+    fn may_bridge(&self, hint: BridgeHint, r2: f64, radsum: f64) -> bool;
     fn pair(
         &self,
         a: &Body,
@@ -860,7 +893,8 @@ trait Pass: Sync {
         rel: &Relative,
         hint: &mut BridgeHint,
         events: &mut Self::Events,
-    ) -> Option<BridgeForce>;
+    ) -> Option<Self::Held>;
+    fn act(&self, held: &Self::Held) -> BridgeForce;
     fn wall(
         &self,
         p: &Body,
@@ -876,6 +910,7 @@ struct Dry;
 
 impl Pass for Dry {
     type Events = ();
+    type Held = std::convert::Infallible;
     const WET: bool = false;
     fn merge(_: (), _: ()) {}
     fn body(&self, _: usize, id: u32, _: usize, radius: f64) -> Body {
@@ -886,6 +921,9 @@ impl Pass for Dry {
             liquid: 0.0,
         }
     }
+    fn may_bridge(&self, _: BridgeHint, _: f64, _: f64) -> bool {
+        false
+    }
     fn pair(
         &self,
         _: &Body,
@@ -894,8 +932,11 @@ impl Pass for Dry {
         _: &Relative,
         _: &mut BridgeHint,
         _: &mut (),
-    ) -> Option<BridgeForce> {
+    ) -> Option<Self::Held> {
         None
+    }
+    fn act(&self, held: &Self::Held) -> BridgeForce {
+        match *held {}
     }
     fn wall(
         &self,
@@ -914,10 +955,12 @@ struct WetPass<'a, C: CapillaryLaw> {
     laws: LawSet<C>,
     wet: &'a Wet,
     reach: f64,
+    formation: FormationBound,
 }
 
 impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
     type Events = StepEvents;
+    type Held = Held;
     const WET: bool = true;
     fn merge(mut a: StepEvents, b: StepEvents) -> StepEvents {
         a.merge(b);
@@ -932,6 +975,10 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
             liquid: self.wet.particle_liquid[i],
         }
     }
+    #[inline]
+    fn may_bridge(&self, hint: BridgeHint, r2: f64, radsum: f64) -> bool {
+        hint.may_hold_bridge() || !self.formation.excludes(r2, radsum)
+    }
     /// Pairs beyond the bridge reach are left out: a bridge there ruptures as unvisited, the
     /// same outcome as presenting it.
     #[inline]
@@ -943,12 +990,16 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
         rel: &Relative,
         hint: &mut BridgeHint,
         events: &mut StepEvents,
-    ) -> Option<BridgeForce> {
+    ) -> Option<Held> {
         if gap > self.reach {
             return None;
         }
         self.laws
-            .particles_hinted(&self.wet.liquid, a, b, gap, rel, hint, events)
+            .hold_particles(&self.wet.liquid, a, b, gap, rel, hint, events)
+    }
+    #[inline]
+    fn act(&self, held: &Held) -> BridgeForce {
+        self.laws.act(held)
     }
     #[inline]
     fn wall(
@@ -981,11 +1032,14 @@ impl LawSetVisitor for WetStep<'_> {
     type Out = StepEvents;
     fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) -> StepEvents {
         let reach = self.engine.settings.reach;
+        let formation =
+            FormationBound::of(&self.engine.particles.radius, &self.wet.particle_liquid);
         self.engine.force_pass(
             &WetPass {
                 laws,
                 wet: self.wet,
                 reach,
+                formation,
             },
             self.advance_history,
         )

@@ -340,14 +340,14 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
             let writing = Instant::now();
             if engine.step % sample_every == 0 || engine.step == total_steps {
                 record(engine, &settings, &mut post)?;
-                if let Some(l) = liquid_sample(&engine) {
+                if let Some(l) = liquid_sample(engine) {
                     ledger_drift =
                         ledger_drift.max((l.total() - liquid_initial).abs() / liquid_initial);
                     liquid.push(l);
                 }
             }
             if dump_every.is_some_and(|n| engine.step % n == 0) || engine.step == total_steps {
-                write_snapshot(&engine, &mut files)?;
+                write_snapshot(engine, &mut files)?;
             }
             output += writing.elapsed();
             if !warned_fit_range && engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range) {

@@ -65,8 +65,45 @@ pub struct Body {
     pub liquid: f64,
 }
 
+/// A film is never thicker than its liquid spread flat over the sphere (L >= 4 pi r^2 h).
+fn flat_film_of(radius: f64, liquid: f64) -> f64 {
+    liquid.max(0.0) / (4.0 * std::f64::consts::PI * radius * radius)
+}
+
 fn flat_film(b: &Body) -> f64 {
-    b.liquid.max(0.0) / (4.0 * std::f64::consts::PI * b.radius * b.radius)
+    flat_film_of(b.radius, b.liquid)
+}
+
+/// A gap beyond which no two of a step's particles can start a bridge: twice the thickest flat
+/// film. An engine tests its pairs against it with squared distances, before any square root,
+/// and skips the pairs that hold no bridge and lie beyond it; [`LawSet::form_particles`] would
+/// form nothing there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FormationBound {
+    gap: f64,
+}
+
+impl FormationBound {
+    /// The bound for particles of these radii holding this liquid.
+    pub fn of(radius: &[f64], liquid: &[f64]) -> FormationBound {
+        let thickest = radius
+            .iter()
+            .zip(liquid)
+            .map(|(&r, &l)| flat_film_of(r, l))
+            .fold(0.0, f64::max);
+        FormationBound {
+            gap: 2.0 * thickest,
+        }
+    }
+
+    /// Whether two spheres of radii summing to `radsum`, their centres `r2` apart squared, are
+    /// beyond the bound. The margins exceed the rounding of `sqrt(r2) - radsum`, so a pair at
+    /// the threshold is left to the exact test.
+    #[inline]
+    pub fn excludes(&self, r2: f64, radsum: f64) -> bool {
+        let limit = radsum * (1.0 + 1e-12) + self.gap * (1.0 + 1e-6);
+        r2 > limit * limit
+    }
 }
 
 /// How a wall element compares with the particle (validation/models.md section 1).
@@ -98,6 +135,18 @@ pub struct BridgeForce {
     pub capillary: f64,
 }
 
+/// A bridge that holds this step, with what its forces need. [`LawSet::hold_particles`] finds
+/// it and [`LawSet::act`] gives its forces, so that an engine can evaluate the laws of many
+/// bridges in one loop of independent iterations, whose square roots and divisions overlap.
+#[derive(Clone, Copy, Debug)]
+pub struct Held {
+    pair: Pair,
+    constants: PairConstants,
+    volume: f64,
+    gap: f64,
+    rel: Relative,
+}
+
 impl<C: CapillaryLaw> LawSet<C> {
     pub fn new(capillary: C, laws: &Laws) -> Self {
         LawSet {
@@ -126,17 +175,19 @@ impl<C: CapillaryLaw> LawSet<C> {
         self.rupture.gap(pair, volume, ca)
     }
 
-    fn act(
-        &self,
-        pair: &Pair,
-        constants: &PairConstants,
-        volume: f64,
-        gap: f64,
-        rel: &Relative,
-    ) -> BridgeForce {
+    /// The forces of a bridge that holds.
+    #[inline]
+    pub fn act(&self, held: &Held) -> BridgeForce {
+        let Held {
+            pair,
+            constants,
+            volume,
+            gap,
+            rel,
+        } = held;
         let capillary = self
             .capillary
-            .force_with(pair, constants, volume, gap, self.sigma);
+            .force_with(pair, constants, *volume, *gap, self.sigma);
         let mut out = BridgeForce {
             force_a: capillary * rel.n,
             torque_a: Vec3::zeros(),
@@ -144,7 +195,7 @@ impl<C: CapillaryLaw> LawSet<C> {
             capillary,
         };
         if let Some(viscous) = &self.viscous {
-            let v = viscous.force_with(pair, constants, volume, gap, rel);
+            let v = viscous.force_with(pair, constants, *volume, *gap, rel);
             out.force_a += v.force_i;
             out.torque_a = v.torque_i;
             out.torque_b = v.torque_j;
@@ -182,6 +233,24 @@ impl<C: CapillaryLaw> LawSet<C> {
         hint: &mut BridgeHint,
         events: &mut StepEvents,
     ) -> Option<BridgeForce> {
+        self.hold_particles(liquid, a, b, gap, rel, hint, events)
+            .map(|held| self.act(&held))
+    }
+
+    /// [`LawSet::particles_hinted`] up to the forces: the bridge when it holds, for
+    /// [`LawSet::act`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn hold_particles(
+        &self,
+        liquid: &Liquid,
+        a: &Body,
+        b: &Body,
+        gap: f64,
+        rel: &Relative,
+        hint: &mut BridgeHint,
+        events: &mut StepEvents,
+    ) -> Option<Held> {
         let key = BridgeKey::particles(a.tag, b.tag);
         let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
         if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair, hint) {
@@ -203,9 +272,8 @@ impl<C: CapillaryLaw> LawSet<C> {
         rel: &Relative,
         events: &mut StepEvents,
     ) -> bool {
-        // A film is never thicker than its liquid spread flat over the sphere (L >= 4 pi r^2 h):
-        // when even that cannot close the gap, no criterion is reached and the film thicknesses
-        // (two cube roots) are not needed.
+        // When even the flat films cannot close the gap, no criterion is reached and the film
+        // thicknesses (two cube roots) are not needed.
         if gap > 0.0 && gap > (flat_film(a) + flat_film(b)) * (1.0 + 1e-9) {
             return false;
         }
@@ -257,16 +325,18 @@ impl<C: CapillaryLaw> LawSet<C> {
         let pair = Pair::wall(p.radius, p.theta, site.theta);
         let mut hint = BridgeHint::UNKNOWN;
         if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair, &mut hint) {
-            return self.existing(
-                key,
-                bridge,
-                constants,
-                site.element,
-                &pair,
-                gap,
-                rel,
-                events,
-            );
+            return self
+                .existing(
+                    key,
+                    bridge,
+                    constants,
+                    site.element,
+                    &pair,
+                    gap,
+                    rel,
+                    events,
+                )
+                .map(|held| self.act(&held));
         }
         let film_w = liquid.wall_film(site.wall);
         if !self
@@ -338,7 +408,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         gap: f64,
         rel: &Relative,
         events: &mut StepEvents,
-    ) -> Option<BridgeForce> {
+    ) -> Option<Held> {
         // Rupture gaps are positive: a bridge at contact holds without computing its own.
         if gap > 0.0
             && gap
@@ -352,7 +422,13 @@ impl<C: CapillaryLaw> LawSet<C> {
         if let BridgeKey::Wall(..) = key {
             events.held_on_walls.push((key, element));
         }
-        Some(self.act(pair, &constants.pair, bridge.volume, gap, rel))
+        Some(Held {
+            pair: *pair,
+            constants: constants.pair,
+            volume: bridge.volume,
+            gap,
+            rel: *rel,
+        })
     }
 
     #[allow(clippy::too_many_arguments)]

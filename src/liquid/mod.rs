@@ -58,7 +58,9 @@ mod laws;
 mod step;
 mod store;
 
-pub use laws::{Body, BridgeForce, LawSet, LawSetVisitor, Laws, WallSite, WallSize};
+pub use laws::{
+    Body, BridgeForce, FormationBound, Held, LawSet, LawSetVisitor, Laws, WallSite, WallSize,
+};
 pub use step::{
     formation_scale, Giver, ParticleChange, StepEvents, StepOutcome, TransferRatio, Unvisited,
     WallChange,

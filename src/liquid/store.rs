@@ -141,6 +141,12 @@ impl BridgeHint {
     /// The pair had no bridge when last presented, and has proposed none since (pair bridges
     /// form only from their own pair's proposal).
     const NONE: BridgeHint = BridgeHint(u32::MAX - 1);
+
+    /// False when the pair is known to hold no bridge.
+    #[inline]
+    pub fn may_hold_bridge(self) -> bool {
+        self != BridgeHint::NONE
+    }
 }
 
 impl Default for BridgeHint {
