@@ -382,6 +382,7 @@ impl<C: CapillaryLaw> LawSet<C> {
     /// The bridge of `key`, stamped as presented this step, with its constants: the pair's
     /// (angles' trigonometry, R_h, R*) and its rupture gap when that does not depend on the
     /// relative speed.
+    #[inline]
     fn lookup<'l>(
         &self,
         liquid: &'l Liquid,
@@ -398,6 +399,7 @@ impl<C: CapillaryLaw> LawSet<C> {
     }
 
     #[allow(clippy::too_many_arguments)]
+    #[inline]
     fn existing(
         &self,
         key: BridgeKey,
