@@ -1087,7 +1087,10 @@ fn pairs_beyond_the_formation_bound_never_form_a_bridge() {
                     }
                 }
             }
-            assert!(excluded > 1000, "the sweep must reach past the bound ({excluded})");
+            assert!(
+                excluded > 1000,
+                "the sweep must reach past the bound ({excluded})"
+            );
         }
     }
     laws(FormationCriterion::Film).dispatch(Run);

@@ -733,6 +733,7 @@ impl Engine {
             .collect();
         let pairs = &self.pairs;
         let candidates = &self.candidates;
+        let wall_bridged = &self.wall_bridged;
         self.pool.install(|| {
             (force, torque, &mut self.books)
                 .into_par_iter()
@@ -750,6 +751,11 @@ impl Engine {
                     }
                     book.current.clear();
                     let body_i = pass.body(i, id[i], ki, ri);
+                    let wall_hint = if wall_bridged[i] {
+                        BridgeHint::UNKNOWN
+                    } else {
+                        BridgeHint::NONE
+                    };
                     // Closest element of the wall being scanned, for its bridge: (wall, element,
                     // offset from the element to the centre).
                     let mut closest: Option<(usize, usize, Vec3)> = None;
@@ -766,6 +772,7 @@ impl Engine {
                             offset,
                             v_rel,
                             omega[i] * ri,
+                            wall_hint,
                             events,
                             force,
                             torque,
@@ -777,17 +784,18 @@ impl Engine {
                         let wall = &walls.walls[w];
                         let (disp, vel) = motion[wall.group];
                         let q = x[i] - disp;
+                        let contact = walls.contact_point(e, &q);
                         if P::WET {
                             if let Some(c) = closest.filter(|c| c.0 != w) {
                                 wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
                                 closest = None;
                             }
-                            let offset = q - walls.closest_point(e, &q);
+                            let offset = q - walls.closest_point_beside(e, &q, || contact);
                             if closest.is_none_or(|c| offset.norm_squared() < c.2.norm_squared()) {
                                 closest = Some((w, e, offset));
                             }
                         }
-                        let Some(c) = walls.contact_point(e, &q) else {
+                        let Some(c) = contact else {
                             continue;
                         };
                         let delta = q - c;
@@ -855,6 +863,7 @@ fn bridge_to_wall<P: Pass>(
     offset: Vec3,
     v_rel: Vec3,
     w_s: Vec3,
+    hint: BridgeHint,
     events: &mut P::Events,
     force: &mut Vec3,
     torque: &mut Vec3,
@@ -868,7 +877,7 @@ fn bridge_to_wall<P: Pass>(
         v: v_rel,
         w_s,
     };
-    if let Some(b) = pass.wall(body, wall, element, d - body.radius, &rel, events) {
+    if let Some(b) = pass.wall(body, wall, element, d - body.radius, &rel, hint, events) {
         *force += b.force_a;
         *torque += b.torque_a;
     }
@@ -895,6 +904,9 @@ trait Pass: Sync {
         events: &mut Self::Events,
     ) -> Option<Self::Held>;
     fn act(&self, held: &Self::Held) -> BridgeForce;
+    /// A particle and the closest element of one wall; `hint` is [`BridgeHint::NONE`] when
+    /// the particle holds no wall bridge.
+    #[allow(clippy::too_many_arguments)]
     fn wall(
         &self,
         p: &Body,
@@ -902,6 +914,7 @@ trait Pass: Sync {
         element: usize,
         gap: f64,
         rel: &Relative,
+        hint: BridgeHint,
         events: &mut Self::Events,
     ) -> Option<BridgeForce>;
 }
@@ -945,6 +958,7 @@ impl Pass for Dry {
         _: usize,
         _: f64,
         _: &Relative,
+        _: BridgeHint,
         _: &mut (),
     ) -> Option<BridgeForce> {
         None
@@ -1009,6 +1023,7 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
         element: usize,
         gap: f64,
         rel: &Relative,
+        hint: BridgeHint,
         events: &mut StepEvents,
     ) -> Option<BridgeForce> {
         let (theta, size) = self.wet.wall_sites[wall];
@@ -1018,7 +1033,8 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
             theta,
             size,
         };
-        self.laws.wall(&self.wet.liquid, p, &site, gap, rel, events)
+        self.laws
+            .wall_hinted(&self.wet.liquid, p, &site, gap, rel, hint, events)
     }
 }
 

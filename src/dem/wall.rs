@@ -238,6 +238,19 @@ impl Walls {
     /// The closest point of element `e` to `q` (both in the group's reference frame), whatever
     /// the contact rule says.
     pub fn closest_point(&self, e: usize, q: &Vec3) -> Vec3 {
+        self.closest_point_beside(e, q, || self.contact_point(e, q))
+    }
+
+    /// [`Walls::closest_point`] with the element's [`Walls::contact_point`] at hand (asked for
+    /// only if needed): every shape but a triangle, whose edge rules may refuse a contact, has
+    /// its closest point there.
+    #[inline]
+    pub fn closest_point_beside(
+        &self,
+        e: usize,
+        q: &Vec3,
+        contact: impl FnOnce() -> Option<Vec3>,
+    ) -> Vec3 {
         match &self.elements[e].shape {
             Shape::Triangle { mesh, triangle } => {
                 super::mesh::closest_on_triangle(
@@ -246,7 +259,7 @@ impl Walls {
                 )
                 .0
             }
-            _ => self.contact_point(e, q).unwrap_or(*q),
+            _ => contact().unwrap_or(*q),
         }
     }
 

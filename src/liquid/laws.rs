@@ -321,9 +321,24 @@ impl<C: CapillaryLaw> LawSet<C> {
         rel: &Relative,
         events: &mut StepEvents,
     ) -> Option<BridgeForce> {
+        self.wall_hinted(liquid, p, site, gap, rel, BridgeHint::UNKNOWN, events)
+    }
+
+    /// [`LawSet::wall`] for an engine that knows when a particle holds no wall bridge
+    /// (`hint` [`BridgeHint::NONE`]): no lookup then.
+    #[allow(clippy::too_many_arguments)]
+    pub fn wall_hinted(
+        &self,
+        liquid: &Liquid,
+        p: &Body,
+        site: &WallSite,
+        gap: f64,
+        rel: &Relative,
+        mut hint: BridgeHint,
+        events: &mut StepEvents,
+    ) -> Option<BridgeForce> {
         let key = BridgeKey::wall(p.tag, site.wall);
         let pair = Pair::wall(p.radius, p.theta, site.theta);
-        let mut hint = BridgeHint::UNKNOWN;
         if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair, &mut hint) {
             return self
                 .existing(
@@ -339,6 +354,10 @@ impl<C: CapillaryLaw> LawSet<C> {
                 .map(|held| self.act(&held));
         }
         let film_w = liquid.wall_film(site.wall);
+        // As for two particles: beyond the flat films, no cube root is needed.
+        if gap > 0.0 && gap > (flat_film(p) + film_w) * (1.0 + 1e-9) {
+            return None;
+        }
         if !self
             .formation
             .reached(gap, film::thickness(p.radius, p.liquid), film_w)

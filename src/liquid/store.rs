@@ -139,8 +139,8 @@ impl BridgeHint {
     /// Nothing known: the key is looked up.
     pub const UNKNOWN: BridgeHint = BridgeHint(u32::MAX);
     /// The pair had no bridge when last presented, and has proposed none since (pair bridges
-    /// form only from their own pair's proposal).
-    const NONE: BridgeHint = BridgeHint(u32::MAX - 1);
+    /// form only from their own pair's proposal), or the engine knows it holds none.
+    pub const NONE: BridgeHint = BridgeHint(u32::MAX - 1);
 
     /// False when the pair is known to hold no bridge.
     #[inline]
