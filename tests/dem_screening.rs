@@ -117,3 +117,37 @@ fn dumps_and_vtk_read_back_through_the_liggghts_readers() {
         wetdem::post::legacy::read(&walls, &std::fs::read(&walls).unwrap(), last_step).unwrap();
     assert!(snap.cells.column("liquid_film").is_some());
 }
+
+/// The built-in scene at `steps_per_contact` time steps per contact time, its first 20 ms.
+fn run_at(steps_per_contact: f64) -> Result<(), wetdem::dem::screening::RunError> {
+    let text = BUILTIN
+        .replace("duration = 1.2", "duration = 0.02")
+        .replace(
+            "steps_per_contact = 20",
+            &format!("steps_per_contact = {steps_per_contact}"),
+        );
+    let scene = Scene::parse(&text, "coarse").unwrap();
+    let opts = Options {
+        out: None,
+        threads: 2,
+        progress: Progress::Quiet,
+    };
+    run(&scene, &opts).map(|_| ())
+}
+
+#[test]
+fn a_time_step_past_the_stable_limit_stops_the_run_at_the_first_deep_overlap() {
+    use wetdem::dem::engine::{EngineError, OVERLAP_LIMIT};
+    use wetdem::dem::screening::RunError;
+    // Velocity Verlet on a linear spring is stable for dt < 2 / omega, i.e. more than pi / 2
+    // steps per contact time: half a step per contact time is far past it.
+    let err = run_at(0.5).expect_err("a time step of twice the contact time must not run");
+    let RunError::Engine(EngineError::Overlap { fraction, time, .. }) = &err else {
+        panic!("expected an overlap error, got {err}");
+    };
+    assert!(*fraction > OVERLAP_LIMIT && *time < 0.015, "{err}");
+    let message = err.to_string();
+    assert!(message.contains("steps_per_contact") && message.contains("overlap by"));
+    // Inside the limit (coarse, but stable) the same scene runs.
+    run_at(2.0).expect("two steps per contact time are stable");
+}

@@ -105,6 +105,49 @@ impl Book {
     }
 }
 
+/// The deepest overlap a step may reach, as a fraction of the smaller radius. Contacts resolved
+/// at a stable time step stay near 1 % (a 5 mm POM sphere striking at 2 m/s overlaps by about
+/// 3 %); ten percent means the step is too coarse for the stiffness and the contact forces are
+/// no longer those of the law, a few steps before particles pass through walls or each other.
+pub const OVERLAP_LIMIT: f64 = 0.1;
+
+/// Who overlaps beyond [`OVERLAP_LIMIT`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Overlapping {
+    Particles(u32, u32),
+    /// A particle and a wall (by name in the error).
+    Wall(u32, String),
+}
+
+/// The deepest overlap of a step beyond the limit, if any; ties keep the first in pair order, so
+/// the report does not depend on the thread count.
+#[derive(Clone, Copy, Debug, Default)]
+struct Deepest(Option<(f64, u32, Partner)>);
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Partner {
+    Particle(u32),
+    Wall(u32),
+}
+
+impl Deepest {
+    /// Records an overlap `depth` of spheres whose smaller radius is `smaller`, if beyond the limit.
+    #[inline]
+    fn see(&mut self, depth: f64, smaller: f64, id: u32, partner: Partner) {
+        if depth > OVERLAP_LIMIT * smaller {
+            *self = self.merge(Deepest(Some((depth / smaller, id, partner))));
+        }
+    }
+
+    fn merge(self, other: Deepest) -> Deepest {
+        match (self.0, other.0) {
+            (Some(a), Some(b)) if b.0 > a.0 => other,
+            (Some(_), _) => self,
+            _ => other,
+        }
+    }
+}
+
 /// Pairs per chunk of the pair pass: its bridges that hold stay in the first-level cache until their laws are evaluated.
 const PAIR_CHUNK: usize = 256;
 
@@ -177,6 +220,8 @@ pub struct Engine {
     pub wet: Option<Wet>,
     /// Particle index by id (`u32::MAX` once collected).
     index_of: Vec<u32>,
+    /// The last force evaluation's deepest overlap beyond [`OVERLAP_LIMIT`].
+    deepest: Deepest,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -187,8 +232,23 @@ pub enum EngineError {
     Transfer(String),
     #[error("particle {id} left the finite range (position {x:?}) at t = {time} s: the time step is too large or the scene unstable")]
     Unstable { id: u32, x: [f64; 3], time: f64 },
+    #[error("{} overlap by {:.0} % of the smaller radius at step {step} (t = {time:.6} s), beyond the engine's limit of {:.0} %: the time step ({dt:.3e} s) is too large for the contact stiffness (raise `steps_per_contact`: velocity Verlet needs more than pi/2, and the screening scenes use 10 to 50), or particles were placed overlapping", describe(.who), 100.0 * .fraction, 100.0 * OVERLAP_LIMIT)]
+    Overlap {
+        who: Overlapping,
+        fraction: f64,
+        step: u64,
+        time: f64,
+        dt: f64,
+    },
     #[error(transparent)]
     Start(#[from] super::start::StartError),
+}
+
+fn describe(who: &Overlapping) -> String {
+    match who {
+        Overlapping::Particles(a, b) => format!("particles {a} and {b}"),
+        Overlapping::Wall(a, wall) => format!("particle {a} and wall `{wall}`"),
+    }
 }
 
 impl Engine {
@@ -226,11 +286,13 @@ impl Engine {
             pool,
             wet,
             index_of: Vec::new(),
+            deepest: Deepest::default(),
         };
         engine.reindex();
         engine.rebuild();
         // The set-up evaluation forms no bridges: its events are dropped.
         engine.compute_forces(false);
+        engine.check_overlap()?;
         Ok(engine)
     }
 
@@ -279,6 +341,7 @@ impl Engine {
             self.rebuild();
         }
         let events = self.compute_forces(true);
+        self.check_overlap()?;
         let started = Instant::now();
         let p = &mut self.particles;
         self.pool.install(|| {
@@ -328,6 +391,23 @@ impl Engine {
     /// Liquid per particle (zeros for a dry run are not stored: `None`).
     pub fn particle_liquid(&self) -> Option<&[f64]> {
         self.wet.as_ref().map(|w| w.particle_liquid.as_slice())
+    }
+
+    fn check_overlap(&self) -> Result<(), EngineError> {
+        let Some((fraction, id, partner)) = self.deepest.0 else {
+            return Ok(());
+        };
+        let who = match partner {
+            Partner::Particle(other) => Overlapping::Particles(id, other),
+            Partner::Wall(w) => Overlapping::Wall(id, self.walls.walls[w as usize].name.clone()),
+        };
+        Err(EngineError::Overlap {
+            who,
+            fraction,
+            step: self.step,
+            time: self.time,
+            dt: self.settings.dt,
+        })
     }
 
     fn check_finite(&self) -> Result<(), EngineError> {
@@ -576,16 +656,17 @@ impl Engine {
     /// The pair pass, then the particle pass; their events merged.
     fn force_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> P::Events {
         let started = Instant::now();
-        let events = self.pair_pass(pass, advance_history);
+        let (events, deepest) = self.pair_pass(pass, advance_history);
         let between = Instant::now();
-        let events = P::merge(events, self.particle_pass(pass, advance_history));
+        let (more, on_walls) = self.particle_pass(pass, advance_history);
+        self.deepest = deepest.merge(on_walls);
         self.timings.pairs += between - started;
         self.timings.particles += between.elapsed();
-        events
+        P::merge(events, more)
     }
 
     /// Every particle pair once: its contact and its bridge, into the pair's load.
-    fn pair_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> P::Events {
+    fn pair_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> (P::Events, Deepest) {
         let Particles {
             id,
             kind,
@@ -619,8 +700,9 @@ impl Engine {
             chunks
                 .into_par_iter()
                 .fold(
-                    || (P::Events::default(), Vec::new()),
-                    |(mut events, mut held), (load, acting, history, hint, first, second)| {
+                    || (P::Events::default(), Vec::new(), Deepest::default()),
+                    |(mut events, mut held, mut deepest),
+                     (load, acting, history, hint, first, second)| {
                         held.clear();
                         for m in 0..load.len() {
                             let (i, j) = (first[m] as usize, second[m] as usize);
@@ -676,6 +758,12 @@ impl Engine {
                                     omega_i: omega[i],
                                     omega_j: omega[j],
                                 };
+                                deepest.see(
+                                    touch.deltan,
+                                    ri.min(rj),
+                                    id[i],
+                                    Partner::Particle(id[j]),
+                                );
                                 let mut h = history[m].unwrap_or_default();
                                 let re = evaluate(
                                     &touch,
@@ -698,16 +786,19 @@ impl Engine {
                             let b = pass.act(h);
                             load[*m as usize].add(b.force_a, b.torque_a, b.torque_b);
                         }
-                        (events, held)
+                        (events, held, deepest)
                     },
                 )
-                .map(|(events, _)| events)
-                .reduce(P::Events::default, P::merge)
+                .map(|(events, _, deepest)| (events, deepest))
+                .reduce(
+                    || (P::Events::default(), Deepest::default()),
+                    |a, b| (P::merge(a.0, b.0), a.1.merge(b.1)),
+                )
         })
     }
 
     /// Every particle: gravity, its pairs' loads, its wall contacts and wall bridges.
-    fn particle_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> P::Events {
+    fn particle_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> (P::Events, Deepest) {
         let Particles {
             id,
             kind,
@@ -738,106 +829,116 @@ impl Engine {
             (force, torque, &mut self.books)
                 .into_par_iter()
                 .enumerate()
-                .fold(P::Events::default, |mut events, (i, (f, t, book))| {
-                    let ki = kind[i] as usize;
-                    let ri = radius[i];
-                    let mut sum_f = g * mass[i];
-                    let mut sum_t = Vec3::zeros();
-                    for (k, second) in pairs.of(i) {
-                        if let Some((pf, pt)) = pairs.load_on(k, second) {
-                            sum_f += pf;
-                            sum_t += pt;
-                        }
-                    }
-                    book.current.clear();
-                    let body_i = pass.body(i, id[i], ki, ri);
-                    let wall_hint = if wall_bridged[i] {
-                        BridgeHint::UNKNOWN
-                    } else {
-                        BridgeHint::NONE
-                    };
-                    // Closest element of the wall being scanned, for its bridge: (wall, element,
-                    // offset from the element to the centre).
-                    let mut closest: Option<(usize, usize, Vec3)> = None;
-                    let wall_bridge = |(w, e, offset): (usize, usize, Vec3),
-                                       events: &mut P::Events,
-                                       force: &mut Vec3,
-                                       torque: &mut Vec3| {
-                        let v_rel = v[i] - motion[walls.walls[w].group].1;
-                        bridge_to_wall(
-                            pass,
-                            &body_i,
-                            w,
-                            e,
-                            offset,
-                            v_rel,
-                            omega[i] * ri,
-                            wall_hint,
-                            events,
-                            force,
-                            torque,
-                        );
-                    };
-                    for &e in &candidates[i] {
-                        let e = e as usize;
-                        let w = walls.elements[e].wall as usize;
-                        let wall = &walls.walls[w];
-                        let (disp, vel) = motion[wall.group];
-                        let q = x[i] - disp;
-                        let contact = walls.contact_point(e, &q);
-                        if P::WET {
-                            if let Some(c) = closest.filter(|c| c.0 != w) {
-                                wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
-                                closest = None;
-                            }
-                            let offset = q - walls.closest_point_beside(e, &q, || contact);
-                            if closest.is_none_or(|c| offset.norm_squared() < c.2.norm_squared()) {
-                                closest = Some((w, e, offset));
+                .fold(
+                    || (P::Events::default(), Deepest::default()),
+                    |(mut events, mut deepest), (i, (f, t, book))| {
+                        let ki = kind[i] as usize;
+                        let ri = radius[i];
+                        let mut sum_f = g * mass[i];
+                        let mut sum_t = Vec3::zeros();
+                        for (k, second) in pairs.of(i) {
+                            if let Some((pf, pt)) = pairs.load_on(k, second) {
+                                sum_f += pf;
+                                sum_t += pt;
                             }
                         }
-                        let Some(c) = contact else {
-                            continue;
+                        book.current.clear();
+                        let body_i = pass.body(i, id[i], ki, ri);
+                        let wall_hint = if wall_bridged[i] {
+                            BridgeHint::UNKNOWN
+                        } else {
+                            BridgeHint::NONE
                         };
-                        let delta = q - c;
-                        let r2 = delta.norm_squared();
-                        if r2 >= ri * ri || r2 == 0.0 {
-                            continue;
+                        // Closest element of the wall being scanned, for its bridge: (wall, element,
+                        // offset from the element to the centre).
+                        let mut closest: Option<(usize, usize, Vec3)> = None;
+                        let wall_bridge =
+                            |(w, e, offset): (usize, usize, Vec3),
+                             events: &mut P::Events,
+                             force: &mut Vec3,
+                             torque: &mut Vec3| {
+                                let v_rel = v[i] - motion[walls.walls[w].group].1;
+                                bridge_to_wall(
+                                    pass,
+                                    &body_i,
+                                    w,
+                                    e,
+                                    offset,
+                                    v_rel,
+                                    omega[i] * ri,
+                                    wall_hint,
+                                    events,
+                                    force,
+                                    torque,
+                                );
+                            };
+                        for &e in &candidates[i] {
+                            let e = e as usize;
+                            let w = walls.elements[e].wall as usize;
+                            let wall = &walls.walls[w];
+                            let (disp, vel) = motion[wall.group];
+                            let q = x[i] - disp;
+                            let contact = walls.contact_point(e, &q);
+                            if P::WET {
+                                if let Some(c) = closest.filter(|c| c.0 != w) {
+                                    wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
+                                    closest = None;
+                                }
+                                let offset = q - walls.closest_point_beside(e, &q, || contact);
+                                if closest
+                                    .is_none_or(|c| offset.norm_squared() < c.2.norm_squared())
+                                {
+                                    closest = Some((w, e, offset));
+                                }
+                            }
+                            let Some(c) = contact else {
+                                continue;
+                            };
+                            let delta = q - c;
+                            let r2 = delta.norm_squared();
+                            if r2 >= ri * ri || r2 == 0.0 {
+                                continue;
+                            }
+                            let r = r2.sqrt();
+                            let touch = Touch {
+                                delta,
+                                r,
+                                deltan: ri - r,
+                                radius_i: ri,
+                                radius_j: None,
+                                v_i: v[i],
+                                v_j: vel,
+                                omega_i: omega[i],
+                                omega_j: Vec3::zeros(),
+                            };
+                            deepest.see(ri - r, ri, id[i], Partner::Wall(w as u32));
+                            let mut h = book.take(e as u32);
+                            let re = evaluate(
+                                &touch,
+                                table.wall(ki, wall.material),
+                                table.rolling,
+                                &mut h,
+                                dt,
+                            );
+                            sum_f += re.force;
+                            sum_t += re.torque;
+                            book.current.push((e as u32, h));
                         }
-                        let r = r2.sqrt();
-                        let touch = Touch {
-                            delta,
-                            r,
-                            deltan: ri - r,
-                            radius_i: ri,
-                            radius_j: None,
-                            v_i: v[i],
-                            v_j: vel,
-                            omega_i: omega[i],
-                            omega_j: Vec3::zeros(),
-                        };
-                        let mut h = book.take(e as u32);
-                        let re = evaluate(
-                            &touch,
-                            table.wall(ki, wall.material),
-                            table.rolling,
-                            &mut h,
-                            dt,
-                        );
-                        sum_f += re.force;
-                        sum_t += re.torque;
-                        book.current.push((e as u32, h));
-                    }
-                    if let Some(c) = closest {
-                        wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
-                    }
-                    *f = sum_f;
-                    *t = sum_t;
-                    if advance_history {
-                        std::mem::swap(&mut book.previous, &mut book.current);
-                    }
-                    events
-                })
-                .reduce(P::Events::default, P::merge)
+                        if let Some(c) = closest {
+                            wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
+                        }
+                        *f = sum_f;
+                        *t = sum_t;
+                        if advance_history {
+                            std::mem::swap(&mut book.previous, &mut book.current);
+                        }
+                        (events, deepest)
+                    },
+                )
+                .reduce(
+                    || (P::Events::default(), Deepest::default()),
+                    |a, b| (P::merge(a.0, b.0), a.1.merge(b.1)),
+                )
         })
     }
 }
