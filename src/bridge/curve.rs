@@ -80,7 +80,7 @@ pub struct ModelCurve {
 
 enum Source {
     Law(CapillaryModel),
-    Exact(Branch),
+    Exact(Box<Branch>),
 }
 
 impl PullOff {
@@ -102,7 +102,7 @@ impl PullOff {
                 ModelCurve {
                     model,
                     rupture_gap: branch.rupture_gap(),
-                    source: Source::Exact(branch),
+                    source: Source::Exact(Box::new(branch)),
                 }
             }
         })

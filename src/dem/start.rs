@@ -174,7 +174,8 @@ pub fn read(path: &Path, types: &[ParticleType]) -> Result<Particles, StartError
                     ),
                 ));
             }
-            if !(rho > 0.0) {
+            // NaN is refused too.
+            if rho.is_nan() || rho <= 0.0 {
                 return Err(error(
                     Some(line_no),
                     format!("atom {id}: density must be positive, got {rho}"),

@@ -711,7 +711,7 @@ pub unsafe extern "C" fn wetdem_fix_set_wire_radii(
     len: usize,
 ) -> c_int {
     let values = std::slice::from_raw_parts(radii, n.max(0) as usize);
-    let result = match values.iter().find(|r| !(**r >= 0.0)) {
+    let result = match values.iter().find(|r| r.is_nan() || **r < 0.0) {
         Some(r) => Err(format!("a wire radius is >= 0 (m; 0 for a plane), got {r}")),
         None => {
             (*fix).wire_radius = values.to_vec();
