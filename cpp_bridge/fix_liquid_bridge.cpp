@@ -491,6 +491,23 @@ void FixLiquidBridge::pair_contacts() {
   neighbours.firstneigh = list->firstneigh;
   neighbours.neighmask = NEIGHMASK;
   wetdem_fix_pair_formations(core, &atoms, &neighbours);
+  check_overlaps();
+}
+
+// The native engine's stability guard: contact overlaps past the core's limit mean the time
+// step is too coarse for the stiffness (forces are no longer the contact law's).
+void FixLiquidBridge::check_overlaps() {
+  double fraction;
+  int tag_i, tag_j;
+  if (!wetdem_fix_deepest_overlap(core, &fraction, &tag_i, &tag_j)) return;
+  char msg[400];
+  snprintf(msg, sizeof(msg),
+           "Fix liquidbridge: at step " BIGINT_FORMAT " atoms %d and %d overlap by %.0f%% of the smaller radius, "
+           "beyond %.0f%%: the timestep (%g s) is too large for the contact stiffness (use a fraction of the "
+           "contact time: LIGGGHTS warns about the Rayleigh and Hertz times at 'run'), or atoms were created "
+           "overlapping",
+           update->ntimestep, tag_i, tag_j, 100.0 * fraction, 100.0 * wetdem_overlap_limit(), update->dt);
+  error->one(FLERR, msg);
 }
 
 // Each wall's elements in the core's grid, by their boxes now: a bridged atom's elements within

@@ -70,6 +70,7 @@ class FixLiquidBridge : public Fix {
   void wall_contacts();
   void list_films();
   void check_films_listed();
+  void check_overlaps();
   double thickest_wall_film() const;
   void index_walls();
   void consider_element(class TriMesh *mesh, double ***nv, int t, int i, double below);

@@ -114,6 +114,10 @@ int wetdem_fix_bridges(WetdemFix *fix, const WetdemBridgeRef **bridges);
    local atoms of the pair), then every pair of the list whose films touch and that has none. */
 void wetdem_fix_pair_bridges(WetdemFix *fix, const WetdemAtoms *atoms);
 void wetdem_fix_pair_formations(WetdemFix *fix, const WetdemAtoms *atoms, const WetdemNeighbours *list);
+/* The deepest overlap of two of the fix's atoms in the last pair_formations beyond
+   wetdem_overlap_limit() (a fraction of the smaller radius): 1 and the fraction and tags, or 0. */
+int wetdem_fix_deepest_overlap(const WetdemFix *fix, double *fraction, int *tag_i, int *tag_j);
+double wetdem_overlap_limit(void);
 void wetdem_fix_wall(WetdemFix *fix, const WetdemWallContact *c, WetdemWallOutcome *out);
 void wetdem_fix_owner_scales(const WetdemFix *fix, const int *tags, const double *holdings, int n, double *scales);
 int wetdem_fix_wall_request_count(const WetdemFix *fix);

@@ -273,6 +273,51 @@ mod scene {
         }
     }
 
+    /// Two 2 mm spheres of the SETUP box, `depth` apart from touching (overlapping when
+    /// positive), one step with the fix: LIGGGHTS's output and whether it succeeded.
+    fn overlapping_pair(depth: f64) -> (bool, String) {
+        let dir = tempfile::tempdir().unwrap();
+        let script = dir.path().join("in.overlap");
+        let x = 0.002 - depth;
+        std::fs::write(
+            &script,
+            format!(
+                "{SETUP}create_atoms 1 single {x} 0 0 units box\nset atom 2 diameter 0.002 density 2500\n\
+                 timestep 1e-7\nfix integrate all nve/sphere\n\
+                 fix wet all liquidbridge surface_tension 0.07 contact_angle 30 40\nrun 1\n"
+            ),
+        )
+        .unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_wetdem"))
+            .current_dir(dir.path())
+            .arg("liggghts")
+            .arg(&script)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        (out.status.success(), text)
+    }
+
+    /// The native engine's stability guard in LIGGGHTS: an overlap past 10 % of the smaller
+    /// radius (here 20 %, as a far too large time step leaves) stops the run, naming the atoms;
+    /// 5 % runs.
+    #[test]
+    fn a_contact_overlap_past_the_limit_stops_the_run_naming_the_atoms() {
+        let (ok, text) = overlapping_pair(0.2e-3);
+        assert!(!ok, "an overlap of 20 % ran:\n{text}");
+        let error = text
+            .lines()
+            .find(|l| l.contains("overlap by"))
+            .unwrap_or_else(|| panic!("no overlap error in:\n{text}"));
+        assert!(
+            error.contains("atoms 1 and 2 overlap by 20% of the smaller radius, beyond 10%"),
+            "{error}"
+        );
+        let (ok, text) = overlapping_pair(0.05e-3);
+        assert!(ok, "an overlap of 5 % was refused:\n{text}");
+    }
+
     #[test]
     fn scripts_are_checked_before_liggghts_sees_them() {
         let dir = tempfile::tempdir().unwrap();

@@ -12,6 +12,20 @@
 
 use super::Vec3;
 
+/// The deepest overlap a step may reach, as a fraction of the smaller radius, in both engines.
+/// Contacts resolved at a stable time step stay near 1 % (a 5 mm POM sphere striking at 2 m/s
+/// overlaps by about 3 %); ten percent means the step is too coarse for the stiffness and the
+/// contact forces are no longer those of the law, a few steps before particles pass through
+/// walls or each other.
+pub const OVERLAP_LIMIT: f64 = 0.1;
+
+/// The overlap `depth` as a fraction of `smaller` (the smaller radius) when it passes
+/// [`OVERLAP_LIMIT`]; one comparison otherwise.
+#[inline]
+pub fn overlap_beyond_limit(depth: f64, smaller: f64) -> Option<f64> {
+    (depth > OVERLAP_LIMIT * smaller).then(|| depth / smaller)
+}
+
 /// Rolling resistance model (`rolling_friction` in LIGGGHTS).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -6,7 +6,8 @@
 //! (elements in ascending index) itself, so no cross-thread reduction exists and the result is
 //! bit-identical for any number of threads.
 
-use super::contact::{evaluate, History, Touch};
+pub use super::contact::OVERLAP_LIMIT;
+use super::contact::{evaluate, overlap_beyond_limit, History, Touch};
 use super::material::{ContactTable, ParticleType};
 use super::pairs::{Carried, PairList, PairLoad};
 use super::wall::Walls;
@@ -105,12 +106,6 @@ impl Book {
     }
 }
 
-/// The deepest overlap a step may reach, as a fraction of the smaller radius. Contacts resolved
-/// at a stable time step stay near 1 % (a 5 mm POM sphere striking at 2 m/s overlaps by about
-/// 3 %); ten percent means the step is too coarse for the stiffness and the contact forces are
-/// no longer those of the law, a few steps before particles pass through walls or each other.
-pub const OVERLAP_LIMIT: f64 = 0.1;
-
 /// Who overlaps beyond [`OVERLAP_LIMIT`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Overlapping {
@@ -134,8 +129,8 @@ impl Deepest {
     /// Records an overlap `depth` of spheres whose smaller radius is `smaller`, if beyond the limit.
     #[inline]
     fn see(&mut self, depth: f64, smaller: f64, id: u32, partner: Partner) {
-        if depth > OVERLAP_LIMIT * smaller {
-            *self = self.merge(Deepest(Some((depth / smaller, id, partner))));
+        if let Some(fraction) = overlap_beyond_limit(depth, smaller) {
+            *self = self.merge(Deepest(Some((fraction, id, partner))));
         }
     }
 

@@ -14,6 +14,7 @@ pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
 use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
 use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
+use crate::dem::contact::{overlap_beyond_limit, OVERLAP_LIMIT};
 use crate::hashing::KeyMap;
 use crate::liquid::{
     formation_scale, Body, BridgeForce, BridgeHint, BridgeKey, Giver, LawSet, LawSetVisitor, Laws,
@@ -169,6 +170,8 @@ pub struct WetdemFix {
     beyond_table: bool,
     bridge_list: BridgeList,
     wall_index: Vec<WallIndex>,
+    /// This step's deepest pair overlap past [`OVERLAP_LIMIT`]: (fraction, tags).
+    deepest: Option<(f64, Tag, Tag)>,
 }
 
 /// One wall's elements on this rank (by local index) from their boxes at the last neighbour-list
@@ -229,6 +232,7 @@ impl Default for WetdemFix {
             beyond_table: false,
             bridge_list: BridgeList::default(),
             wall_index: Vec::new(),
+            deepest: None,
         }
     }
 }
@@ -384,10 +388,22 @@ impl WetdemFix {
     /// Pairs of the neighbour list whose films touch and that hold no bridge: possible new
     /// bridges.
     fn pair_formations(&mut self, atoms: &Atoms, neighbours: &Neighbours) {
+        self.deepest = self.form_pairs(atoms, neighbours);
+    }
+
+    /// [`WetdemFix::pair_formations`]; returns the deepest overlap past [`OVERLAP_LIMIT`].
+    fn form_pairs(&mut self, atoms: &Atoms, neighbours: &Neighbours) -> Option<(f64, Tag, Tag)> {
+        let mut deepest: Option<(f64, Tag, Tag)> = None;
         let (liquid, kernel, events, theta) = self.pass_parts();
         for (i, j) in neighbours.pairs() {
             if !atoms.in_group(i) || !atoms.in_group(j) || !atoms.films_touch(i, j) {
                 continue;
+            }
+            let (depth, smaller) = atoms.overlap(i, j);
+            if let Some(fraction) = overlap_beyond_limit(depth, smaller) {
+                if deepest.is_none_or(|d| fraction > d.0) {
+                    deepest = Some((fraction, atoms.tag(i), atoms.tag(j)));
+                }
             }
             // Most touching pairs are bridged already.
             if atoms.has_bridges(i)
@@ -402,6 +418,7 @@ impl WetdemFix {
             let c = atoms.contact(i, j, &theta);
             kernel.form_particles(&c.a, &c.b, c.gap, &c.rel, events);
         }
+        deepest
     }
 
     /// The store as it is now, as a list in key order.
@@ -918,6 +935,36 @@ pub unsafe extern "C" fn wetdem_fix_pair_formations(
     neighbours: *const WetdemNeighbours,
 ) {
     (*fix).pair_formations(&Atoms::new(&*atoms), &Neighbours::new(&*neighbours));
+}
+
+/// The deepest overlap of two of the fix's atoms found by the last
+/// [`wetdem_fix_pair_formations`] beyond [`OVERLAP_LIMIT`]: returns 1 and writes the fraction
+/// of the smaller radius and the two tags, or returns 0.
+///
+/// # Safety
+/// `fix` is live; the outputs are writable.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_deepest_overlap(
+    fix: *const WetdemFix,
+    fraction: *mut f64,
+    tag_i: *mut c_int,
+    tag_j: *mut c_int,
+) -> c_int {
+    match (*fix).deepest {
+        Some((f, i, j)) => {
+            *fraction = f;
+            *tag_i = i as c_int;
+            *tag_j = j as c_int;
+            1
+        }
+        None => 0,
+    }
+}
+
+/// The limit [`wetdem_fix_deepest_overlap`] applies (a fraction of the smaller radius).
+#[no_mangle]
+pub extern "C" fn wetdem_overlap_limit() -> f64 {
+    OVERLAP_LIMIT
 }
 
 /// # Safety
