@@ -226,7 +226,15 @@ impl Case {
         line!();
         line!("# The charge at t = 0 (positions and velocities; masses as density x volume).");
         line!("read_data {START}");
-        line!("neighbor {:e} bin\nneigh_modify delay 0", s.run.skin);
+        // LIGGGHTS bins the whole box at half the cutoff by default and clears every bin at each
+        // build; the box is mostly empty room (ROOM), and bins one cutoff wide (2 r_max + skin)
+        // made the built-in case 1.3x to 1.6x faster, dry and wet (validation/performance.md).
+        let r_max = start.radius.iter().copied().fold(0.0, f64::max);
+        line!(
+            "neighbor {:e} bin\nneigh_modify delay 0 binsize {:e}",
+            s.run.skin,
+            2.0 * r_max + s.run.skin
+        );
         line!();
         line!("# Contact coefficients per type pair (the paper's Table 3 through wetdem's translation:");
         line!("# restitution e -> gamman_abs = sqrt(4 meff kn ln^2 e / (ln^2 e + pi^2)), rolling arm ->");
