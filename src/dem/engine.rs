@@ -873,13 +873,13 @@ impl Engine {
                             let wall = &walls.walls[w];
                             let (disp, vel) = motion[wall.group];
                             let q = x[i] - disp;
-                            let contact = walls.contact_point(e, &q);
+                            let (closest_point, contact) = walls.closest_and_contact(e, &q, ri);
                             if P::WET {
                                 if let Some(c) = closest.filter(|c| c.0 != w) {
                                     wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
                                     closest = None;
                                 }
-                                let offset = q - walls.closest_point_beside(e, &q, || contact);
+                                let offset = q - closest_point;
                                 if closest
                                     .is_none_or(|c| offset.norm_squared() < c.2.norm_squared())
                                 {

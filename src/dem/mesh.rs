@@ -115,8 +115,18 @@ impl Mesh {
 
     /// The closest point of triangle `t` to `p`, if the contact there counts (see module doc).
     pub fn contact_point(&self, t: usize, p: &Vec3) -> Option<Vec3> {
+        self.contact_within(t, p, f64::INFINITY).1
+    }
+
+    /// The closest point of triangle t to `p`, and [`Mesh::contact_point`] when a sphere of
+    /// `radius` centred at `p` reaches that point (`None` otherwise, without the edge and
+    /// corner rules, which look at the neighbouring triangles).
+    pub fn contact_within(&self, t: usize, p: &Vec3, radius: f64) -> (Vec3, Option<Vec3>) {
         let (c, feature) = closest_on_triangle(p, &self.corners(t));
-        match feature {
+        if (p - c).norm_squared() >= radius * radius {
+            return (c, None);
+        }
+        let contact = match feature {
             Feature::Face => Some(c),
             Feature::Edge(k) => {
                 let others = &self.edge_sharing[t][k as usize];
@@ -141,7 +151,8 @@ impl Mesh {
                 });
                 (owner && closest_everywhere).then_some(c)
             }
-        }
+        };
+        (c, contact)
     }
 
     /// Whether feature `f` of triangle `u` lies on the edge with these two vertices (the edge

@@ -238,28 +238,22 @@ impl Walls {
     /// The closest point of element `e` to `q` (both in the group's reference frame), whatever
     /// the contact rule says.
     pub fn closest_point(&self, e: usize, q: &Vec3) -> Vec3 {
-        self.closest_point_beside(e, q, || self.contact_point(e, q))
+        self.closest_and_contact(e, q, 0.0).0
     }
 
-    /// [`Walls::closest_point`] with the element's [`Walls::contact_point`] at hand (asked for
-    /// only if needed): every shape but a triangle, whose edge rules may refuse a contact, has
-    /// its closest point there.
+    /// [`Walls::closest_point`] and, when a sphere of `radius` centred at `q` may touch,
+    /// [`Walls::contact_point`], sharing their work: a triangle's edge and corner rules are
+    /// asked only within `radius`, and every other shape has its closest point at its contact.
     #[inline]
-    pub fn closest_point_beside(
-        &self,
-        e: usize,
-        q: &Vec3,
-        contact: impl FnOnce() -> Option<Vec3>,
-    ) -> Vec3 {
+    pub fn closest_and_contact(&self, e: usize, q: &Vec3, radius: f64) -> (Vec3, Option<Vec3>) {
         match &self.elements[e].shape {
             Shape::Triangle { mesh, triangle } => {
-                super::mesh::closest_on_triangle(
-                    q,
-                    &self.meshes[*mesh as usize].corners(*triangle as usize),
-                )
-                .0
+                self.meshes[*mesh as usize].contact_within(*triangle as usize, q, radius)
             }
-            _ => contact().unwrap_or(*q),
+            _ => {
+                let contact = self.contact_point(e, q);
+                (contact.unwrap_or(*q), contact)
+            }
         }
     }
 
