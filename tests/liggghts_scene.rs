@@ -182,22 +182,26 @@ mod scene {
         pair_style gran model hertz tangential history\npair_coeff * *\ncreate_atoms 1 single 0 0 0 units box\n\
         set atom 1 diameter 0.002 density 2500\nfix notamesh all gravity 9.81 vector 0 0 -1\n";
 
-    fn bad_fix(args: &str) -> String {
+    /// SETUP, then `rest`, as a script run by `wetdem liggghts`: whether it succeeded, and
+    /// its output (stdout, then stderr).
+    fn run_after_setup(rest: &str) -> (bool, String) {
         let dir = tempfile::tempdir().unwrap();
-        let script = dir.path().join("in.bad");
-        std::fs::write(
-            &script,
-            format!("{SETUP}fix wet all liquidbridge {args}\nrun 1\n"),
-        )
-        .unwrap();
+        let script = dir.path().join("in.script");
+        std::fs::write(&script, format!("{SETUP}{rest}")).unwrap();
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_wetdem"))
             .current_dir(dir.path())
             .arg("liggghts")
             .arg(&script)
             .output()
             .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout).into_owned();
-        assert!(!out.status.success(), "accepted: {args}\n{text}");
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        (out.status.success(), text)
+    }
+
+    fn bad_fix(args: &str) -> String {
+        let (ok, text) = run_after_setup(&format!("fix wet all liquidbridge {args}\nrun 1\n"));
+        assert!(!ok, "accepted: {args}\n{text}");
         assert!(
             !text.contains("Setting up run"),
             "the run started before the error: {args}"
@@ -276,27 +280,12 @@ mod scene {
     /// Two 2 mm spheres of the SETUP box, `depth` apart from touching (overlapping when
     /// positive), one step with the fix: LIGGGHTS's output and whether it succeeded.
     fn overlapping_pair(depth: f64) -> (bool, String) {
-        let dir = tempfile::tempdir().unwrap();
-        let script = dir.path().join("in.overlap");
         let x = 0.002 - depth;
-        std::fs::write(
-            &script,
-            format!(
-                "{SETUP}create_atoms 1 single {x} 0 0 units box\nset atom 2 diameter 0.002 density 2500\n\
-                 timestep 1e-7\nfix integrate all nve/sphere\n\
-                 fix wet all liquidbridge surface_tension 0.07 contact_angle 30 40\nrun 1\n"
-            ),
-        )
-        .unwrap();
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_wetdem"))
-            .current_dir(dir.path())
-            .arg("liggghts")
-            .arg(&script)
-            .output()
-            .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout).into_owned()
-            + &String::from_utf8_lossy(&out.stderr);
-        (out.status.success(), text)
+        run_after_setup(&format!(
+            "create_atoms 1 single {x} 0 0 units box\nset atom 2 diameter 0.002 density 2500\n\
+             timestep 1e-7\nfix integrate all nve/sphere\n\
+             fix wet all liquidbridge surface_tension 0.07 contact_angle 30 40\nrun 1\n"
+        ))
     }
 
     /// The native engine's stability guard in LIGGGHTS: an overlap past 10 % of the smaller

@@ -7,7 +7,7 @@
 //! bit-identical for any number of threads.
 
 pub use super::contact::OVERLAP_LIMIT;
-use super::contact::{evaluate, overlap_beyond_limit, History, Touch};
+use super::contact::{evaluate, DeepestOverlap, History, Touch};
 use super::material::{ContactTable, ParticleType};
 use super::pairs::{Carried, PairList, PairLoad};
 use super::wall::Walls;
@@ -114,33 +114,14 @@ pub enum Overlapping {
     Wall(u32, String),
 }
 
-/// The deepest overlap of a step beyond the limit, if any; ties keep the first in pair order, so
-/// the report does not depend on the thread count.
-#[derive(Clone, Copy, Debug, Default)]
-struct Deepest(Option<(f64, u32, Partner)>);
+/// A step's deepest overlap past the limit: the particle's id and its partner (particles in pair
+/// order, then walls in particle order).
+type Deepest = DeepestOverlap<(u32, Partner)>;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Partner {
     Particle(u32),
     Wall(u32),
-}
-
-impl Deepest {
-    /// Records an overlap `depth` of spheres whose smaller radius is `smaller`, if beyond the limit.
-    #[inline]
-    fn see(&mut self, depth: f64, smaller: f64, id: u32, partner: Partner) {
-        if let Some(fraction) = overlap_beyond_limit(depth, smaller) {
-            *self = self.merge(Deepest(Some((fraction, id, partner))));
-        }
-    }
-
-    fn merge(self, other: Deepest) -> Deepest {
-        match (self.0, other.0) {
-            (Some(a), Some(b)) if b.0 > a.0 => other,
-            (Some(_), _) => self,
-            _ => other,
-        }
-    }
 }
 
 /// Pairs per chunk of the pair pass: its bridges that hold stay in the first-level cache until their laws are evaluated.
@@ -389,7 +370,7 @@ impl Engine {
     }
 
     fn check_overlap(&self) -> Result<(), EngineError> {
-        let Some((fraction, id, partner)) = self.deepest.0 else {
+        let Some((fraction, (id, partner))) = self.deepest.found() else {
             return Ok(());
         };
         let who = match partner {
@@ -708,11 +689,11 @@ impl Engine {
                             let touching = r2 < radsum * radsum;
                             let bridging = pass.may_bridge(hint[m], r2, radsum);
                             acting[m] = false;
+                            if !touching && advance_history {
+                                history[m] = None;
+                            }
                             // Most listed pairs neither touch nor can bridge: no distance needed.
                             if !touching && !bridging {
-                                if advance_history {
-                                    history[m] = None;
-                                }
                                 continue;
                             }
                             let r = r2.sqrt();
@@ -737,11 +718,7 @@ impl Engine {
                                     acting[m] = true;
                                 }
                             }
-                            if !touching {
-                                if advance_history {
-                                    history[m] = None;
-                                }
-                            } else {
+                            if touching {
                                 let touch = Touch {
                                     delta,
                                     r,
@@ -756,8 +733,7 @@ impl Engine {
                                 deepest.see(
                                     touch.deltan,
                                     ri.min(rj),
-                                    id[i],
-                                    Partner::Particle(id[j]),
+                                    (id[i], Partner::Particle(id[j])),
                                 );
                                 let mut h = history[m].unwrap_or_default();
                                 let re = evaluate(
@@ -906,7 +882,7 @@ impl Engine {
                                 omega_i: omega[i],
                                 omega_j: Vec3::zeros(),
                             };
-                            deepest.see(ri - r, ri, id[i], Partner::Wall(w as u32));
+                            deepest.see(ri - r, ri, (id[i], Partner::Wall(w as u32)));
                             let mut h = book.take(e as u32);
                             let re = evaluate(
                                 &touch,

@@ -122,15 +122,17 @@ impl<'a> Atoms<'a> {
         dx * dx + dy * dy + dz * dz <= touch * touch
     }
 
-    /// How far local atoms i and j overlap (negative when apart), and the smaller radius.
-    pub fn overlap(&self, i: usize, j: usize) -> (f64, f64) {
+    /// How far local atoms i and j overlap, and the smaller radius, when they touch (the square
+    /// root only then).
+    pub fn overlap(&self, i: usize, j: usize) -> Option<(f64, f64)> {
         let (xi, xj) = (Atoms::vector(self.raw.x, i), Atoms::vector(self.raw.x, j));
         let (dx, dy, dz) = (xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
         let (ri, rj) = (
             Atoms::scalar(self.raw.radius, i),
             Atoms::scalar(self.raw.radius, j),
         );
-        (ri + rj - (dx * dx + dy * dy + dz * dz).sqrt(), ri.min(rj))
+        let r2 = dx * dx + dy * dy + dz * dz;
+        (r2 < (ri + rj) * (ri + rj)).then(|| (ri + rj - r2.sqrt(), ri.min(rj)))
     }
 
     fn body(&self, i: usize, theta: &impl Fn(c_int) -> f64) -> Body {

@@ -14,7 +14,7 @@ pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
 use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
 use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
-use crate::dem::contact::{overlap_beyond_limit, OVERLAP_LIMIT};
+use crate::dem::contact::{DeepestOverlap, OVERLAP_LIMIT};
 use crate::hashing::KeyMap;
 use crate::liquid::{
     formation_scale, Body, BridgeForce, BridgeHint, BridgeKey, Giver, LawSet, LawSetVisitor, Laws,
@@ -170,8 +170,8 @@ pub struct WetdemFix {
     beyond_table: bool,
     bridge_list: BridgeList,
     wall_index: Vec<WallIndex>,
-    /// This step's deepest pair overlap past [`OVERLAP_LIMIT`]: (fraction, tags).
-    deepest: Option<(f64, Tag, Tag)>,
+    /// This step's deepest pair overlap past [`OVERLAP_LIMIT`], with the two tags.
+    deepest: DeepestOverlap<(Tag, Tag)>,
 }
 
 /// One wall's elements on this rank (by local index) from their boxes at the last neighbour-list
@@ -232,7 +232,7 @@ impl Default for WetdemFix {
             beyond_table: false,
             bridge_list: BridgeList::default(),
             wall_index: Vec::new(),
-            deepest: None,
+            deepest: DeepestOverlap::default(),
         }
     }
 }
@@ -392,18 +392,15 @@ impl WetdemFix {
     }
 
     /// [`WetdemFix::pair_formations`]; returns the deepest overlap past [`OVERLAP_LIMIT`].
-    fn form_pairs(&mut self, atoms: &Atoms, neighbours: &Neighbours) -> Option<(f64, Tag, Tag)> {
-        let mut deepest: Option<(f64, Tag, Tag)> = None;
+    fn form_pairs(&mut self, atoms: &Atoms, neighbours: &Neighbours) -> DeepestOverlap<(Tag, Tag)> {
+        let mut deepest = DeepestOverlap::default();
         let (liquid, kernel, events, theta) = self.pass_parts();
         for (i, j) in neighbours.pairs() {
             if !atoms.in_group(i) || !atoms.in_group(j) || !atoms.films_touch(i, j) {
                 continue;
             }
-            let (depth, smaller) = atoms.overlap(i, j);
-            if let Some(fraction) = overlap_beyond_limit(depth, smaller) {
-                if deepest.is_none_or(|d| fraction > d.0) {
-                    deepest = Some((fraction, atoms.tag(i), atoms.tag(j)));
-                }
+            if let Some((depth, smaller)) = atoms.overlap(i, j) {
+                deepest.see(depth, smaller, (atoms.tag(i), atoms.tag(j)));
             }
             // Most touching pairs are bridged already.
             if atoms.has_bridges(i)
@@ -950,8 +947,8 @@ pub unsafe extern "C" fn wetdem_fix_deepest_overlap(
     tag_i: *mut c_int,
     tag_j: *mut c_int,
 ) -> c_int {
-    match (*fix).deepest {
-        Some((f, i, j)) => {
+    match (*fix).deepest.found() {
+        Some((f, (i, j))) => {
             *fraction = f;
             *tag_i = i as c_int;
             *tag_j = j as c_int;
