@@ -1,7 +1,7 @@
 //! Whole screening runs of the native engine: thread-count independence and outputs.
 
 use wetdem::dem::scene::{Scene, BUILTIN};
-use wetdem::dem::screening::{run, Options, Progress};
+use wetdem::dem::screening::{run, Options};
 
 /// The built-in scene shrunk to a few dozen particles and a short time.
 fn small_scene(moisture: f64, natural: bool) -> Scene {
@@ -51,7 +51,7 @@ fn one_and_two_threads_give_identical_outputs() {
             let opts = Options {
                 out: Some(dir.path().to_path_buf()),
                 threads,
-                progress: Progress::Quiet,
+                ..Options::default()
             };
             results.push(run(&scene, &opts).unwrap());
         }
@@ -80,7 +80,7 @@ fn dumps_and_vtk_read_back_through_the_liggghts_readers() {
     let opts = Options {
         out: Some(dir.path().to_path_buf()),
         threads: 2,
-        progress: Progress::Quiet,
+        ..Options::default()
     };
     let outcome = run(&scene, &opts).unwrap();
     let last_step = outcome.steps;
@@ -130,7 +130,7 @@ fn run_at(steps_per_contact: f64) -> Result<(), wetdem::dem::screening::RunError
     let opts = Options {
         out: None,
         threads: 2,
-        progress: Progress::Quiet,
+        ..Options::default()
     };
     run(&scene, &opts).map(|_| ())
 }
@@ -150,4 +150,116 @@ fn a_time_step_past_the_stable_limit_stops_the_run_at_the_first_deep_overlap() {
     assert!(message.contains("steps_per_contact") && message.contains("overlap by"));
     // Inside the limit (coarse, but stable) the same scene runs.
     run_at(2.0).expect("two steps per contact time are stable");
+}
+
+/// Every output file of a run directory (not its checkpoint or the scene's meshes), by name.
+fn outputs_of(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = files_of(dir);
+    for f in ["counts.csv", "liquid_groups.csv", "summary.json"] {
+        out.push((f.to_string(), std::fs::read(dir.join(f)).unwrap()));
+    }
+    out
+}
+
+/// A native run killed with SIGKILL at a moment that varies from run to run, then resumed from
+/// its checkpoint (on another number of threads), ends with the outputs of a run never
+/// stopped, byte for byte; a checkpoint of another scene is refused by name.
+#[test]
+fn a_run_killed_at_any_moment_resumes_from_its_checkpoint_bit_identical() {
+    use std::process::Command;
+    use std::time::{Duration, Instant, SystemTime};
+    let wetdem = env!("CARGO_BIN_EXE_wetdem");
+    let work = tempfile::tempdir().unwrap();
+    let text = BUILTIN
+        .replace("scale = 0.1", "scale = 0.05")
+        .replace("duration = 1.2", "duration = 0.5")
+        .replace("dump_interval = 0.05", "dump_interval = 0.02");
+    let scene = work.path().join("scene.toml");
+    std::fs::write(&scene, &text).unwrap();
+    let screen = |out: &str, extra: &[&str]| {
+        let mut c = Command::new(wetdem);
+        c.arg("screen")
+            .arg(&scene)
+            .arg("--out")
+            .arg(work.path().join(out));
+        c.args(extra);
+        c
+    };
+    let whole = screen("whole", &["--threads", "1", "--checkpoint-every", "0"])
+        .output()
+        .unwrap();
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+
+    let stopped = work.path().join("stopped");
+    let mut child = screen("stopped", &["--threads", "2", "--checkpoint-every", "0.1"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(300);
+    while !stopped.join("checkpoint.bin").exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before its first checkpoint"
+        );
+        assert!(Instant::now() < deadline);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let jitter = SystemTime::now()
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos()
+        % 400;
+    std::thread::sleep(Duration::from_millis(jitter as u64));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before it was killed"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !stopped.join("summary.json").exists(),
+        "killed before its end"
+    );
+
+    // The scene changed under the checkpoint: refused, and the checkpoint kept.
+    let other = work.path().join("other.toml");
+    std::fs::write(&other, text.replace("duration = 0.5", "duration = 0.6")).unwrap();
+    let refused = Command::new(wetdem)
+        .args([
+            "screen",
+            other.to_str().unwrap(),
+            "--resume",
+            "--out",
+            stopped.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        message.contains("checkpoint.bin") && message.contains("another scene"),
+        "{message}"
+    );
+    assert!(stopped.join("checkpoint.bin").exists());
+
+    let resumed = screen("stopped", &["--threads", "1", "--resume"])
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&resumed.stderr);
+    assert!(resumed.status.success(), "{log}");
+    assert!(log.contains("resuming at t ="), "{log}");
+    assert!(
+        !stopped.join("checkpoint.bin").exists(),
+        "a finished run removes its checkpoint"
+    );
+    let (a, b) = (outputs_of(&work.path().join("whole")), outputs_of(&stopped));
+    assert!(a.len() > 25);
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs after the resume");
+    }
+    assert_eq!(a.len(), b.len());
 }

@@ -10,7 +10,7 @@ use wetdem::dem::contact::RollingModel;
 use wetdem::dem::engine::{Engine, Particles, Settings};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::scene::{Scene, BUILTIN};
-use wetdem::dem::screening::{run, Options, Progress};
+use wetdem::dem::screening::{run, Options};
 use wetdem::dem::wall::{Shape, Walls};
 use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
 use wetdem::dem::Vec3;
@@ -204,7 +204,7 @@ fn liquid_is_conserved_over_a_moist_screening_run() {
         &Options {
             out: None,
             threads: 2,
-            progress: Progress::Quiet,
+            ..Options::default()
         },
     )
     .unwrap();

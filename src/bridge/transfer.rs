@@ -24,7 +24,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum TransferPartner {
     Sphere,
     LargeWall,
@@ -32,7 +32,7 @@ pub enum TransferPartner {
 }
 
 /// What a transfer ratio depends on besides V*.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TransferShape {
     pub partner: TransferPartner,
     /// r_j / r_i for a sphere, r_wire / r_i for a wire; ignored for a large wall.

@@ -36,6 +36,13 @@ pub struct Args {
     /// MPI ranks of a LIGGGHTS run.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
     np: u32,
+    /// Resume from OUT's checkpoint (a native run stopped before its end), bit-identical to a
+    /// run that was never stopped; without a checkpoint, start from the beginning.
+    #[arg(long)]
+    resume: bool,
+    /// Seconds of run time between two checkpoints of a native run (0: none).
+    #[arg(long, default_value_t = 600.0, value_name = "SECONDS", value_parser = non_negative)]
+    checkpoint_every: f64,
     /// Write the scene's LIGGGHTS case (in.screen, STL meshes, start.data) into DIR and stop.
     #[arg(long, value_name = "DIR")]
     write_case: Option<PathBuf>,
@@ -62,6 +69,9 @@ pub fn run(args: Args) -> CliResult {
         return Ok(());
     }
     if args.engine == Engine::Liggghts {
+        if args.resume {
+            return Err("--resume is for the native engine".into());
+        }
         return run_liggghts(&scene, &args.out, args.np as usize);
     }
     if args.np != 1 {
@@ -76,6 +86,10 @@ pub fn run(args: Args) -> CliResult {
         out: Some(args.out.clone()),
         threads: args.threads as usize,
         progress: Progress::auto(),
+        checkpoint_every: (args.checkpoint_every > 0.0)
+            .then(|| std::time::Duration::from_secs_f64(args.checkpoint_every)),
+        resume: args.resume,
+        label: "screen".into(),
     };
     let outcome = run_scene(&scene, &opts)?;
     let last = outcome.samples.last().expect("a run has samples");
@@ -136,4 +150,12 @@ fn run_liggghts(scene: &Scene, out: &Path, ranks: usize) -> CliResult {
         out.display()
     );
     Ok(())
+}
+
+/// A number of seconds, zero or more.
+pub(super) fn non_negative(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{text}` is not a number of seconds (0 or more)")),
+    }
 }

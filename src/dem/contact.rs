@@ -104,7 +104,7 @@ pub fn contact_time(kn: f64, gamma_n: f64, meff: f64) -> f64 {
 }
 
 /// Per-contact state kept between steps (LIGGGHTS's contact history).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct History {
     /// Accumulated tangential displacement.
     pub shear: Vec3,

@@ -28,7 +28,7 @@ use std::time::{Duration, Instant};
 const CHEAP_CHUNK: usize = 4096;
 
 /// Particle state, one entry per particle (structure of arrays).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Stable id (1-based, as LIGGGHTS tags).
     pub id: Vec<u32>,
@@ -80,7 +80,7 @@ impl Particles {
 }
 
 /// A particle that reached the collecting bin and left the simulation.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Collected {
     pub id: u32,
     pub kind: u16,
@@ -144,7 +144,7 @@ pub struct Settings {
 
 /// Where the engine's time went, by phase of the step (what LIGGGHTS prints after a run as its
 /// timing breakdown).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Timings {
     /// Both half-steps of velocity Verlet and the rebuild test.
     pub integrate: Duration,
@@ -169,6 +169,25 @@ impl Timings {
             ("liquid and collection", self.liquid.as_secs_f64()),
         ]
     }
+}
+
+/// Everything of a run that changes over time and is not derived from the rest: what a
+/// checkpoint holds. The neighbour lists are not in it: a resumed engine builds them anew, and
+/// since they list every pair that can interact before the next build, forces do not depend on
+/// when they were built.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct State {
+    step: u64,
+    time: f64,
+    particles: Particles,
+    collected: Vec<Collected>,
+    rebuilds: u64,
+    timings: Timings,
+    /// Contact histories of touching pairs, by id.
+    contacts: Vec<((u32, u32), History)>,
+    /// Each particle's wall-contact histories, by element.
+    wall_contacts: Vec<Vec<(u32, History)>>,
+    wet: Option<super::wet::WetState>,
 }
 
 pub struct Engine {
@@ -338,6 +357,46 @@ impl Engine {
         self.collect(events);
         self.timings.liquid += started.elapsed() - (self.timings.neighbours - rebuilding);
         Ok(())
+    }
+
+    /// The engine's state between two steps.
+    pub fn state(&self) -> State {
+        State {
+            step: self.step,
+            time: self.time,
+            particles: self.particles.clone(),
+            collected: self.collected.clone(),
+            rebuilds: self.rebuilds,
+            timings: self.timings,
+            contacts: self.pairs.carried(&self.particles.id).0,
+            wall_contacts: self.books.iter().map(|b| b.previous.clone()).collect(),
+            wet: self.wet.as_ref().map(Wet::state),
+        }
+    }
+
+    /// Takes up `state`, saved from an engine of the same scene: the steps that follow are those
+    /// the saved engine would have taken.
+    pub fn restore(&mut self, state: State) {
+        self.step = state.step;
+        self.time = state.time;
+        self.particles = state.particles;
+        self.collected = state.collected;
+        self.rebuilds = state.rebuilds;
+        self.timings = state.timings;
+        self.books = state
+            .wall_contacts
+            .into_iter()
+            .map(|previous| Book {
+                previous,
+                current: Vec::new(),
+            })
+            .collect();
+        if let (Some(wet), Some(saved)) = (self.wet.as_mut(), state.wet) {
+            wet.restore(saved);
+        }
+        self.deepest = Deepest::default();
+        self.reindex();
+        self.rebuild_carrying(Carried(state.contacts));
     }
 
     /// Changes the number of worker threads (results do not depend on it).

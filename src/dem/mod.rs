@@ -5,6 +5,7 @@
 //! `rolling_friction cdt|epsd2`, `nve/sphere`), so that runs of the two engines can be compared;
 //! walls are triangle meshes or exact shapes (cylindrical wires, tubes, discs).
 
+pub mod checkpoint;
 pub mod contact;
 pub mod dump;
 pub mod engine;

@@ -32,7 +32,7 @@ impl PairLoad {
 
 /// Contact histories of touching pairs keyed by the particles' ids (smaller first), sorted: what
 /// carries over from one list to the next, since indices change when particles leave.
-pub(super) struct Carried(Vec<((u32, u32), History)>);
+pub(super) struct Carried(pub Vec<((u32, u32), History)>);
 
 /// The ids of a pair, smaller first.
 fn id_key(a: u32, b: u32) -> (u32, u32) {

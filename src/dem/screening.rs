@@ -1,6 +1,7 @@
 //! A screening run of a scene on the native engine: the time loop with progress, dumps, the
 //! fraction retained over time (total and per class) and the summary, all written atomically.
 
+use super::checkpoint::{self, CheckpointError};
 use super::dump::{write_dump, write_particles_vtk, write_walls_vtk};
 use super::engine::{Engine, EngineError, Timings};
 use super::scene::Scene;
@@ -13,6 +14,7 @@ use crate::post::analysis::{
 };
 use crate::post::report;
 use crate::post::snapshot::{Snapshot, Table};
+use serde::{Deserialize, Serialize};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -47,12 +49,33 @@ pub struct Options {
     pub out: Option<PathBuf>,
     pub threads: usize,
     pub progress: Progress,
+    /// Writes a checkpoint into the output directory this often (run time).
+    pub checkpoint_every: Option<Duration>,
+    /// Resumes from the output directory's checkpoint, if it has one.
+    pub resume: bool,
+    /// Names the run in progress lines (a campaign's case and seed).
+    pub label: String,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            out: None,
+            threads: 1,
+            progress: Progress::Quiet,
+            checkpoint_every: None,
+            resume: false,
+            label: "screen".into(),
+        }
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error(transparent)]
     Engine(#[from] EngineError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
     #[error("{0}")]
     Io(#[from] std::io::Error),
     #[error(transparent)]
@@ -173,7 +196,7 @@ fn record(engine: &Engine, settings: &Settings, post: &mut PostRun) -> Result<()
 }
 
 /// Where the liquid is at one time.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LiquidSample {
     pub time: f64,
     /// On particles still in the apparatus.
@@ -239,181 +262,132 @@ fn liquid_sample(engine: &Engine) -> Option<LiquidSample> {
     })
 }
 
-/// Runs `scene` to its duration.
+/// What a run has recorded so far beside the engine's state: a checkpoint holds both.
+#[derive(Default, Serialize, Deserialize)]
+struct Record {
+    post: PostRun,
+    liquid: Vec<LiquidSample>,
+    ledger_drift: f64,
+    particle_steps: u64,
+    files: Vec<PathBuf>,
+    /// Run time of the sittings before this one [s].
+    earlier_seconds: f64,
+    output_seconds: f64,
+}
+
+impl Record {
+    /// Samples the fraction retained and the liquid now.
+    fn sample(&mut self, engine: &Engine, settings: &Settings) -> Result<(), RunError> {
+        record(engine, settings, &mut self.post)?;
+        if let Some(l) = liquid_sample(engine) {
+            let initial = self.liquid.first().map_or(l.total(), LiquidSample::total);
+            self.ledger_drift = self.ledger_drift.max((l.total() - initial).abs() / initial);
+            self.liquid.push(l);
+        }
+        Ok(())
+    }
+}
+
+/// Runs `scene` to its duration, from the output directory's checkpoint when resuming.
 pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     let started = Instant::now();
     let mut engine = scene.engine(opts.threads)?;
     let s = &scene.file;
-    let classes: Vec<String> = s.particles.class.iter().map(|c| c.name.clone()).collect();
     let settings = post_settings(scene);
-    let mut post = PostRun::default();
     let dt = engine.settings.dt;
     let total_steps = (s.run.duration / dt).ceil() as u64;
     let sample_every = ((s.output.sample_interval / dt).round() as u64).max(1);
     let dump_every = (s.output.dump_interval > 0.0)
         .then(|| ((s.output.dump_interval / dt).round() as u64).max(1));
-    let geometry = &s.apparatus.geometry;
     let bounds = dump_bounds(&engine);
-    let mut files = Vec::new();
-    if let Some(out) = &opts.out {
-        std::fs::create_dir_all(out)?;
-        write_atomic(&out.join("scene.toml"), |w| {
-            w.write_all(scene.source.as_bytes())
-        })?;
-        files.push(out.join("scene.toml"));
-        files.extend(geometry.write_stl(&out.join("stl"))?);
-    }
-    let write_snapshot = |engine: &Engine, files: &mut Vec<PathBuf>| -> std::io::Result<()> {
-        let Some(out) = &opts.out else { return Ok(()) };
-        let dump = out
-            .join("dump")
-            .join(format!("particles_{}.liggghts", engine.step));
-        write_dump(
-            &dump,
-            engine.step,
-            bounds,
-            &engine.particles,
-            engine.particle_liquid(),
-        )?;
-        files.push(dump);
-        if s.output.vtk {
-            let vtk = out
-                .join("vtk")
-                .join(format!("particles_{}.vtk", engine.step));
-            write_particles_vtk(
-                &vtk,
-                engine.time,
-                &engine.particles,
-                engine.particle_liquid(),
-            )?;
-            let walls = out.join("vtk").join(format!("walls_{}.vtk", engine.step));
-            let wall_liquid: Vec<f64> = (0..engine.walls.walls.len())
-                .map(|w| {
-                    engine
-                        .wet
-                        .as_ref()
-                        .map_or(0.0, |wet| wet.liquid.wall_liquid(w as u32))
-                })
-                .collect();
-            write_walls_vtk(
-                &walls,
-                engine.time,
-                &engine.walls,
-                &wall_liquid,
-                geometry.wire_facets,
-                48,
-            )?;
-            files.push(vtk);
-            files.push(walls);
-        }
-        Ok(())
-    };
-
-    let bar = match opts.progress {
-        Progress::Bar => {
-            let bar = indicatif::ProgressBar::new(total_steps);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps ({per_sec}, {eta} left) {msg}",
-                )
-                .expect("the template is valid"),
-            );
-            Some(bar)
-        }
+    let checkpoint_file = opts.out.as_ref().map(|out| out.join(checkpoint::FILE));
+    let resumed = match (&checkpoint_file, opts.resume) {
+        (Some(file), true) => checkpoint::load::<Record>(file, &scene.source)?,
         _ => None,
     };
-    record(&engine, &settings, &mut post)?;
-    let mut liquid: Vec<LiquidSample> = liquid_sample(&engine).into_iter().collect();
-    let liquid_initial = liquid.first().map_or(0.0, LiquidSample::total);
-    let mut ledger_drift: f64 = 0.0;
-    write_snapshot(&engine, &mut files)?;
-    let mut particle_steps = 0u64;
-    let mut output = Duration::ZERO;
-    let mut next_line = 1;
-    let mut last_line = Instant::now();
-    let mut warned_fit_range = false;
+    let mut rec = match resumed {
+        Some((state, rec)) => {
+            engine.restore(state);
+            if opts.progress != Progress::Quiet {
+                eprintln!(
+                    "{}: resuming at t = {:.4} s (step {})",
+                    opts.label, engine.time, engine.step
+                );
+            }
+            rec
+        }
+        None => {
+            let mut rec = Record::default();
+            if let Some(out) = &opts.out {
+                std::fs::create_dir_all(out)?;
+                write_atomic(&out.join("scene.toml"), |w| {
+                    w.write_all(scene.source.as_bytes())
+                })?;
+                rec.files.push(out.join("scene.toml"));
+                rec.files
+                    .extend(s.apparatus.geometry.write_stl(&out.join("stl"))?);
+            }
+            rec.sample(&engine, &settings)?;
+            write_snapshot(scene, opts, bounds, &engine, &mut rec.files)?;
+            rec
+        }
+    };
+    let earlier = rec.earlier_seconds;
+    let mut progress = Reporter::new(opts, total_steps, &engine);
+    let mut last_checkpoint = Instant::now();
     // The whole loop runs on the engine's pool: one hand-over, not one per step.
     engine.on_pool(|engine| -> Result<(), RunError> {
         while engine.step < total_steps {
-            particle_steps += engine.particles.len() as u64;
+            rec.particle_steps += engine.particles.len() as u64;
             engine.advance()?;
             let writing = Instant::now();
             if engine.step % sample_every == 0 || engine.step == total_steps {
-                record(engine, &settings, &mut post)?;
-                if let Some(l) = liquid_sample(engine) {
-                    ledger_drift =
-                        ledger_drift.max((l.total() - liquid_initial).abs() / liquid_initial);
-                    liquid.push(l);
-                }
+                rec.sample(engine, &settings)?;
             }
             if dump_every.is_some_and(|n| engine.step % n == 0) || engine.step == total_steps {
-                write_snapshot(engine, &mut files)?;
+                write_snapshot(scene, opts, bounds, engine, &mut rec.files)?;
             }
-            output += writing.elapsed();
-            if !warned_fit_range && engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range) {
-                warned_fit_range = true;
-                let warning = "screen: warning: a bridge formed outside its capillary law's fit range (the law still gives finite values)";
-                match &bar {
-                    Some(bar) => bar.println(warning),
-                    None if opts.progress != Progress::Quiet => eprintln!("{warning}"),
-                    None => {}
+            if let (Some(file), Some(every)) = (&checkpoint_file, opts.checkpoint_every) {
+                if last_checkpoint.elapsed() >= every && engine.step < total_steps {
+                    rec.earlier_seconds = earlier + started.elapsed().as_secs_f64();
+                    checkpoint::save(file, &scene.source, engine, &rec)?;
+                    last_checkpoint = Instant::now();
                 }
             }
-            if let Some(bar) = &bar {
-                if engine.step % 200 == 0 {
-                    let y = retained_now(&post, &settings);
-                    bar.set_position(engine.step);
-                    bar.set_message(format!("t = {:.3} s, retained {:.3}", engine.time, y));
-                }
-            } else if opts.progress == Progress::Lines
-                && (engine.step * 20 >= next_line * total_steps
-                    || last_line.elapsed().as_secs() >= LINE_EVERY_S)
-            {
-                let y = retained_now(&post, &settings);
-                if engine.step * 20 >= next_line * total_steps {
-                    next_line += 1;
-                }
-                last_line = Instant::now();
-                let rate = particle_steps as f64 / started.elapsed().as_secs_f64();
-                eprintln!(
-                    "screen: {:>3.0} % t = {:.3} s, {} particles, retained {:.4}, {:.3e} particle-steps/s",
-                    100.0 * engine.step as f64 / total_steps as f64,
-                    engine.time,
-                    engine.particles.len(),
-                    y,
-                    rate
-                );
-            }
+            rec.output_seconds += writing.elapsed().as_secs_f64();
+            progress.show(
+                engine,
+                &rec,
+                &settings,
+                earlier + started.elapsed().as_secs_f64(),
+            );
         }
         Ok(())
     })?;
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
-    let wall_seconds = started.elapsed().as_secs_f64();
+    progress.finish();
+    let wall_seconds = earlier + started.elapsed().as_secs_f64();
     let p = &engine.particles;
     let mut final_positions: Vec<(u32, Vec3)> = (0..p.len()).map(|i| (p.id[i], p.x[i])).collect();
     final_positions.sort_by_key(|(id, _)| *id);
-    let samples = samples_of(&post, &settings);
     let mut outcome = Outcome {
         title: s.title.clone().unwrap_or_default(),
         steps: engine.step,
         dt,
         particles: engine.particles.len() + engine.collected.len(),
-        classes,
-        samples,
-        liquid,
-        ledger_drift,
-        particle_steps,
+        classes: s.particles.class.iter().map(|c| c.name.clone()).collect(),
+        samples: samples_of(&rec.post, &settings),
+        liquid: rec.liquid,
+        ledger_drift: rec.ledger_drift,
+        particle_steps: rec.particle_steps,
         wall_seconds,
         timings: engine.timings,
-        output_seconds: output.as_secs_f64(),
+        output_seconds: rec.output_seconds,
         neighbour_builds: engine.rebuilds,
         final_positions,
-        files,
+        files: rec.files,
     };
     if let Some(out) = &opts.out {
-        report::write(out, &settings, &post)?;
+        report::write(out, &settings, &rec.post)?;
         write_results(out, &outcome, &engine)?;
         outcome.files.extend(
             report::FILES
@@ -428,7 +402,159 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
                 .extend(["liquid_groups.csv", "liquid_groups.png"].map(|f| out.join(f)));
         }
     }
+    if let Some(file) = &checkpoint_file {
+        match std::fs::remove_file(file) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e.into()),
+            _ => {}
+        }
+    }
     Ok(outcome)
+}
+
+/// Writes the particles (and with VTK output, the walls) at the engine's step.
+fn write_snapshot(
+    scene: &Scene,
+    opts: &Options,
+    bounds: (Vec3, Vec3),
+    engine: &Engine,
+    files: &mut Vec<PathBuf>,
+) -> std::io::Result<()> {
+    let Some(out) = &opts.out else { return Ok(()) };
+    let dump = out
+        .join("dump")
+        .join(format!("particles_{}.liggghts", engine.step));
+    write_dump(
+        &dump,
+        engine.step,
+        bounds,
+        &engine.particles,
+        engine.particle_liquid(),
+    )?;
+    files.push(dump);
+    if scene.file.output.vtk {
+        let vtk = out
+            .join("vtk")
+            .join(format!("particles_{}.vtk", engine.step));
+        write_particles_vtk(
+            &vtk,
+            engine.time,
+            &engine.particles,
+            engine.particle_liquid(),
+        )?;
+        let walls = out.join("vtk").join(format!("walls_{}.vtk", engine.step));
+        let wall_liquid: Vec<f64> = (0..engine.walls.walls.len())
+            .map(|w| {
+                engine
+                    .wet
+                    .as_ref()
+                    .map_or(0.0, |wet| wet.liquid.wall_liquid(w as u32))
+            })
+            .collect();
+        write_walls_vtk(
+            &walls,
+            engine.time,
+            &engine.walls,
+            &wall_liquid,
+            scene.file.apparatus.geometry.wire_facets,
+            48,
+        )?;
+        files.push(vtk);
+        files.push(walls);
+    }
+    Ok(())
+}
+
+/// The run's progress as a bar or as plain lines, with the simulated time, the fraction
+/// retained and the time left.
+struct Reporter {
+    mode: Progress,
+    label: String,
+    bar: Option<indicatif::ProgressBar>,
+    total_steps: u64,
+    /// The first step and the start of this sitting, for the time left.
+    first_step: u64,
+    started: Instant,
+    next_line: u64,
+    last_line: Instant,
+    warned_fit_range: bool,
+}
+
+impl Reporter {
+    fn new(opts: &Options, total_steps: u64, engine: &Engine) -> Reporter {
+        let bar = (opts.progress == Progress::Bar).then(|| {
+            let bar = indicatif::ProgressBar::new(total_steps);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{prefix} {spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps ({per_sec}, {eta} left) {msg}",
+                )
+                .expect("the template is valid"),
+            );
+            bar.set_prefix(opts.label.clone());
+            bar.set_position(engine.step);
+            bar.reset_eta();
+            bar
+        });
+        Reporter {
+            mode: opts.progress,
+            label: opts.label.clone(),
+            bar,
+            total_steps,
+            first_step: engine.step,
+            started: Instant::now(),
+            next_line: engine.step * 20 / total_steps.max(1) + 1,
+            last_line: Instant::now(),
+            // A resumed run warned in its first sitting.
+            warned_fit_range: engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range),
+        }
+    }
+
+    /// `seconds`: the run time so far, earlier sittings included.
+    fn show(&mut self, engine: &Engine, rec: &Record, settings: &Settings, seconds: f64) {
+        if !self.warned_fit_range && engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range) {
+            self.warned_fit_range = true;
+            let warning = format!("{}: warning: a bridge formed outside its capillary law's fit range (the law still gives finite values)", self.label);
+            match &self.bar {
+                Some(bar) => bar.println(warning),
+                None if self.mode != Progress::Quiet => eprintln!("{warning}"),
+                None => {}
+            }
+        }
+        let total = self.total_steps;
+        if let Some(bar) = &self.bar {
+            if engine.step.is_multiple_of(200) {
+                let y = retained_now(&rec.post, settings);
+                bar.set_position(engine.step);
+                bar.set_message(format!("t = {:.3} s, retained {:.3}", engine.time, y));
+            }
+        } else if self.mode == Progress::Lines
+            && (engine.step * 20 >= self.next_line * total
+                || self.last_line.elapsed().as_secs() >= LINE_EVERY_S)
+        {
+            if engine.step * 20 >= self.next_line * total {
+                self.next_line += 1;
+            }
+            self.last_line = Instant::now();
+            let sitting = self.started.elapsed().as_secs_f64();
+            let left = sitting * (total - engine.step) as f64
+                / (engine.step - self.first_step).max(1) as f64;
+            eprintln!(
+                "{}: {:>3.0} % t = {:.3} s, {} particles, retained {:.4}, {:.3e} particle-steps/s, {:.0} s left",
+                self.label,
+                100.0 * engine.step as f64 / total as f64,
+                engine.time,
+                engine.particles.len(),
+                retained_now(&rec.post, settings),
+                rec.particle_steps as f64 / seconds,
+                left
+            );
+        }
+    }
+
+    fn finish(self) {
+        if let Some(bar) = self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// The fraction retained of the last record (the progress lines show it).

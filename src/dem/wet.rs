@@ -29,6 +29,15 @@ pub struct Wet {
     pub formation_reach: f64,
 }
 
+/// What of [`Wet`] changes over a run (the rest comes from the scene).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct WetState {
+    liquid: Liquid,
+    particle_liquid: Vec<f64>,
+    transfer_faults: usize,
+    out_of_fit_range: bool,
+}
+
 /// Parses the scene's model names (as `crate::bridge` spells them).
 #[allow(clippy::too_many_arguments)]
 pub fn laws_from_names(
@@ -90,6 +99,22 @@ pub fn uniform_film(radii: &[f64], total: f64) -> f64 {
 }
 
 impl Wet {
+    pub fn state(&self) -> WetState {
+        WetState {
+            liquid: self.liquid.clone(),
+            particle_liquid: self.particle_liquid.clone(),
+            transfer_faults: self.transfer_faults,
+            out_of_fit_range: self.out_of_fit_range,
+        }
+    }
+
+    pub fn restore(&mut self, state: WetState) {
+        self.liquid = state.liquid;
+        self.particle_liquid = state.particle_liquid;
+        self.transfer_faults = state.transfer_faults;
+        self.out_of_fit_range = state.out_of_fit_range;
+    }
+
     /// Upper bound of the distance beyond touching at which any bridge of this run can act or
     /// form, given the particles' current liquid, recomputed at every neighbour-list build. A
     /// new bridge takes at most half of each partner's liquid (the spherical caps facing each

@@ -71,7 +71,7 @@ pub use store::{
 };
 
 /// The liquid held by one wall (mesh), spread over its area.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WallLiquid {
     pub area: f64,
     pub liquid: f64,
@@ -90,7 +90,7 @@ impl WallLiquid {
 
 /// Everything liquid outside the particles: bridges, walls, and what left with removed
 /// particles.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Liquid {
     pub bridges: BridgeStore,
     walls: Vec<WallLiquid>,

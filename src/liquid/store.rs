@@ -15,7 +15,9 @@ pub type WallId = u32;
 
 /// Who a bridge connects. Particle pairs are stored with the smaller tag first, so both
 /// orders of presenting a pair reach the same bridge.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub enum BridgeKey {
     Particles(Tag, Tag),
     Wall(Tag, WallId),
@@ -50,7 +52,7 @@ impl BridgeKey {
 }
 
 /// One live bridge.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bridge {
     pub volume: f64,
     /// The wall element the bridge currently sits on (0 for particle pairs); it follows the
@@ -170,6 +172,25 @@ pub struct BridgeStore {
     in_key_order: BTreeMap<BridgeKey, (BridgeLiquid, u32)>,
     /// Counts insertions and removals, so that callers can tell an unchanged store cheaply.
     generation: u64,
+}
+
+/// A store travels as its bridges in key order: places and indices are rebuilt on arrival, and
+/// nothing computed from the store depends on them.
+impl serde::Serialize for BridgeStore {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.sorted())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for BridgeStore {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let bridges = Vec::<(BridgeKey, Bridge)>::deserialize(deserializer)?;
+        let mut store = BridgeStore::default();
+        for (key, bridge) in bridges {
+            store.insert(key, bridge);
+        }
+        Ok(store)
+    }
 }
 
 impl BridgeStore {

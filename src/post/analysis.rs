@@ -9,7 +9,7 @@
 use super::error::{Location, ReadError};
 use super::snapshot::{Snapshot, Table};
 use super::source::{self, DumpFile};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -68,7 +68,7 @@ pub struct Settings {
 }
 
 /// Mass and liquid of a set of particles.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Part {
     pub count: u64,
     pub solid: f64,
@@ -87,14 +87,14 @@ impl Part {
 }
 
 /// Above the bin (retained) and in it (passed).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Split {
     pub retained: Part,
     pub passed: Part,
 }
 
 /// One particle snapshot reduced to what the analyses need.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Tally {
     pub step: u64,
     pub classes: BTreeMap<ClassKey, Split>,
@@ -102,7 +102,7 @@ pub struct Tally {
 }
 
 /// Orders classes by type number or by radius.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub enum ClassKey {
     All,
     Type(i64),
@@ -250,7 +250,7 @@ pub fn wall_sum(file: &Path, snapshot: &Snapshot, array: &str) -> Result<f64, Re
 }
 
 /// A whole run, reduced.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Run {
     /// Particle tallies by step.
     pub tallies: Vec<Tally>,
