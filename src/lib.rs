@@ -6,6 +6,7 @@
 
 pub mod apparatus;
 pub mod bridge;
+pub mod campaign;
 pub mod dem;
 pub mod ffi;
 mod hashing;

@@ -263,3 +263,59 @@ fn a_run_killed_at_any_moment_resumes_from_its_checkpoint_bit_identical() {
     }
     assert_eq!(a.len(), b.len());
 }
+
+/// `liquid.csv` (the post-processor's, both engines) is in kg throughout: its walls are the
+/// native ledger's wall volumes times the liquid density, its particles the ledger's particles
+/// (which hold their bridges' shares as if they ruptured).
+#[test]
+fn the_liquid_table_gives_particles_and_walls_in_one_unit() {
+    let scene = small_scene(5.0, true);
+    let density = scene.file.liquid.as_ref().unwrap().density;
+    let dir = tempfile::tempdir().unwrap();
+    let opts = Options {
+        out: Some(dir.path().to_path_buf()),
+        ..Options::default()
+    };
+    let outcome = run(&scene, &opts).unwrap();
+    let table = |name: &str| -> (Vec<String>, Vec<f64>) {
+        let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().split(',').map(String::from).collect();
+        let last = lines
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        (header, last)
+    };
+    let (post_header, post) = table("liquid.csv");
+    let (native_header, native) = table("liquid_groups.csv");
+    let (mut walls_compared, mut wet_walls) = (0, 0);
+    for (k, name) in post_header.iter().enumerate() {
+        let Some(wall) = name.strip_prefix("wall ") else {
+            continue;
+        };
+        let at = native_header
+            .iter()
+            .position(|h| *h == format!("wall_{wall}"))
+            .unwrap();
+        let expected = native[at] * density;
+        assert!(
+            (post[k] - expected).abs() <= 1e-12 * expected.abs().max(1e-12),
+            "{name}: {} vs {expected}",
+            post[k]
+        );
+        walls_compared += 1;
+        wet_walls += (expected > 0.0) as usize;
+    }
+    assert!(walls_compared >= 5 && wet_walls >= 1, "{wet_walls} wet walls");
+    let last = outcome.liquid.last().unwrap();
+    let on_particles = post[2] + post[3];
+    let bridges_as_ruptured = last.particles + last.bridges;
+    assert!(on_particles <= bridges_as_ruptured * density * (1.0 + 1e-12));
+    assert!(
+        on_particles >= last.particles * density,
+        "the particles' own liquid at least"
+    );
+}

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 mod bench;
 mod bridge;
+mod campaign;
 mod compare;
 mod liggghts;
 mod post;
@@ -29,6 +30,8 @@ struct Cli {
 enum Command {
     /// A moist batch screening run (the main job); the default scene is built in.
     Screen(screen::Args),
+    /// Table 4's cases by seeds, resumable, with one summary row per run.
+    Campaign(campaign::Args),
     /// Run a LIGGGHTS input script with the liquid-bridge fix available.
     Liggghts(liggghts::Args),
     /// Fraction retained, liquid distribution and plots from dumps.
@@ -47,6 +50,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Screen(a) => screen::run(a),
+        Command::Campaign(a) => campaign::run(a),
         Command::Liggghts(a) => liggghts::run(a),
         Command::Post(a) => post::run(a),
         Command::Compare(a) => compare::run(a),

@@ -106,7 +106,7 @@ pub fn run(args: Args) -> CliResult {
 
 /// Writes the case into OUT/case, runs it there in LIGGGHTS and post-processes its dumps into OUT,
 /// in the same files a native run writes.
-fn run_liggghts(scene: &Scene, out: &Path, ranks: usize) -> CliResult {
+pub(super) fn run_liggghts(scene: &Scene, out: &Path, ranks: usize) -> CliResult {
     if !wetdem::liggghts::AVAILABLE {
         return Err(wetdem::liggghts::INSTALL_HINT.into());
     }

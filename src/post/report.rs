@@ -3,7 +3,8 @@
 //! - `fraction_retained.csv`: `time, step, Y`, then `Y <class>` per size class and `Y undersize`;
 //! - `counts.csv`: per step and class, the number of particles retained and passed;
 //! - `liquid.csv`: per step, the liquid on particles above the bin (coarse on the screen), on
-//!   particles in the bin (fines passed), and on each wall of the mesh dumps;
+//!   particles in the bin (fines passed), and on each wall of the mesh dumps; in kg when the
+//!   settings give a liquid density (the dumps' volumes times it), else in the dumps' unit;
 //! - `fraction_retained.png`, `liquid.png`;
 //! - `summary.json`: the settings, the classes with their initial mass and final Y, t50, t90,
 //!   final Y. [`crate::post::compare`] reads the CSV and this file back.
@@ -113,6 +114,8 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
         "particles in bin".to_string(),
     ];
     header.extend(run.walls.keys().map(|w| format!("wall {w}")));
+    // Particles' liquid is already a mass when a density is given (the tallies convert it).
+    let wall_factor = settings.liquid.density.unwrap_or(1.0);
     let liquid_of = |t: &super::analysis::Tally| {
         let above: f64 = t.classes.values().map(|s| s.retained.liquid).sum();
         let below: f64 = t.classes.values().map(|s| s.passed.liquid).sum();
@@ -126,11 +129,10 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
             number(above),
             number(below),
         ];
-        row.extend(
-            run.walls
-                .values()
-                .map(|w| w.get(&t.step).map_or(String::new(), |v| number(*v))),
-        );
+        row.extend(run.walls.values().map(|w| {
+            w.get(&t.step)
+                .map_or(String::new(), |v| number(v * wall_factor))
+        }));
         row
     });
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
@@ -175,11 +177,11 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
         series.extend(run.walls.iter().map(|(name, w)| {
             Series::line(
                 format!("wall {name}"),
-                w.iter().map(|(s, v)| (time(*s), *v)).collect(),
+                w.iter().map(|(s, v)| (time(*s), v * wall_factor)).collect(),
             )
         }));
         let y_label = if settings.liquid.density.is_some() {
-            "liquid volume"
+            "liquid mass [kg]"
         } else {
             "liquid"
         };

@@ -1,0 +1,278 @@
+//! The Table 4 campaign: which runs it holds (cases by seeds), the scene of each, where its
+//! outputs go, and the campaign's summary, one row per finished run. Running them is the
+//! engines' business ([`crate::dem::screening`], [`crate::liggghts`]); a campaign is resumable
+//! because every run is: a finished run is kept, a stopped one resumes from its checkpoint.
+
+use crate::dem::scene::Scene;
+use crate::output::write_csv;
+use std::path::{Path, PathBuf};
+
+/// Table 4's cases.
+pub const CASES: std::ops::RangeInclusive<usize> = 1..=18;
+
+/// A run's record of its run time, beside its outputs.
+pub const TIMING: &str = "timing.json";
+
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    #[error("--cases: {0}")]
+    Cases(String),
+    #[error("{}: {message}", path.display())]
+    Run { path: PathBuf, message: String },
+    #[error(transparent)]
+    Scene(#[from] crate::dem::scene::SceneError),
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
+
+/// Parses a list of cases such as `1-18`, `2` or `1,2,7` or `1-3,10`.
+pub fn parse_cases(text: &str) -> Result<Vec<usize>, CampaignError> {
+    let number = |s: &str| -> Result<usize, CampaignError> {
+        let n: usize = s
+            .trim()
+            .parse()
+            .map_err(|_| CampaignError::Cases(format!("`{s}` is not a case number (1 to 18)")))?;
+        if CASES.contains(&n) {
+            Ok(n)
+        } else {
+            Err(CampaignError::Cases(format!(
+                "Table 4 has cases 1 to 18, not {n}"
+            )))
+        }
+    };
+    let mut cases = Vec::new();
+    for part in text.split(',') {
+        match part.split_once('-') {
+            Some((a, b)) => {
+                let (a, b) = (number(a)?, number(b)?);
+                if a > b {
+                    return Err(CampaignError::Cases(format!("`{part}` runs backwards")));
+                }
+                cases.extend(a..=b);
+            }
+            None => cases.push(number(part)?),
+        }
+    }
+    cases.sort_unstable();
+    cases.dedup();
+    Ok(cases)
+}
+
+/// What a campaign runs and how.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub cases: Vec<usize>,
+    pub seeds: u64,
+    /// `native` or `liggghts`: each engine's runs have a directory of their own.
+    pub engine: String,
+    /// Screening time after the release of the bed [s].
+    pub duration: f64,
+    /// Fraction of Table 2's charge.
+    pub scale: f64,
+    /// Time between two particle dumps [s].
+    pub dump_interval: f64,
+    pub out: PathBuf,
+}
+
+/// One run of a campaign.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub case: usize,
+    pub seed: u64,
+    pub scene: Scene,
+    pub dir: PathBuf,
+}
+
+impl RunSpec {
+    pub fn is_finished(&self) -> bool {
+        self.dir.join("summary.json").exists() && self.dir.join(TIMING).exists()
+    }
+
+    pub fn label(&self) -> String {
+        format!("case {} seed {}", self.case, self.seed)
+    }
+}
+
+impl Plan {
+    /// Every run, seed by seed (the first seed of every case comes first: an unfinished
+    /// campaign shows every case), each with its scene, checked against what an earlier call
+    /// left in its directory.
+    pub fn runs(&self) -> Result<Vec<RunSpec>, CampaignError> {
+        let mut runs = Vec::new();
+        for seed in 1..=self.seeds {
+            for &case in &self.cases {
+                let dir = self
+                    .out
+                    .join(&self.engine)
+                    .join(format!("case{case:02}-s{seed}"));
+                let scene = self.scene(case, seed)?;
+                let earlier = dir.join("scene.toml");
+                match std::fs::read_to_string(&earlier) {
+                    Ok(text) if text != scene.source => {
+                        return Err(CampaignError::Run {
+                            path: earlier,
+                            message: format!(
+                                "this run was started with another scene than case {case} seed {seed} of this campaign (another --duration, --scale or --dump-interval, or another wetdem): use another --out, or move that run away"
+                            ),
+                        })
+                    }
+                    _ => {}
+                }
+                runs.push(RunSpec {
+                    case,
+                    seed,
+                    scene,
+                    dir,
+                });
+            }
+        }
+        Ok(runs)
+    }
+
+    /// The scene of `case` with this campaign's seed, duration, charge and dumps.
+    fn scene(&self, case: usize, seed: u64) -> Result<Scene, CampaignError> {
+        let mut scene = Scene::case(case).map_err(CampaignError::Cases)?;
+        let f = &mut scene.file;
+        f.run.seed = seed;
+        // Rounded to the nanosecond so that the scene reads as written (0.45, not 0.44999...).
+        f.run.duration = ((f.run.release + self.duration) * 1e9).round() / 1e9;
+        f.particles.scale = self.scale;
+        f.output.dump_interval = self.dump_interval;
+        let text = format!(
+            "# Generated by `wetdem campaign`: Table 4 case {case}, seed {seed}, {} s of screening after the release, {} of the charge.\n{}",
+            self.duration,
+            self.scale,
+            toml::to_string(&scene.file).map_err(|e| CampaignError::Cases(e.to_string()))?
+        );
+        Ok(Scene::parse(
+            &text,
+            &format!("<campaign case {case} seed {seed}>"),
+        )?)
+    }
+
+    /// Writes `summary.csv`: one row per finished run, with the final fraction retained in total
+    /// and per class, t50 and t90 of the undersize after the release, where the liquid is at the
+    /// end in the paper's three groups (Fig. 14, each a fraction of all liquid; bridges split as
+    /// if they ruptured) and the run time.
+    pub fn write_summary(&self, runs: &[RunSpec]) -> Result<PathBuf, CampaignError> {
+        let header = [
+            "case",
+            "seed",
+            "engine",
+            "moisture_percent",
+            "t_end_s",
+            "Y",
+            "Y_small",
+            "Y_near_mesh",
+            "Y_large",
+            "t50_s",
+            "t90_s",
+            "liquid_feed_side_outlet",
+            "liquid_screen_and_coarse",
+            "liquid_fines_and_bin",
+            "run_time_s",
+        ];
+        let mut rows = Vec::new();
+        for run in runs.iter().filter(|r| r.is_finished()) {
+            rows.push(self.row(run)?);
+        }
+        let path = self.out.join(format!("summary-{}.csv", self.engine));
+        write_csv(&path, &header, rows.into_iter())?;
+        Ok(path)
+    }
+
+    fn row(&self, run: &RunSpec) -> Result<Vec<String>, CampaignError> {
+        let read_json = |name: &str| -> Result<serde_json::Value, CampaignError> {
+            let path = run.dir.join(name);
+            let text = std::fs::read_to_string(&path)?;
+            serde_json::from_str(&text).map_err(|e| CampaignError::Run {
+                path,
+                message: e.to_string(),
+            })
+        };
+        let summary = read_json("summary.json")?;
+        let timing = read_json(TIMING)?;
+        let release = run.scene.file.run.release;
+        let number = |v: &serde_json::Value| v.as_f64().map_or(String::new(), |x| format!("{x}"));
+        let after_release = |v: &serde_json::Value| {
+            v.as_f64()
+                .map_or(String::new(), |t| format!("{}", t - release))
+        };
+        let c = &summary["characteristics"];
+        let mut row = vec![
+            run.case.to_string(),
+            run.seed.to_string(),
+            self.engine.clone(),
+            format!("{}", run.scene.moisture_percent()),
+            format!("{}", run.scene.file.run.duration),
+            number(&c["final_y"]),
+        ];
+        let classes = summary["classes"].as_array().cloned().unwrap_or_default();
+        for name in ["small", "near-mesh", "large"] {
+            let y = classes.iter().find(|k| k["label"] == name);
+            row.push(y.map_or(String::new(), |k| number(&k["final_y"])));
+        }
+        row.push(after_release(&c["t50"]));
+        row.push(after_release(&c["t90"]));
+        row.extend(liquid_groups(&run.dir.join("liquid.csv"))?);
+        row.push(number(&timing["run_seconds"]));
+        Ok(row)
+    }
+}
+
+/// The last row of a run's `liquid.csv` in the paper's three groups, as fractions of the
+/// liquid there: feed bin, side walls and outlet; the material on the screen and the screen's
+/// wires; the material in the collecting bin and the bin. Empty for a dry run.
+fn liquid_groups(path: &Path) -> Result<Vec<String>, CampaignError> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(vec![String::new(); 3]);
+    };
+    let broken = |message: String| CampaignError::Run {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let last: Vec<f64> = lines
+        .last()
+        .ok_or_else(|| broken("no rows".into()))?
+        .split(',')
+        .map(|v| v.parse::<f64>().map_err(|e| broken(format!("`{v}`: {e}"))))
+        .collect::<Result<_, _>>()?;
+    let mut groups = [0.0; 3];
+    for (name, value) in header.iter().zip(&last) {
+        let group = match *name {
+            "time" | "step" => continue,
+            "particles above bin" | "wall screen" => 1,
+            "particles in bin" | "wall collecting_bin" => 2,
+            _ => 0,
+        };
+        groups[group] += value;
+    }
+    let total: f64 = groups.iter().sum();
+    if total <= 0.0 {
+        return Ok(vec![String::new(); 3]);
+    }
+    Ok(groups.iter().map(|g| format!("{}", g / total)).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn case_lists_take_ranges_and_lists_and_name_what_is_wrong() {
+        assert_eq!(parse_cases("1-3,10").unwrap(), vec![1, 2, 3, 10]);
+        assert_eq!(parse_cases("2,2,1").unwrap(), vec![1, 2]);
+        assert_eq!(parse_cases("1-18").unwrap().len(), 18);
+        for (bad, says) in [
+            ("19", "not 19"),
+            ("0-2", "not 0"),
+            ("a", "`a`"),
+            ("5-3", "backwards"),
+        ] {
+            let e = parse_cases(bad).unwrap_err().to_string();
+            assert!(e.starts_with("--cases") && e.contains(says), "{e}");
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! `wetdem campaign`: Table 4's cases by seeds, resumable, with one summary row per run.
+
+use super::screen::{non_negative, run_liggghts};
+use super::CliResult;
+use std::io::Write;
+use std::time::{Duration, Instant};
+use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
+use wetdem::dem::screening::{run as run_native, Options, Progress};
+use wetdem::output::write_atomic;
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Engine {
+    Native,
+    Liggghts,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Table 4 cases: a range, a list or both (`1-18`, `2`, `1,2,7`, `1-3,10`).
+    #[arg(long, default_value = "1-18")]
+    cases: String,
+    /// Seeds per case (1 to N, each its own jittered charge).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    seeds: u64,
+    #[arg(long, value_enum, default_value = "native")]
+    engine: Engine,
+    /// Screening time after the release of the bed [s] (the paper: 20 s).
+    #[arg(long, default_value_t = 20.0, value_parser = positive)]
+    duration: f64,
+    /// Fraction of Table 2's charge (1: the paper's 750 g; smaller for trials).
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    scale: f64,
+    /// Seconds of simulated time between two particle dumps.
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    dump_interval: f64,
+    /// Where every run and the summary go; calling again with the same directory resumes.
+    #[arg(long, default_value = "campaign")]
+    out: std::path::PathBuf,
+    /// Worker threads of a native run.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=256))]
+    threads: u32,
+    /// MPI ranks of a LIGGGHTS run.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    np: u32,
+    /// Seconds of run time between two checkpoints of a native run.
+    #[arg(long, default_value_t = 300.0, value_name = "SECONDS", value_parser = non_negative)]
+    checkpoint_every: f64,
+}
+
+fn positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{text}` is not a positive number")),
+    }
+}
+
+pub fn run(args: Args) -> CliResult {
+    let plan = Plan {
+        cases: parse_cases(&args.cases)?,
+        seeds: args.seeds,
+        engine: match args.engine {
+            Engine::Native => "native",
+            Engine::Liggghts => "liggghts",
+        }
+        .into(),
+        duration: args.duration,
+        scale: args.scale,
+        dump_interval: args.dump_interval,
+        out: args.out.clone(),
+    };
+    let runs = plan.runs()?;
+    std::fs::create_dir_all(&plan.out).map_err(|e| format!("{}: {e}", plan.out.display()))?;
+    let finished = runs.iter().filter(|r| r.is_finished()).count();
+    eprintln!(
+        "campaign: {} runs ({} cases x {} seeds, {}), {finished} finished before; outputs in {}",
+        runs.len(),
+        plan.cases.len(),
+        plan.seeds,
+        plan.engine,
+        plan.out.display()
+    );
+    let (mut done_here, mut seconds_here) = (0usize, 0.0);
+    for (k, spec) in runs.iter().enumerate() {
+        if spec.is_finished() {
+            continue;
+        }
+        let left = runs.len() - k;
+        let estimate = (done_here > 0)
+            .then(|| {
+                format!(
+                    ", about {:.0} s left",
+                    seconds_here / done_here as f64 * left as f64
+                )
+            })
+            .unwrap_or_default();
+        eprintln!(
+            "campaign: run {} of {}: {} ({}){estimate}",
+            k + 1,
+            runs.len(),
+            spec.label(),
+            spec.scene.file.title.as_deref().unwrap_or("")
+        );
+        let scene = spec.dir.join("scene.toml");
+        write_atomic(&scene, |w| w.write_all(spec.scene.source.as_bytes()))?;
+        let started = Instant::now();
+        let seconds = match args.engine {
+            Engine::Native => run_one_native(spec, &args)?,
+            Engine::Liggghts => {
+                run_liggghts(&spec.scene, &spec.dir, args.np as usize)?;
+                started.elapsed().as_secs_f64()
+            }
+        };
+        let timing = serde_json::json!({ "run_seconds": seconds });
+        write_atomic(&spec.dir.join(TIMING), |w| {
+            serde_json::to_writer_pretty(&mut *w, &timing)?;
+            Ok(())
+        })?;
+        done_here += 1;
+        seconds_here += started.elapsed().as_secs_f64();
+        plan.write_summary(&runs)?;
+    }
+    let summary = plan.write_summary(&runs)?;
+    eprintln!(
+        "campaign: all {} runs finished; summary in {}",
+        runs.len(),
+        summary.display()
+    );
+    Ok(())
+}
+
+/// One native run, from its checkpoint if an earlier call left one: its run time over all
+/// sittings.
+fn run_one_native(
+    spec: &RunSpec,
+    args: &Args,
+) -> Result<f64, Box<dyn std::error::Error + Send + Sync>> {
+    let opts = Options {
+        out: Some(spec.dir.clone()),
+        threads: args.threads as usize,
+        progress: Progress::auto(),
+        checkpoint_every: (args.checkpoint_every > 0.0)
+            .then(|| Duration::from_secs_f64(args.checkpoint_every)),
+        resume: true,
+        label: spec.label(),
+    };
+    Ok(run_native(&spec.scene, &opts)?.wall_seconds)
+}

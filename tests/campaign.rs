@@ -1,0 +1,178 @@
+//! `wetdem campaign` on a reduced campaign (two cases, a fiftieth of the charge, 0.05 s after
+//! the release): the runs, the summary, the resume after a kill mid-run, and bad input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+const REDUCED: [&str; 8] = [
+    "--cases",
+    "1,2",
+    "--seeds",
+    "1",
+    "--duration",
+    "0.05",
+    "--scale",
+    "0.02",
+];
+
+fn campaign(out: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_wetdem"));
+    c.arg("campaign")
+        .args(REDUCED)
+        .arg("--out")
+        .arg(out)
+        .args(extra);
+    c
+}
+
+fn ok(output: Output) -> String {
+    let log = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(output.status.success(), "{log}");
+    log
+}
+
+/// The summary's rows as maps from column to value.
+fn summary(out: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(out.join("summary-native.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .map(|h| h.to_string())
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
+    let work = tempfile::tempdir().unwrap();
+    let (whole, stopped) = (work.path().join("whole"), work.path().join("stopped"));
+    let log = ok(campaign(&whole, &["--checkpoint-every", "0"])
+        .output()
+        .unwrap());
+    assert!(log.contains("run 2 of 2: case 2 seed 1"), "{log}");
+    let rows = summary(&whole);
+    assert_eq!(rows.len(), 2);
+    for (row, moist) in rows.iter().zip([false, true]) {
+        let y: f64 = row["Y"].parse().unwrap();
+        assert!(y > 0.0 && y <= 1.0, "{row:?}");
+        assert_eq!(
+            row["t_end_s"], "0.4",
+            "0.35 s before the release and 0.05 s after"
+        );
+        let groups: Vec<f64> = [
+            "liquid_feed_side_outlet",
+            "liquid_screen_and_coarse",
+            "liquid_fines_and_bin",
+        ]
+        .iter()
+        .filter_map(|c| row[*c].parse().ok())
+        .collect();
+        if moist {
+            assert_eq!(groups.len(), 3);
+            assert!((groups.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{row:?}");
+        } else {
+            assert!(groups.is_empty(), "a dry case has no liquid: {row:?}");
+        }
+    }
+
+    // Killed in the middle of its second run, then called again: the first run is kept and the
+    // second resumes from its checkpoint.
+    let mut child = campaign(&stopped, &["--checkpoint-every", "0.05", "--threads", "1"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let second = stopped.join("native").join("case02-s1");
+    let deadline = Instant::now() + Duration::from_secs(300);
+    while !second.join("checkpoint.bin").exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the campaign ended before the second run's checkpoint"
+        );
+        assert!(Instant::now() < deadline);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let log = ok(campaign(&stopped, &[]).output().unwrap());
+    assert!(
+        log.contains("1 finished before") && log.contains("resuming at t ="),
+        "{log}"
+    );
+    for case in ["case01-s1", "case02-s1"] {
+        for file in [
+            "fraction_retained.csv",
+            "liquid.csv",
+            "counts.csv",
+            "summary.json",
+        ] {
+            let read =
+                |dir: &Path| std::fs::read(dir.join("native").join(case).join(file)).unwrap();
+            assert!(
+                read(&whole) == read(&stopped),
+                "{case}/{file} differs after the resume"
+            );
+        }
+    }
+    let strip = |rows: Vec<std::collections::BTreeMap<String, String>>| -> Vec<_> {
+        rows.into_iter()
+            .map(|mut r| {
+                r.remove("run_time_s");
+                r
+            })
+            .collect()
+    };
+    assert_eq!(strip(summary(&whole)), strip(summary(&stopped)));
+
+    // Another duration under the same directory: refused by name, nothing of the runs lost.
+    let before = std::fs::read(whole.join("summary-native.csv")).unwrap();
+    let refused = Command::new(env!("CARGO_BIN_EXE_wetdem"))
+        .args([
+            "campaign",
+            "--cases",
+            "1,2",
+            "--seeds",
+            "1",
+            "--duration",
+            "0.06",
+            "--scale",
+            "0.02",
+            "--out",
+        ])
+        .arg(&whole)
+        .output()
+        .unwrap();
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        message.contains("case01-s1/scene.toml") && message.contains("another scene"),
+        "{message}"
+    );
+    assert_eq!(
+        std::fs::read(whole.join("summary-native.csv")).unwrap(),
+        before
+    );
+}
+
+#[test]
+fn an_unknown_case_is_refused_before_anything_is_written() {
+    let work = tempfile::tempdir().unwrap();
+    let out = work.path().join("c");
+    let output = Command::new(env!("CARGO_BIN_EXE_wetdem"))
+        .args(["campaign", "--cases", "1,19", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        message.contains("--cases") && message.contains("19"),
+        "{message}"
+    );
+    assert!(!out.exists());
+}
