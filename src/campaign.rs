@@ -177,7 +177,7 @@ impl Plan {
             rows.push(self.row(run)?);
         }
         let path = self.out.join(format!("summary-{}.csv", self.engine));
-        write_csv(&path, &header, rows.into_iter())?;
+        write_csv(&path, &header, rows)?;
         Ok(path)
     }
 

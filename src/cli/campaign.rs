@@ -85,14 +85,13 @@ pub fn run(args: Args) -> CliResult {
             continue;
         }
         let left = runs.len() - k;
-        let estimate = (done_here > 0)
-            .then(|| {
-                format!(
-                    ", about {:.0} s left",
-                    seconds_here / done_here as f64 * left as f64
-                )
-            })
-            .unwrap_or_default();
+        // Runs differ in cost (wet against dry, fine against coarse): a rough figure.
+        let estimate = if done_here > 0 {
+            let per_run = seconds_here / done_here as f64;
+            format!(", about {:.0} s left", per_run * left as f64)
+        } else {
+            String::new()
+        };
         eprintln!(
             "campaign: run {} of {}: {} ({}){estimate}",
             k + 1,
