@@ -141,6 +141,28 @@ fn scene_errors_name_file_line_and_field() {
         "{e}"
     );
 
+    // A non-wetting contact angle, outside every bridge law.
+    let bad = BUILTIN.replacen("contact_angle_deg = 40", "contact_angle_deg = 95", 1);
+    let e = error_of(&bad);
+    assert!(
+        e.starts_with(&format!(
+            "s.toml:{}: field `materials.POM.contact_angle_deg`: a contact angle of the bridge laws lies in 0 <= angle < 90 degrees",
+            line_of(&bad, "contact_angle_deg = 95")
+        )),
+        "{e}"
+    );
+
+    // Wires half a metre thick on an 8 mm aperture: no screen left.
+    let bad = BUILTIN.replace("wire_diameter = 0.002", "wire_diameter = 0.5");
+    let e = error_of(&bad);
+    assert!(
+        e.starts_with(&format!(
+            "s.toml:{}: field `apparatus.wire_diameter`: wire_diameter plus aperture",
+            line_of(&bad, "wire_diameter = 0.5")
+        )),
+        "{e}"
+    );
+
     // An unknown apparatus dimension.
     let bad = BUILTIN.replace(
         "wire_diameter = 0.002",

@@ -309,7 +309,10 @@ fn the_liquid_table_gives_particles_and_walls_in_one_unit() {
         walls_compared += 1;
         wet_walls += (expected > 0.0) as usize;
     }
-    assert!(walls_compared >= 5 && wet_walls >= 1, "{wet_walls} wet walls");
+    assert!(
+        walls_compared >= 5 && wet_walls >= 1,
+        "{wet_walls} wet walls"
+    );
     let last = outcome.liquid.last().unwrap();
     let on_particles = post[2] + post[3];
     let bridges_as_ruptured = last.particles + last.bridges;

@@ -253,7 +253,7 @@ mod scene {
             ),
             (
                 "surface_tension 0.07 contact_angle 30 200".to_string(),
-                "keyword 'contact_angle': a contact angle is in degrees",
+                "keyword 'contact_angle': a contact angle of the bridge laws lies in 0 <= angle < 90 degrees",
             ),
             (
                 "surface_tension 0.07".to_string(),

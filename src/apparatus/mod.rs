@@ -144,6 +144,14 @@ impl Apparatus {
         if self.outlet_diameter >= self.sieve_diameter {
             return Err("outlet_diameter must be smaller than sieve_diameter".into());
         }
+        // Two openings across at least, or the "screen" is a few wires or a solid plate.
+        let pitch = self.aperture + self.wire_diameter;
+        if 2.0 * pitch > self.sieve_diameter {
+            return Err(format!(
+                "wire_diameter plus aperture ({pitch} m) must be at most half of sieve_diameter ({} m): the screen needs two openings across",
+                self.sieve_diameter
+            ));
+        }
         if self.round_facets < 8 || self.wire_facets < 3 {
             return Err("round_facets must be at least 8 and wire_facets at least 3".into());
         }

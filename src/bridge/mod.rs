@@ -53,6 +53,19 @@ fn parse_name<T: Copy>(
         })
 }
 
+/// A contact angle in degrees as radians, if the bridge laws hold for it: every capillary law
+/// here is a fit or a solution for wetting liquids, 0 <= theta < 90 degrees (at 90 and above the
+/// meniscus turns and the "bridge" pushes); the one check of scenes and the fix's keywords.
+pub fn contact_angle(degrees: f64) -> Result<f64, String> {
+    if (0.0..90.0).contains(&degrees) {
+        Ok(degrees.to_radians())
+    } else {
+        Err(format!(
+            "a contact angle of the bridge laws lies in 0 <= angle < 90 degrees (a wetting liquid), got {degrees}"
+        ))
+    }
+}
+
 pub use capillary::{
     CapillaryLaw, CapillaryModel, CapillaryVisitor, Rabinovich, WeigertRipperger, WillettFull,
     WillettSimple,

@@ -405,19 +405,16 @@ impl Scene {
             }
         };
         for (name, m) in &s.materials {
-            if !(0.0..=180.0).contains(&m.contact_angle_deg) {
-                return Err(fault(
+            crate::bridge::contact_angle(m.contact_angle_deg).map_err(|message| {
+                fault(
                     vec![
                         Key("materials"),
                         Name(name.clone()),
                         Key("contact_angle_deg"),
                     ],
-                    format!(
-                        "a contact angle lies in 0..180 degrees, got {}",
-                        m.contact_angle_deg
-                    ),
-                ));
-            }
+                    message,
+                )
+            })?;
             if let Some(d) = m.density {
                 positive(
                     vec![Key("materials"), Name(name.clone()), Key("density")],

@@ -311,7 +311,7 @@ impl WetdemFix {
                 self.initial = InitialLiquid::Volume(non_negative("the liquid volume (m3)")?)
             }
             "liquid_density" => self.liquid_density = positive("the liquid density (kg/m3)")?,
-            "wall_contact_angle" => self.theta_wall = angle(value)?,
+            "wall_contact_angle" => self.theta_wall = crate::bridge::contact_angle(value)?,
             "wall_film" => self.wall_film = non_negative("the wall film thickness (m)")?,
             "transfer_points" => {
                 if !(value >= 2.0 && value.fract() == 0.0 && value <= 100_000.0) {
@@ -602,16 +602,6 @@ impl WetdemFix {
     }
 }
 
-fn angle(degrees: f64) -> Result<f64, String> {
-    if (0.0..180.0).contains(&degrees) {
-        Ok(degrees.to_radians())
-    } else {
-        Err(format!(
-            "a contact angle is in degrees, 0 <= angle < 180 (got {degrees})"
-        ))
-    }
-}
-
 /// The contact angle of a 1-based atom type (0 for a type without one).
 fn theta_of(theta: &[f64], atom_type: c_int) -> f64 {
     usize::try_from(atom_type - 1)
@@ -708,7 +698,7 @@ pub unsafe extern "C" fn wetdem_fix_set_contact_angles(
     let values = std::slice::from_raw_parts(degrees, n.max(0) as usize);
     let result = values
         .iter()
-        .map(|&d| angle(d))
+        .map(|&d| crate::bridge::contact_angle(d))
         .collect::<Result<Vec<f64>, String>>()
         .map(|t| (*fix).theta = t);
     outcome(result, msg, len)
