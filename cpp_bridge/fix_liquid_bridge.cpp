@@ -39,8 +39,8 @@ namespace {
 
 // Per-atom outputs: liquid, film thickness, bridges, liquid in them, their liquid as if ruptured.
 const int OUTPUT_COLUMNS = 5;
-// Bridges one atom may hold at once; bounds the exchange and restart buffers.
-const int MAX_BRIDGES_PER_ATOM = 32;
+// Bridges per atom the exchange buffer holds at first; it grows when an atom holds more.
+const int EXCHANGE_BRIDGES_AT_START = 32;
 // [m]: far above the rounding of a gap at apparatus coordinates (~1e-17 m), far below any gap
 // that matters.
 const double BOUND_MARGIN = 1e-12;
@@ -142,10 +142,24 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
   for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
   decide_charge_film();
   list_films();
-  comm->maxexchange_fix += 1 + wetdem_fix_packed_size_max(MAX_BRIDGES_PER_ATOM);
+  // An atom's exchange record: its liquid, then its packed bridges.
+  comm->maxexchange_fix += 1 + wetdem_fix_packed_size_max(0);
+  reserve_exchange(EXCHANGE_BRIDGES_AT_START);
 }
 
+// LIGGGHTS sizes its exchange buffer from comm->maxexchange_fix at the start of every exchange.
+void FixLiquidBridge::reserve_exchange(int bridges) {
+  if (bridges <= exchange_bridges) return;
+  comm->maxexchange_fix += wetdem_fix_packed_size_max(bridges) - wetdem_fix_packed_size_max(exchange_bridges);
+  exchange_bridges = bridges;
+}
+
+void FixLiquidBridge::setup_pre_exchange() { pre_exchange(); }
+
+void FixLiquidBridge::pre_exchange() { reserve_exchange(wetdem_fix_most_bridges_per_atom(core)); }
+
 FixLiquidBridge::~FixLiquidBridge() {
+  comm->maxexchange_fix -= 1 + wetdem_fix_packed_size_max(exchange_bridges);
   atom->delete_callback(id, 0);
   atom->delete_callback(id, 1);
   memory->destroy(liquid);
@@ -278,7 +292,7 @@ void FixLiquidBridge::find_walls() {
   }
 }
 
-int FixLiquidBridge::setmask() { return POST_FORCE; }
+int FixLiquidBridge::setmask() { return POST_FORCE | PRE_EXCHANGE; }
 
 void FixLiquidBridge::init() {
   if (force->newton_pair) error->all(FLERR, "Fix liquidbridge needs 'newton off' (as granular LIGGGHTS runs do)");
@@ -929,8 +943,8 @@ int FixLiquidBridge::pack_exchange(int i, double *buf) {
   buf[0] = liquid[i];
   // The bridges stay here too: a partner of this rank still needs them; the next step forgets
   // those left with no atom here.
-  const int n = wetdem_fix_pack_bridges(core, atom->tag[i], buf + 1, wetdem_fix_packed_size_max(MAX_BRIDGES_PER_ATOM));
-  if (n < 0) error->one(FLERR, "Fix liquidbridge: an atom holds more bridges than the exchange buffer allows (32)");
+  const int n = wetdem_fix_pack_bridges(core, atom->tag[i], buf + 1, wetdem_fix_packed_size_max(exchange_bridges));
+  if (n < 0) error->one(FLERR, "Fix liquidbridge: an atom holds more bridges than the exchange buffer was grown for");
   return 1 + n;
 }
 
@@ -954,8 +968,9 @@ int FixLiquidBridge::unpack_exchange(int nlocal, double *buf) {
 }
 
 int FixLiquidBridge::pack_restart(int i, double *buf) {
-  const int n = wetdem_fix_pack_bridges(core, atom->tag[i], buf + 2, wetdem_fix_packed_size_max(MAX_BRIDGES_PER_ATOM));
-  if (n < 0) error->one(FLERR, "Fix liquidbridge: an atom holds more bridges than the restart record allows (32)");
+  // LIGGGHTS sized the record by size_restart(i).
+  const int n = wetdem_fix_pack_bridges(core, atom->tag[i], buf + 2, wetdem_fix_packed_size(core, atom->tag[i]));
+  if (n < 0) error->one(FLERR, "Fix liquidbridge: an atom's bridges changed while LIGGGHTS wrote the restart file");
   buf[0] = 2 + n;
   buf[1] = liquid[i];
   return 2 + n;
@@ -976,7 +991,12 @@ void FixLiquidBridge::unpack_restart(int nlocal, int nth) {
 
 int FixLiquidBridge::size_restart(int i) { return 2 + wetdem_fix_packed_size(core, atom->tag[i]); }
 
-int FixLiquidBridge::maxsize_restart() { return 2 + wetdem_fix_packed_size_max(MAX_BRIDGES_PER_ATOM); }
+// The largest record of any atom on any rank (rank 0 writes it into the file's header).
+int FixLiquidBridge::maxsize_restart() {
+  int mine = 2 + wetdem_fix_packed_size_max(wetdem_fix_most_bridges_per_atom(core)), most = 0;
+  MPI_Allreduce(&mine, &most, 1, MPI_INT, MPI_MAX, world);
+  return most;
+}
 
 // Global state: the liquid on each wall and the ledger's reference.
 void FixLiquidBridge::write_restart(FILE *fp) {

@@ -25,6 +25,8 @@ class FixLiquidBridge : public Fix {
   void init_list(int id, class NeighList *ptr);
   void setup(int vflag);
   void post_force(int vflag);
+  void setup_pre_exchange();
+  void pre_exchange();
   double extend_cut_ghost();
 
   double compute_scalar();
@@ -58,6 +60,7 @@ class FixLiquidBridge : public Fix {
     double velocity[3];
   };
 
+  void reserve_exchange(int bridges);
   void parse(int narg, char **arg);
   double parse_number(const char *keyword, const char *text);
   void check_core(int status, const char *keyword);
@@ -117,6 +120,9 @@ class FixLiquidBridge : public Fix {
   bool outputs_stale;           // an atom arrived or was created since
   bool atoms_left;              // an atom left this rank (exchange) since the last step
   double totals[7];
+  // Bridges per atom the exchange buffer holds (comm->maxexchange_fix counts them): grows
+  // before an exchange to the most any atom here holds.
+  int exchange_bridges = 0;
 };
 
 }  // namespace LAMMPS_NS

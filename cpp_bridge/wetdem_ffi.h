@@ -136,6 +136,7 @@ int wetdem_fix_bridge_count(const WetdemFix *fix, int tag);
 uint64_t wetdem_fix_bridge_generation(const WetdemFix *fix);
 /* One atom's bridges as a flat f64 buffer (count first), for exchange and restart; the store
    keeps them. pack returns the doubles written, or -1 if over cap. */
+int wetdem_fix_most_bridges_per_atom(const WetdemFix *fix);
 int wetdem_fix_packed_size(const WetdemFix *fix, int tag);
 int wetdem_fix_packed_size_max(int bridges);
 int wetdem_fix_pack_bridges(const WetdemFix *fix, int tag, double *buf, int cap);

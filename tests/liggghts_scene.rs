@@ -382,6 +382,54 @@ mod restart_and_insertion {
         }
     }
 
+    /// An atom holding 60 bridges (a large sphere ringed by small ones) crosses from one MPI
+    /// rank to the other, and then goes through a restart file: the fix's exchange buffer, sized
+    /// for 32 bridges per atom at first, grows; no bridge is lost and the ledger holds.
+    #[test]
+    fn an_atom_with_more_bridges_than_the_first_exchange_buffer_migrates_and_restarts() {
+        let dir = tempfile::tempdir().unwrap();
+        let restart = dir.path().join("crowded.restart");
+        let before = run_ok(
+            dir.path(),
+            "crowded_cluster.in",
+            2,
+            &[("restart", restart.display().to_string())],
+        );
+        let rows = thermo(&before, "Step");
+        assert_eq!(rows.len(), 16, "{before}");
+        for row in &rows[1..] {
+            // step atoms most-per-atom bridges ... total added
+            assert_eq!((row[2], row[3]), (60.0, 60.0), "every bridge kept: {row:?}");
+            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger: {row:?}");
+        }
+        let second = dir.path().join("in.second");
+        std::fs::write(
+            &second,
+            format!(
+                "units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n\
+                 read_restart {}\nneighbor 0.0005 bin\nneigh_modify delay 0\ninclude ${{inputs}}/wet_box_materials.in\n\
+                 pair_style gran model hooke/stiffness tangential history\npair_coeff * *\ntimestep 1e-6\nfix integrate all nve/sphere\n\
+                 fix wet all liquidbridge surface_tension 0.07275 contact_angle 30 30 liquid_content 1 liquid_density 1000\n\
+                 compute most all reduce max f_wet[3]\n\
+                 thermo_style custom step atoms c_most f_wet[1] f_wet[2] f_wet[3] f_wet[4] f_wet[5] f_wet[6] f_wet[7]\n\
+                 thermo_modify format float %.17g\nrun 0\n",
+                restart.display()
+            ),
+        )
+        .unwrap();
+        let after = run_ok(dir.path(), second.to_str().unwrap(), 1, &[]);
+        let (last, restored) = (rows.last().unwrap(), thermo(&after, "Step")[0].clone());
+        assert_eq!(restored[0], last[0], "restart step");
+        for k in 2..10 {
+            assert!(
+                (restored[k] - last[k]).abs() <= 1e-14 * last[k].abs(),
+                "column {k}: {} before, {} after the restart",
+                last[k],
+                restored[k]
+            );
+        }
+    }
+
     /// Particles inserted during a run (fix insert/pack) get the initial liquid, and the ledger
     /// counts it.
     #[test]

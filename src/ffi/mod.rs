@@ -1128,6 +1128,13 @@ pub unsafe extern "C" fn wetdem_fix_bridge_count(fix: *const WetdemFix, tag: c_i
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_most_bridges_per_atom(fix: *const WetdemFix) -> c_int {
+    (*fix).liquid.bridges.most_per_particle() as c_int
+}
+
+/// # Safety
+/// `fix` is live.
+#[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_packed_size(fix: *const WetdemFix, tag: c_int) -> c_int {
     (1 + (*fix).liquid.bridges.count_of(tag as Tag) * PACKED_BRIDGE_LEN) as c_int
 }

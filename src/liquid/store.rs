@@ -335,6 +335,11 @@ impl BridgeStore {
             .map(|(k, _)| *k)
     }
 
+    /// The most bridges any one particle has.
+    pub fn most_per_particle(&self) -> usize {
+        self.by_particle.values().map(Vec::len).max().unwrap_or(0)
+    }
+
     /// How many bridges `tag` has.
     pub fn count_of(&self, tag: Tag) -> usize {
         self.by_particle.get(&tag).map_or(0, Vec::len)
