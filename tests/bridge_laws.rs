@@ -548,17 +548,20 @@ fn viscous_all() -> Vec<Viscous> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
+    /// Over the stress ranges (issue-level: V* 1e-7 to 0.5, partners from a wire of a twentieth
+    /// of the radius to a sphere twenty times larger and a plane, contact angles to 89 deg,
+    /// overlap to three rupture gaps, 10 m/s, 10 Pa s).
     #[test]
     fn every_law_is_finite_and_non_negative(
         r_i in 1e-6f64..1e-2,
-        ratio in 1.0f64..20.0,
+        ratio in 0.05f64..20.0,
         wall in any::<bool>(),
-        th_i in 0.0f64..80.0,
-        th_j in 0.0f64..80.0,
-        log_v_star in (1e-6f64).ln()..(0.5f64).ln(),
+        th_i in 0.0f64..89.0,
+        th_j in 0.0f64..89.0,
+        log_v_star in (1e-7f64).ln()..(0.5f64).ln(),
         gap_over_rupture in -0.5f64..3.0,
         sigma in 0.01f64..0.08,
-        eta in 0.0f64..1.0,
+        eta in 0.0f64..10.0,
         speed in prop::array::uniform3(-10.0f64..10.0),
         spin in prop::array::uniform3(-1e4f64..1e4),
     ) {
