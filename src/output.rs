@@ -5,6 +5,9 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// How temporary files start: what a killed writer leaves behind is found by it.
+const PARTIAL: &str = ".partial-";
+
 /// Temporary sibling of `path`, in the same directory so that the final rename is atomic; it
 /// keeps the extension, which some writers use to pick the format.
 pub fn temp_sibling(path: &Path) -> PathBuf {
@@ -12,7 +15,23 @@ pub fn temp_sibling(path: &Path) -> PathBuf {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".partial-{}-{name}", std::process::id()))
+    path.with_file_name(format!("{PARTIAL}{}-{name}", std::process::id()))
+}
+
+/// Removes the temporary files in `dir` (not below it) that a writer killed mid-write left.
+pub fn remove_partials(dir: &Path) -> io::Result<()> {
+    let entries = match fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(e),
+    };
+    for entry in entries {
+        let entry = entry?;
+        if entry.file_name().to_string_lossy().starts_with(PARTIAL) {
+            fs::remove_file(entry.path())?;
+        }
+    }
+    Ok(())
 }
 
 /// Writes `path` through `fill`; on any error the destination is untouched and the partial

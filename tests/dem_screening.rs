@@ -258,7 +258,8 @@ fn a_run_killed_at_any_moment_resumes_from_its_checkpoint_bit_identical() {
     );
     let (a, b) = (outputs_of(&work.path().join("whole")), outputs_of(&stopped));
     assert!(a.len() > 25);
-    for ((name, x), (_, y)) in a.iter().zip(&b) {
+    for ((name, x), (other, y)) in a.iter().zip(&b) {
+        assert_eq!(name, other, "no file missing or left over after the resume");
         assert!(x == y, "{name} differs after the resume");
     }
     assert_eq!(a.len(), b.len());
@@ -320,5 +321,90 @@ fn the_liquid_table_gives_particles_and_walls_in_one_unit() {
     assert!(
         on_particles >= last.particles * density,
         "the particles' own liquid at least"
+    );
+}
+
+/// The bridges' VTK files: lines between the two partners of every bridge, carrying its volume
+/// and share, read back through the post-processor's VTK reader; their volumes add up to the
+/// run's bridge liquid, and no line is longer than two radii and a rupture gap.
+#[test]
+fn the_bridges_are_written_as_lines_between_their_partners() {
+    let text = BUILTIN
+        .replace("scale = 0.1", "scale = 0.05")
+        .replace("duration = 1.2", "duration = 0.35");
+    let scene = Scene::parse(&text, "bridges").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = Options {
+        out: Some(dir.path().to_path_buf()),
+        threads: 2,
+        ..Options::default()
+    };
+    let outcome = run(&scene, &opts).unwrap();
+    let (mut seen, mut compared) = (0, 0);
+    for dump in std::fs::read_dir(dir.path().join("vtk")).unwrap() {
+        let path = dump.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let Some(step) = name
+            .strip_prefix("bridges_")
+            .and_then(|s| s.strip_suffix(".vtk"))
+        else {
+            continue;
+        };
+        let step: u64 = step.parse().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let snap = wetdem::post::legacy::read(&path, text.as_bytes(), step).unwrap();
+        // The runs' liquid samples fall on some of the snapshots' steps (and on the last).
+        let time = step as f64 * outcome.dt;
+        let sample = outcome
+            .liquid
+            .iter()
+            .find(|l| (l.time - time).abs() < 0.5 * outcome.dt);
+        let Some(volumes) = snap.cells.column("volume") else {
+            assert!(
+                sample.is_none_or(|l| l.bridges == 0.0),
+                "{name}: no bridges written"
+            );
+            continue;
+        };
+        seen += volumes.len();
+        if let Some(l) = sample {
+            compared += 1;
+            assert!(
+                (volumes.iter().sum::<f64>() - l.bridges).abs() <= 1e-12 * l.bridges,
+                "{name}"
+            );
+        }
+        let shares = snap.cells.column("first_share").unwrap();
+        assert!(shares
+            .iter()
+            .zip(volumes)
+            .all(|(s, v)| *v > 0.0 && (0.0..=*v).contains(s)));
+        let walls_of = snap.cells.column("wall").unwrap();
+        let points: Vec<[f64; 3]> = text
+            .lines()
+            .skip_while(|l| !l.starts_with("POINTS"))
+            .skip(1)
+            .take(2 * volumes.len())
+            .map(|l| {
+                let v: Vec<f64> = l.split(' ').map(|x| x.parse().unwrap()).collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect();
+        for (k, pair) in points.chunks(2).enumerate() {
+            let length = (0..3)
+                .map(|c| (pair[0][c] - pair[1][c]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            // Two 5-10 mm spheres, or a sphere and its wall, less than 1 mm apart.
+            let longest = if walls_of[k] < 0.0 { 0.011 } else { 0.0061 };
+            assert!(
+                length > 1e-4 && length < longest,
+                "{name}, bridge {k}: {length} m"
+            );
+        }
+    }
+    assert!(
+        seen > 10 && compared >= 1,
+        "{seen} bridges in all snapshots, {compared} compared"
     );
 }

@@ -4,6 +4,7 @@
 use super::engine::Particles;
 use super::wall::Walls;
 use super::Vec3;
+use crate::liquid::{Bridge, BridgeKey};
 use crate::output::write_atomic;
 use std::io::{self, Write};
 use std::path::Path;
@@ -160,6 +161,58 @@ pub fn write_walls_vtk(
             "double",
             owner.iter().zip(&tris).map(|(&k, t)| film(k) * area(t)),
         )?;
+        Ok(())
+    })
+}
+
+/// The liquid bridges at time `t` as line cells between their two partners (a particle's centre
+/// and the other's, or the closest point of the wall element it sits on), each with its volume,
+/// the first particle's share at rupture and its wall (-1 between particles): with the particles'
+/// and walls' files, what ParaView needs to show where the liquid is (the paper's Fig. 11).
+pub fn write_bridges_vtk(
+    path: &Path,
+    time: f64,
+    p: &Particles,
+    index_of: impl Fn(u64) -> usize,
+    bridges: &[(BridgeKey, Bridge)],
+    walls: &Walls,
+) -> io::Result<()> {
+    let ends: Vec<(Vec3, Vec3, i64)> = bridges
+        .iter()
+        .map(|(key, bridge)| match *key {
+            BridgeKey::Particles(a, b) => (p.x[index_of(a)], p.x[index_of(b)], -1),
+            BridgeKey::Wall(a, w) => {
+                let i = index_of(a);
+                let e = bridge.element as usize;
+                let shift = walls.group_of(e).displacement(time);
+                let (closest, _) = walls.closest_and_contact(e, &(p.x[i] - shift), p.radius[i]);
+                (p.x[i], closest + shift, w as i64)
+            }
+        })
+        .collect();
+    write_atomic(path, |w| {
+        let n = ends.len();
+        writeln!(
+            w,
+            "# vtk DataFile Version 4.2\nwetdem liquid bridges t = {time} s\nASCII\nDATASET POLYDATA"
+        )?;
+        writeln!(w, "POINTS {} double", 2 * n)?;
+        for (a, b, _) in &ends {
+            writeln!(w, "{} {} {}\n{} {} {}", a.x, a.y, a.z, b.x, b.y, b.z)?;
+        }
+        writeln!(w, "LINES {n} {}", 3 * n)?;
+        for i in 0..n {
+            writeln!(w, "2 {} {}", 2 * i, 2 * i + 1)?;
+        }
+        writeln!(w, "CELL_DATA {n}")?;
+        scalars(w, "volume", "double", bridges.iter().map(|(_, b)| b.volume))?;
+        scalars(
+            w,
+            "first_share",
+            "double",
+            bridges.iter().map(|(_, b)| b.first_share),
+        )?;
+        scalars(w, "wall", "int", ends.iter().map(|e| e.2))?;
         Ok(())
     })
 }

@@ -2,12 +2,12 @@
 //! fraction retained over time (total and per class) and the summary, all written atomically.
 
 use super::checkpoint::{self, CheckpointError};
-use super::dump::{write_dump, write_particles_vtk, write_walls_vtk};
+use super::dump::{write_bridges_vtk, write_dump, write_particles_vtk, write_walls_vtk};
 use super::engine::{Engine, EngineError, Timings};
 use super::scene::Scene;
 use super::Vec3;
 use crate::liquid::BridgeKey;
-use crate::output::{write_atomic, write_csv};
+use crate::output::{remove_partials, write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};
 use crate::post::analysis::{
     self, Bin, Classes, Liquid as PostLiquid, Mass, Run as PostRun, Settings,
@@ -308,6 +308,11 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     let mut rec = match resumed {
         Some((state, rec)) => {
             engine.restore(state);
+            if let Some(out) = &opts.out {
+                for dir in [out.clone(), out.join("dump"), out.join("vtk")] {
+                    remove_partials(&dir)?;
+                }
+            }
             if opts.progress != Progress::Quiet {
                 eprintln!(
                     "{}: resuming at t = {:.4} s (step {})",
@@ -460,6 +465,18 @@ fn write_snapshot(
         )?;
         files.push(vtk);
         files.push(walls);
+        if let Some(wet) = &engine.wet {
+            let bridges = out.join("vtk").join(format!("bridges_{}.vtk", engine.step));
+            write_bridges_vtk(
+                &bridges,
+                engine.time,
+                &engine.particles,
+                |tag| engine.index_of(tag as u32),
+                &wet.liquid.bridges.sorted(),
+                &engine.walls,
+            )?;
+            files.push(bridges);
+        }
     }
     Ok(())
 }
