@@ -197,3 +197,56 @@ fn scene_errors_name_file_line_and_field() {
         .to_string();
     assert!(e.starts_with("/nonexistent/scene.toml: cannot read"), "{e}");
 }
+
+/// The 18 Table 4 cases against the paper's text: "3 x 250 g" of POM (each class 250 g to
+/// within one sphere), glass "volume equivalent" (the same spheres), "d1 < d2 < a < d3" with
+/// "0.8a < d2 < a", Table 2's liquid amounts (POM 0/5/10 %, glass 0/2.5/5 %) and set amplitudes
+/// (1 and 0.8 mm), each case's scene reading back as itself.
+#[test]
+fn the_table_4_cases_follow_the_paper() {
+    let mut amplitudes = Vec::new();
+    for n in 1..=18 {
+        let scene = Scene::case(n).unwrap();
+        let back = Scene::parse(&scene.source, "back").unwrap();
+        assert_eq!(back.source, scene.source);
+        let f = &scene.file;
+        let classes = &f.particles.class;
+        let a = f.apparatus.geometry.aperture;
+        let d: Vec<f64> = classes.iter().map(|c| c.diameter).collect();
+        assert!(
+            d[0] < d[1] && d[1] < a && a < d[2],
+            "case {n}: {d:?} around {a}"
+        );
+        assert!(0.8 * a < d[1], "case {n}: near-mesh class");
+        let moisture = scene.moisture_percent();
+        let pom = f.particles.material == "POM";
+        let allowed: &[f64] = if pom {
+            &[0.0, 5.0, 10.0]
+        } else {
+            &[0.0, 2.5, 5.0]
+        };
+        assert!(allowed.contains(&moisture), "case {n}: M = {moisture}");
+        let pom_twin = Scene::case(if pom { n } else { n - 9 }).unwrap();
+        for (c, twin) in classes.iter().zip(&pom_twin.file.particles.class) {
+            let mass = c.mass.unwrap() * c.count as f64;
+            if pom {
+                assert!(
+                    (mass - 0.25).abs() <= c.mass.unwrap(),
+                    "case {n}, {}: {mass} kg",
+                    c.name
+                );
+            }
+            assert_eq!(
+                (c.count, c.diameter),
+                (twin.count, twin.diameter),
+                "volume-equivalent"
+            );
+        }
+        amplitudes.push(f.motion.amplitude[2]);
+    }
+    amplitudes.sort_by(f64::total_cmp);
+    amplitudes.dedup();
+    assert_eq!(amplitudes.len(), 2, "two set amplitudes: {amplitudes:?}");
+    assert!((amplitudes[0] / amplitudes[1] - 0.8).abs() < 1e-12);
+    assert!(Scene::case(0).is_err() && Scene::case(19).is_err());
+}

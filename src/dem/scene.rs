@@ -21,6 +21,57 @@ use std::path::{Path, PathBuf};
 /// The built-in moist scene (`wetdem screen` without a file).
 pub const BUILTIN: &str = include_str!("scenes/default.toml");
 pub const BUILTIN_NAME: &str = "<built-in scene>";
+/// The 18 cases of the study's Table 4 and the data of its Tables 1 and 2 they use, with the
+/// paper's words beside every choice its text leaves open.
+pub const TABLE4: &str = include_str!("scenes/table4.toml");
+const TABLE4_NAME: &str = "src/dem/scenes/table4.toml";
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table4 {
+    /// Mass per sphere [g] by material, then by diameter [mm].
+    mass_g: BTreeMap<String, BTreeMap<String, f64>>,
+    /// Spheres per class by diameter [mm].
+    count: BTreeMap<String, u32>,
+    screen: Vec<Table4Screen>,
+    stroke: Table4Stroke,
+    run: Table4Run,
+    case: Vec<Table4Case>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table4Screen {
+    aperture_mm: f64,
+    wire_diameter: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table4Stroke {
+    vertical_per_set_mm: f64,
+    horizontal: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table4Run {
+    release: f64,
+    duration: f64,
+    feed_bin_height: f64,
+    dump_interval: f64,
+    sample_interval: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table4Case {
+    material: String,
+    diameters_mm: [u8; 3],
+    aperture_mm: f64,
+    amplitude_mm: f64,
+    moisture_percent: f64,
+}
 
 #[derive(Clone, Debug, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
@@ -606,75 +657,75 @@ impl Scene {
 
     /// One of the paper's 18 Table 4 cases, from the built-in template at full scale and 20 s.
     pub fn case(n: usize) -> Result<Scene, String> {
-        const CASES: [(&str, [u8; 3], f64, f64, f64); 18] = [
-            ("POM", [5, 7, 10], 8.0, 1.0, 0.0),
-            ("POM", [5, 7, 10], 8.0, 1.0, 5.0),
-            ("POM", [5, 7, 10], 8.0, 1.0, 10.0),
-            ("POM", [5, 7, 10], 8.0, 0.8, 0.0),
-            ("POM", [5, 7, 10], 8.0, 0.8, 5.0),
-            ("POM", [5, 7, 10], 8.0, 0.8, 10.0),
-            ("POM", [3, 5, 7], 5.6, 1.0, 0.0),
-            ("POM", [3, 5, 7], 5.6, 1.0, 5.0),
-            ("POM", [3, 5, 7], 5.6, 1.0, 10.0),
-            ("glass", [5, 7, 10], 8.0, 1.0, 0.0),
-            ("glass", [5, 7, 10], 8.0, 1.0, 2.5),
-            ("glass", [5, 7, 10], 8.0, 1.0, 5.0),
-            ("glass", [5, 7, 10], 8.0, 0.8, 0.0),
-            ("glass", [5, 7, 10], 8.0, 0.8, 2.5),
-            ("glass", [5, 7, 10], 8.0, 0.8, 5.0),
-            ("glass", [3, 5, 7], 5.6, 1.0, 0.0),
-            ("glass", [3, 5, 7], 5.6, 1.0, 2.5),
-            ("glass", [3, 5, 7], 5.6, 1.0, 5.0),
-        ];
-        let &(material, sizes, aperture_mm, amplitude_mm, moisture) = CASES
+        let table: Table4 = toml::from_str(TABLE4).expect("the Table 4 data is valid");
+        let c = table
+            .case
             .get(n.wrapping_sub(1))
             .ok_or_else(|| format!("--case takes 1 to 18 (Table 4), got {n}"))?;
-        // Table 1 masses per sphere [g] and the counts of 250 g of POM per class.
-        let mass_g = |d: u8| match (material, d) {
-            ("POM", 3) => 0.0192,
-            ("POM", 5) => 0.0935,
-            ("POM", 7) => 0.2459,
-            ("POM", 10) => 0.7210,
-            ("glass", 3) => 0.0353,
-            ("glass", 5) => 0.1636,
-            ("glass", 7) => 0.4490,
-            (_, _) => 1.3090,
+        let sizes = c.diameters_mm;
+        let missing = |what: &str| format!("{TABLE4_NAME}: no {what} for case {n}");
+        let mass_g = |d: u8| {
+            table
+                .mass_g
+                .get(&c.material)
+                .and_then(|m| m.get(&d.to_string()))
+                .copied()
+                .ok_or_else(|| missing(&format!("{} mass of {d} mm", c.material)))
         };
-        let count = |d: u8| match d {
-            3 => 13021,
-            5 => 2674,
-            7 => 1017,
-            _ => 347,
+        let count = |d: u8| {
+            table
+                .count
+                .get(&d.to_string())
+                .copied()
+                .ok_or_else(|| missing(&format!("count of {d} mm")))
         };
+        let wire_diameter = table
+            .screen
+            .iter()
+            .find(|s| s.aperture_mm == c.aperture_mm)
+            .map(|s| s.wire_diameter)
+            .ok_or_else(|| missing("wire diameter"))?;
         let mut scene = Scene::builtin();
         let f = &mut scene.file;
         f.title = Some(format!(
-            "Table 4 case {n}: {material} {}/{}/{} mm, a = {aperture_mm} mm, A = {amplitude_mm} mm, M = {moisture} %",
-            sizes[0], sizes[1], sizes[2]
+            "Table 4 case {n}: {} {}/{}/{} mm, a = {} mm, A = {} mm, M = {} %",
+            c.material,
+            sizes[0],
+            sizes[1],
+            sizes[2],
+            c.aperture_mm,
+            c.amplitude_mm,
+            c.moisture_percent
         ));
-        f.particles.material = material.into();
+        f.particles.material = c.material.clone();
         f.particles.scale = 1.0;
         let names = ["small", "near-mesh", "large"];
         f.particles.class = (0..3)
-            .map(|k| ClassSpec {
-                name: names[k].into(),
-                diameter: sizes[k] as f64 * 1e-3,
-                mass: Some(mass_g(sizes[k]) * 1e-3),
-                count: count(sizes[k]),
-                material: None,
+            .map(|k| {
+                Ok(ClassSpec {
+                    name: names[k].into(),
+                    diameter: sizes[k] as f64 * 1e-3,
+                    mass: Some(mass_g(sizes[k])? * 1e-3),
+                    count: count(sizes[k])?,
+                    material: None,
+                })
             })
-            .collect();
-        f.apparatus.geometry.aperture = aperture_mm * 1e-3;
-        f.apparatus.geometry.wire_diameter = if aperture_mm == 8.0 { 2.0e-3 } else { 1.6e-3 };
-        // Vertical stroke 0.9 mm per 1 mm set amplitude (0.72 mm at 0.8 mm).
-        f.motion.amplitude = [7.0e-5, 0.0, 0.9e-3 * amplitude_mm];
-        f.moisture = Some(MoistureSpec { percent: moisture });
-        f.run.duration = 20.0;
-        f.run.release = 0.35;
-        // Room for the full charge of the finest classes (about 50 layers of 7 mm spheres).
-        f.apparatus.geometry.feed_bin_height = 0.45;
-        f.output.dump_interval = 0.1;
-        f.output.sample_interval = 0.02;
+            .collect::<Result<_, String>>()?;
+        f.apparatus.geometry.aperture = c.aperture_mm * 1e-3;
+        f.apparatus.geometry.wire_diameter = wire_diameter;
+        f.motion.amplitude = [
+            table.stroke.horizontal,
+            0.0,
+            table.stroke.vertical_per_set_mm * c.amplitude_mm,
+        ];
+        f.moisture = Some(MoistureSpec {
+            percent: c.moisture_percent,
+        });
+        f.run.duration = table.run.duration;
+        f.run.release = table.run.release;
+        f.apparatus.geometry.feed_bin_height = table.run.feed_bin_height;
+        f.output.dump_interval = table.run.dump_interval;
+        f.output.sample_interval = table.run.sample_interval;
         scene.name = format!("<Table 4 case {n}>");
         scene.source = format!(
             "# Generated from the built-in template: `wetdem screen --case {n}`.\n{}",
