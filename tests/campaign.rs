@@ -81,6 +81,38 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
         }
     }
 
+    // The figures: Fig. 10 the dry case only, Fig. 12 dry and wet of the one configuration,
+    // each series from the release on.
+    let figures = whole.join("figures-native");
+    let series = |name: &str| -> std::collections::BTreeSet<String> {
+        let rows: Vec<Vec<String>> = csv::Reader::from_path(figures.join(name))
+            .unwrap()
+            .records()
+            .map(|r| r.unwrap().iter().map(String::from).collect())
+            .collect();
+        assert!(
+            rows.iter()
+                .all(|r| r[1].parse::<f64>().unwrap() >= 0.0 && r[4] == "1"),
+            "{name}"
+        );
+        rows.into_iter().map(|r| r[0].clone()).collect()
+    };
+    let dry = series("fig10_dry.csv");
+    assert!(
+        dry.len() == 1 && dry.iter().all(|s| s.starts_with("case 1")),
+        "{dry:?}"
+    );
+    let stem = "POM_5_7_10_mm_a_8_mm_A_1_mm";
+    assert_eq!(series(&format!("fig12_{stem}.csv")).len(), 2);
+    assert_eq!(
+        series(&format!("fig13_{stem}.csv")).len(),
+        4,
+        "two classes of two cases"
+    );
+    for png in ["fig10_dry.png", &format!("fig12_{stem}.png")] {
+        assert!(std::fs::metadata(figures.join(png)).unwrap().len() > 1000);
+    }
+
     // Killed in the middle of its second run, then called again: the first run is kept and the
     // second resumes from its checkpoint.
     let mut child = campaign(&stopped, &["--checkpoint-every", "0.05", "--threads", "1"])

@@ -4,7 +4,7 @@ use super::screen::{non_negative, run_liggghts};
 use super::CliResult;
 use std::io::Write;
 use std::time::{Duration, Instant};
-use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
+use wetdem::campaign::{figures, parse_cases, Plan, RunSpec, TIMING};
 use wetdem::dem::screening::{run as run_native, Options, Progress};
 use wetdem::output::write_atomic;
 
@@ -79,6 +79,7 @@ pub fn run(args: Args) -> CliResult {
         plan.engine,
         plan.out.display()
     );
+    let figures_dir = plan.out.join(format!("figures-{}", plan.engine));
     let (mut done_here, mut seconds_here) = (0usize, 0.0);
     for (k, spec) in runs.iter().enumerate() {
         if spec.is_finished() {
@@ -117,12 +118,15 @@ pub fn run(args: Args) -> CliResult {
         done_here += 1;
         seconds_here += started.elapsed().as_secs_f64();
         plan.write_summary(&runs)?;
+        figures::write(&figures_dir, &runs)?;
     }
     let summary = plan.write_summary(&runs)?;
+    figures::write(&figures_dir, &runs)?;
     eprintln!(
-        "campaign: all {} runs finished; summary in {}",
+        "campaign: all {} runs finished; summary in {}, figures in {}",
         runs.len(),
-        summary.display()
+        summary.display(),
+        figures_dir.display()
     );
     Ok(())
 }

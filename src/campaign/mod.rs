@@ -3,6 +3,8 @@
 //! engines' business ([`crate::dem::screening`], [`crate::liggghts`]); a campaign is resumable
 //! because every run is: a finished run is kept, a stopped one resumes from its checkpoint.
 
+pub mod figures;
+
 use crate::dem::scene::Scene;
 use crate::output::write_csv;
 use std::path::{Path, PathBuf};

@@ -1,0 +1,228 @@
+//! The campaign's figures, as the paper draws its screening results: Y(t) of the dry cases
+//! (its Fig. 10), dry against wet for each configuration (Fig. 12), and the small and near-mesh
+//! classes (Fig. 13), each curve the mean over the seeds with the seed-to-seed standard
+//! deviation, times from the release of the bed. One CSV (long format: series, time, mean,
+//! standard deviation, seeds) and one PNG per figure.
+
+use super::{CampaignError, RunSpec};
+use crate::output::write_csv;
+use crate::plot::{line_chart, Chart, Series};
+use crate::post::compare::{interpolate, load, RunCurves};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A case's seeds: its finished runs' curves.
+struct CaseRuns<'a> {
+    spec: &'a RunSpec,
+    curves: Vec<RunCurves>,
+}
+
+/// One curve of one case over its seeds, on the first seed's times within the span all cover.
+struct Band {
+    label: String,
+    times: Vec<f64>,
+    mean: Vec<f64>,
+    std: Vec<f64>,
+    seeds: usize,
+}
+
+fn band(case: &CaseRuns, curve: &str, label: String) -> Option<Band> {
+    let curves: Vec<&Vec<(f64, f64)>> = case
+        .curves
+        .iter()
+        .filter_map(|r| r.curves.get(curve))
+        .collect();
+    let first = curves.first()?;
+    let end = curves
+        .iter()
+        .filter_map(|c| c.last().map(|p| p.0))
+        .fold(f64::MAX, f64::min);
+    let release = case.spec.scene.file.run.release;
+    let (mut times, mut mean, mut std) = (Vec::new(), Vec::new(), Vec::new());
+    for &(t, _) in first.iter().filter(|p| p.0 >= release && p.0 <= end) {
+        let ys: Vec<f64> = curves.iter().map(|c| interpolate(c, t)).collect();
+        let n = ys.len() as f64;
+        let m = ys.iter().sum::<f64>() / n;
+        let s = if ys.len() > 1 {
+            (ys.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        } else {
+            0.0
+        };
+        times.push(t - release);
+        mean.push(m);
+        std.push(s);
+    }
+    Some(Band {
+        label,
+        times,
+        mean,
+        std,
+        seeds: curves.len(),
+    })
+}
+
+/// What sets a configuration apart (Fig. 12 draws one per configuration).
+fn configuration(spec: &RunSpec) -> String {
+    let f = &spec.scene.file;
+    let d: Vec<String> = f
+        .particles
+        .class
+        .iter()
+        .map(|c| format!("{}", c.diameter * 1e3))
+        .collect();
+    format!(
+        "{} {} mm, a = {} mm, A = {} mm",
+        f.particles.material,
+        d.join("-"),
+        f.apparatus.geometry.aperture * 1e3,
+        (f.motion.amplitude[2] / 0.9e-3 * 1e3).round() / 1e3
+    )
+}
+
+fn file_stem(title: &str) -> String {
+    title
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect::<String>()
+        .split('_')
+        .filter(|s| !s.is_empty())
+        .collect::<Vec<_>>()
+        .join("_")
+}
+
+fn write_figure(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    bands: &[Band],
+) -> Result<Vec<PathBuf>, CampaignError> {
+    let csv = dir.join(format!("{stem}.csv"));
+    let rows = bands.iter().flat_map(|b| {
+        (0..b.times.len()).map(move |k| {
+            vec![
+                b.label.clone(),
+                format!("{}", b.times[k]),
+                format!("{}", b.mean[k]),
+                format!("{}", b.std[k]),
+                b.seeds.to_string(),
+            ]
+        })
+    });
+    write_csv(
+        &csv,
+        &["series", "t_after_release_s", "mean", "std", "seeds"],
+        rows,
+    )?;
+    let mut series = Vec::new();
+    for b in bands {
+        let line = |sign: f64| {
+            b.times
+                .iter()
+                .zip(&b.mean)
+                .zip(&b.std)
+                .map(|((t, m), s)| (*t, m + sign * s))
+                .collect()
+        };
+        series.push(Series::line(
+            format!("{} ({} seeds)", b.label, b.seeds),
+            line(0.0),
+        ));
+        if b.seeds > 1 {
+            series.push(Series::line(format!("{}: mean + s", b.label), line(1.0)));
+            series.push(Series::line(format!("{}: mean - s", b.label), line(-1.0)));
+        }
+    }
+    let png = dir.join(format!("{stem}.png"));
+    let chart = Chart {
+        title: title.into(),
+        x_label: "t after the release [s]".into(),
+        y_label: "fraction retained Y [-]".into(),
+    };
+    line_chart(&png, &chart, &series).map_err(|e| CampaignError::Run {
+        path: png.clone(),
+        message: e.to_string(),
+    })?;
+    Ok(vec![csv, png])
+}
+
+/// Writes the figures of the finished runs into `dir`; returns the files written.
+pub fn write(dir: &Path, runs: &[RunSpec]) -> Result<Vec<PathBuf>, CampaignError> {
+    let mut cases: BTreeMap<usize, CaseRuns> = BTreeMap::new();
+    for spec in runs.iter().filter(|r| r.is_finished()) {
+        let curves = load(&spec.dir).map_err(|e| CampaignError::Run {
+            path: spec.dir.clone(),
+            message: e.message,
+        })?;
+        cases
+            .entry(spec.case)
+            .or_insert_with(|| CaseRuns {
+                spec,
+                curves: Vec::new(),
+            })
+            .curves
+            .push(curves);
+    }
+    let mut files = Vec::new();
+    let label = |c: &CaseRuns| {
+        format!(
+            "case {} (M = {} %)",
+            c.spec.case,
+            c.spec.scene.moisture_percent()
+        )
+    };
+    let dry: Vec<Band> = cases
+        .values()
+        .filter(|c| c.spec.scene.moisture_percent() == 0.0)
+        .filter_map(|c| {
+            band(
+                c,
+                "Y",
+                format!("case {}: {}", c.spec.case, configuration(c.spec)),
+            )
+        })
+        .collect();
+    if !dry.is_empty() {
+        files.extend(write_figure(dir, "fig10_dry", "Dry cases (Fig. 10)", &dry)?);
+    }
+    let mut configurations: BTreeMap<String, Vec<&CaseRuns>> = BTreeMap::new();
+    for c in cases.values() {
+        configurations
+            .entry(configuration(c.spec))
+            .or_default()
+            .push(c);
+    }
+    for (name, members) in &configurations {
+        let stem = file_stem(name);
+        let total: Vec<Band> = members
+            .iter()
+            .filter_map(|c| band(c, "Y", label(c)))
+            .collect();
+        files.extend(write_figure(
+            dir,
+            &format!("fig12_{stem}"),
+            &format!("Dry and wet: {name} (Fig. 12)"),
+            &total,
+        )?);
+        let classes: Vec<Band> = members
+            .iter()
+            .flat_map(|c| {
+                ["small", "near-mesh"]
+                    .into_iter()
+                    .filter_map(|k| band(c, &format!("Y {k}"), format!("{k}, {}", label(c))))
+            })
+            .collect();
+        files.extend(write_figure(
+            dir,
+            &format!("fig13_{stem}"),
+            &format!("Small and near-mesh classes: {name} (Fig. 13)"),
+            &classes,
+        )?);
+    }
+    Ok(files)
+}
