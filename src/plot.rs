@@ -11,6 +11,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Draw the points as markers instead of joining them (reference data, exact solutions).
     pub markers: bool,
+    /// Half-width of a shaded band around the line at each point (a seed spread); empty for none.
+    pub band: Vec<f64>,
 }
 
 impl Series {
@@ -19,6 +21,14 @@ impl Series {
             label: label.into(),
             points,
             markers: false,
+            band: Vec::new(),
+        }
+    }
+    /// A line with a shaded band of `half_width` (one per point) around it, in its colour.
+    pub fn band(label: impl Into<String>, points: Vec<(f64, f64)>, half_width: Vec<f64>) -> Self {
+        Self {
+            band: half_width,
+            ..Self::line(label, points)
         }
     }
     pub fn markers(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
@@ -26,6 +36,7 @@ impl Series {
             label: label.into(),
             points,
             markers: true,
+            band: Vec::new(),
         }
     }
 }
@@ -66,7 +77,14 @@ pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), P
 fn draw(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), String> {
     let finite = series
         .iter()
-        .flat_map(|s| s.points.iter())
+        .flat_map(|s| {
+            let edges = s
+                .points
+                .iter()
+                .zip(&s.band)
+                .flat_map(|(&(x, y), &h)| [(x, y - h), (x, y + h)]);
+            s.points.iter().copied().chain(edges)
+        })
         .filter(|(x, y)| x.is_finite() && y.is_finite());
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -74,7 +92,7 @@ fn draw(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), String> {
         f64::INFINITY,
         f64::NEG_INFINITY,
     );
-    for &(x, y) in finite {
+    for (x, y) in finite {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
     if !(x0 <= x1 && y0 <= y1) {
@@ -115,6 +133,24 @@ fn draw(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), String> {
             .iter()
             .copied()
             .filter(|(x, y)| x.is_finite() && y.is_finite());
+        if !s.band.is_empty() {
+            let upper = s.points.iter().zip(&s.band).map(|(&(x, y), h)| (x, y + h));
+            let lower = s
+                .points
+                .iter()
+                .zip(&s.band)
+                .rev()
+                .map(|(&(x, y), h)| (x, y - h));
+            let outline: Vec<(f64, f64)> = upper
+                .chain(lower)
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .collect();
+            ctx.draw_series(std::iter::once(Polygon::new(
+                outline,
+                color.mix(0.2).filled(),
+            )))
+            .map_err(|x| e(&x))?;
+        }
         let legend = move |(x, y): (i32, i32)| {
             PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
         };

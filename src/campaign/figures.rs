@@ -119,25 +119,22 @@ fn write_figure(
         &["series", "t_after_release_s", "mean", "std", "seeds"],
         rows,
     )?;
-    let mut series = Vec::new();
-    for b in bands {
-        let line = |sign: f64| {
-            b.times
+    let series: Vec<Series> = bands
+        .iter()
+        .map(|b| {
+            let mean = b
+                .times
                 .iter()
-                .zip(&b.mean)
-                .zip(&b.std)
-                .map(|((t, m), s)| (*t, m + sign * s))
-                .collect()
-        };
-        series.push(Series::line(
-            format!("{} ({} seeds)", b.label, b.seeds),
-            line(0.0),
-        ));
-        if b.seeds > 1 {
-            series.push(Series::line(format!("{}: mean + s", b.label), line(1.0)));
-            series.push(Series::line(format!("{}: mean - s", b.label), line(-1.0)));
-        }
-    }
+                .copied()
+                .zip(b.mean.iter().copied())
+                .collect();
+            Series::band(
+                format!("{} ({} seeds)", b.label, b.seeds),
+                mean,
+                b.std.clone(),
+            )
+        })
+        .collect();
     let png = dir.join(format!("{stem}.png"));
     let chart = Chart {
         title: title.into(),
