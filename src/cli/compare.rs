@@ -89,20 +89,17 @@ fn groups(args: &Args) -> CliResult {
         .find(|b| b.curve == "Y")
         .unwrap_or(&e.bands[0]);
     for (g, name) in ["A", "B"].iter().enumerate() {
-        let line = |sign: f64| -> Vec<(f64, f64)> {
-            total
-                .times
-                .iter()
-                .enumerate()
-                .map(|(k, &t)| (t, total.mean[g][k] + sign * total.std[g][k]))
-                .collect()
-        };
-        series.push(Series::line(
-            format!("{name}: mean {}", total.curve),
-            line(0.0),
+        let mean = total
+            .times
+            .iter()
+            .copied()
+            .zip(total.mean[g].iter().copied())
+            .collect();
+        series.push(Series::band(
+            format!("{name}: mean {} and one std", total.curve),
+            mean,
+            total.std[g].clone(),
         ));
-        series.push(Series::line(format!("{name}: mean - std"), line(-1.0)));
-        series.push(Series::line(format!("{name}: mean + std"), line(1.0)));
     }
     let chart = Chart {
         title: "Fraction retained: seed bands of A and B".into(),
