@@ -1,18 +1,12 @@
 //! `wetdem campaign`: Table 4's cases by seeds, resumable, with one summary row per run.
 
-use super::screen::{non_negative, run_liggghts};
+use super::screen::{non_negative, run_liggghts, Engine};
 use super::CliResult;
 use std::io::Write;
 use std::time::{Duration, Instant};
 use wetdem::campaign::{figures, parse_cases, Plan, RunSpec, TIMING};
 use wetdem::dem::screening::{run as run_native, Options, Progress};
 use wetdem::output::write_atomic;
-
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum Engine {
-    Native,
-    Liggghts,
-}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -58,11 +52,10 @@ pub fn run(args: Args) -> CliResult {
     let plan = Plan {
         cases: parse_cases(&args.cases)?,
         seeds: args.seeds,
-        engine: match args.engine {
-            Engine::Native => "native",
-            Engine::Liggghts => "liggghts",
-        }
-        .into(),
+        engine: clap::ValueEnum::to_possible_value(&args.engine)
+            .expect("every engine has a name")
+            .get_name()
+            .to_string(),
         duration: args.duration,
         scale: args.scale,
         dump_interval: args.dump_interval,

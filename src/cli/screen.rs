@@ -7,7 +7,7 @@ use wetdem::dem::screening::{post_settings, run as run_scene, Options, Progress}
 use wetdem::liggghts::case::{Case, SAMPLES, SCRIPT, WALL_DUMPS};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum Engine {
+pub(super) enum Engine {
     /// wetdem's own DEM.
     Native,
     /// Debian's LIGGGHTS with the liquidbridge fix, through a generated case directory.

@@ -56,6 +56,14 @@ pub fn write_dump(
     })
 }
 
+/// The legacy VTK header of a POLYDATA file of `what` at time `time`.
+fn polydata_header<W: Write>(w: &mut W, what: &str, time: f64) -> io::Result<()> {
+    writeln!(
+        w,
+        "# vtk DataFile Version 4.2\nwetdem {what} t = {time} s\nASCII\nDATASET POLYDATA"
+    )
+}
+
 fn scalars<W: Write, T: std::fmt::Display>(
     w: &mut W,
     name: &str,
@@ -79,10 +87,7 @@ pub fn write_particles_vtk(
 ) -> io::Result<()> {
     write_atomic(path, |w| {
         let n = p.len();
-        writeln!(
-            w,
-            "# vtk DataFile Version 4.2\nwetdem particles t = {time} s\nASCII\nDATASET POLYDATA"
-        )?;
+        polydata_header(w, "particles", time)?;
         writeln!(w, "POINTS {n} double")?;
         for x in &p.x {
             writeln!(w, "{} {} {}", x.x, x.y, x.z)?;
@@ -136,10 +141,7 @@ pub fn write_walls_vtk(
     }
     write_atomic(path, |w| {
         let n = tris.len();
-        writeln!(
-            w,
-            "# vtk DataFile Version 4.2\nwetdem walls t = {time} s\nASCII\nDATASET POLYDATA"
-        )?;
+        polydata_header(w, "walls", time)?;
         writeln!(w, "POINTS {} double", 3 * n)?;
         for t in &tris {
             for v in t {
@@ -185,17 +187,17 @@ pub fn write_bridges_vtk(
                 let i = index_of(a);
                 let e = bridge.element as usize;
                 let shift = walls.group_of(e).displacement(time);
-                let (closest, _) = walls.closest_and_contact(e, &(p.x[i] - shift), p.radius[i]);
-                (p.x[i], closest + shift, w as i64)
+                (
+                    p.x[i],
+                    walls.closest_point(e, &(p.x[i] - shift)) + shift,
+                    w as i64,
+                )
             }
         })
         .collect();
     write_atomic(path, |w| {
         let n = ends.len();
-        writeln!(
-            w,
-            "# vtk DataFile Version 4.2\nwetdem liquid bridges t = {time} s\nASCII\nDATASET POLYDATA"
-        )?;
+        polydata_header(w, "liquid bridges", time)?;
         writeln!(w, "POINTS {} double", 2 * n)?;
         for (a, b, _) in &ends {
             writeln!(w, "{} {} {}\n{} {} {}", a.x, a.y, a.z, b.x, b.y, b.z)?;
