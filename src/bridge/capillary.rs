@@ -92,7 +92,9 @@ impl Rabinovich {
 
 /// `phi.sin_cos()` within two ulps, inlined: the half-filling angle of a bridge is below pi/4
 /// up to V* of about 0.25, where a Taylor series to x^17 is exact to rounding; past that the
-/// library is called. Inlining lets an engine overlap consecutive bridges' evaluations.
+/// library is called. The series is summed by Estrin's scheme (pairs of terms, then pairs of
+/// pairs), whose dependency chain is half as long as Horner's: with inlining, consecutive
+/// bridges' evaluations overlap.
 #[inline]
 fn sin_cos_half_filling(phi: f64) -> (f64, f64) {
     // NaN goes to the library too.
@@ -100,8 +102,18 @@ fn sin_cos_half_filling(phi: f64) -> (f64, f64) {
         return phi.sin_cos();
     }
     let x2 = phi * phi;
-    // 1/(2k+1)! and 1/(2k)!, k = 1..8.
-    const SIN: [f64; 8] = [
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    // c[k] multiplies x2^k, k = 0..7: sin x / x - 1 over x2 is sum (-1)^(k+1) x2^k / (2k+3)!,
+    // cos x - 1 over x2 is sum (-1)^(k+1) x2^k / (2k+2)!.
+    let estrin = |c: [f64; 8]| {
+        let p01 = c[0] + c[1] * x2;
+        let p23 = c[2] + c[3] * x2;
+        let p45 = c[4] + c[5] * x2;
+        let p67 = c[6] + c[7] * x2;
+        (p01 + p23 * x4) + (p45 + p67 * x4) * x8
+    };
+    let sin = estrin([
         -1.0 / 6.0,
         1.0 / 120.0,
         -1.0 / 5040.0,
@@ -110,8 +122,8 @@ fn sin_cos_half_filling(phi: f64) -> (f64, f64) {
         1.0 / 6227020800.0,
         -1.0 / 1307674368000.0,
         1.0 / 355687428096000.0,
-    ];
-    const COS: [f64; 8] = [
+    ]);
+    let cos = estrin([
         -1.0 / 2.0,
         1.0 / 24.0,
         -1.0 / 720.0,
@@ -120,9 +132,8 @@ fn sin_cos_half_filling(phi: f64) -> (f64, f64) {
         1.0 / 479001600.0,
         -1.0 / 87178291200.0,
         1.0 / 20922789888000.0,
-    ];
-    let horner = |c: &[f64; 8]| c.iter().rev().fold(0.0, |acc, &k| acc * x2 + k);
-    (phi + phi * x2 * horner(&SIN), 1.0 + x2 * horner(&COS))
+    ]);
+    (phi + phi * x2 * sin, 1.0 + x2 * cos)
 }
 
 impl CapillaryLaw for Rabinovich {

@@ -466,7 +466,7 @@ impl Engine {
             None => Vec::new(),
         };
         let liquid_of = |i: usize| self.wet.as_ref().map_or(0.0, |w| w.particle_liquid[i]);
-        let mut widen = false;
+        let mut new_wall_bridges = Vec::new();
         for &i in &gone {
             self.collected.push(Collected {
                 id: p.id[i],
@@ -480,6 +480,13 @@ impl Engine {
             for &i in &gone {
                 events.remove_particle(p.id[i] as u64, wet.particle_liquid[i]);
             }
+            new_wall_bridges.extend(
+                events
+                    .formed
+                    .iter()
+                    .map(|f| f.key)
+                    .filter(|k| matches!(k, BridgeKey::Wall(..))),
+            );
             let outcome = wet
                 .liquid
                 .finish_step(events, &wet.transfer, Unvisited::Rupture);
@@ -489,12 +496,9 @@ impl Engine {
                 let i = self.index_of[c.tag as usize] as usize;
                 wet.particle_liquid[i] = c.apply(wet.particle_liquid[i]);
             }
-            widen = outcome.formed > 0;
         }
         if gone.is_empty() {
-            if widen {
-                self.widen_new_wall_bridges();
-            }
+            self.widen_new_wall_bridges(&new_wall_bridges);
             return;
         }
         let carried = self.pairs.carried(&p.id);
@@ -650,14 +654,15 @@ impl Engine {
 
     /// A particle that formed its first wall bridge since the last build gets wall candidates
     /// reaching the largest rupture gap: from where it is now, with twice the skin, since it
-    /// may move a skin from here (relative to the walls) before the next build.
-    fn widen_new_wall_bridges(&mut self) {
+    /// may move a skin from here (relative to the walls) before the next build. `proposed`: the
+    /// step's proposed wall bridges, of which those now in the store formed.
+    fn widen_new_wall_bridges(&mut self, proposed: &[BridgeKey]) {
         let Some(wet) = &self.wet else { return };
         let (p, s) = (&self.particles, &self.settings);
-        for key in wet.liquid.bridges.keys() {
+        for key in proposed {
             if let BridgeKey::Wall(a, _) = *key {
                 let i = self.index_of[a as usize] as usize;
-                if !self.wall_bridged[i] {
+                if !self.wall_bridged[i] && wet.liquid.bridges.get(key).is_some() {
                     self.wall_bridged[i] = true;
                     let range = p.radius[i] + s.reach + 2.0 * s.skin;
                     self.walls

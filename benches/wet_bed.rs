@@ -1,0 +1,65 @@
+//! Time per step of the native engine on the full charge's wet bed: Table 4 case 2 (4038 POM
+//! spheres, M = 5 %) at t = 0.45 s, 0.1 s after the release, where about 13k bridges hold.
+//! This is the phase that sets a wet case's run time (validation/performance.md).
+//!
+//! The bed is reached once by running the case (a few minutes) and kept as a checkpoint in
+//! `target/bench-bed/`; every measured iteration starts again from it, so that each advances
+//! the same steps. `WETDEM_BED_STEPS` sets the steps per iteration (default 100).
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+use wetdem::dem::checkpoint;
+use wetdem::dem::engine::State;
+use wetdem::dem::scene::Scene;
+
+const BED_TIME: f64 = 0.45;
+
+fn bed(scene: &Scene) -> State {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-bed/case02.bin");
+    if let Some((state, ())) = checkpoint::load(&file, &scene.source).expect("bed checkpoint") {
+        return state;
+    }
+    eprintln!("wet_bed: running case 2 to t = {BED_TIME} s once (minutes), kept in {file:?}");
+    let mut engine = scene.engine(2).expect("case 2 builds");
+    while engine.time < BED_TIME {
+        engine.advance().expect("case 2 runs");
+    }
+    std::fs::create_dir_all(file.parent().expect("a directory")).expect("bench directory");
+    checkpoint::save(&file, &scene.source, &engine, &()).expect("bed checkpoint written");
+    engine.state()
+}
+
+fn wet_bed(c: &mut Criterion) {
+    let scene = Scene::case(2).expect("Table 4 case 2");
+    let state = bed(&scene);
+    let steps: u64 = std::env::var("WETDEM_BED_STEPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100);
+    let mut group = c.benchmark_group("wet bed, case 2");
+    group.sample_size(10);
+    let particles = scene.engine(1).expect("case 2 builds").particles.len() as u64;
+    group.throughput(Throughput::Elements(steps * particles));
+    for threads in [1, 2] {
+        let mut engine = scene.engine(threads).expect("case 2 builds");
+        group.bench_function(format!("{steps} steps, {threads} threads"), |b| {
+            b.iter_custom(|iterations| {
+                let mut spent = Duration::ZERO;
+                for _ in 0..iterations {
+                    engine.restore(state.clone());
+                    let started = Instant::now();
+                    for _ in 0..steps {
+                        engine.advance().expect("the bed runs");
+                    }
+                    spent += started.elapsed();
+                }
+                spent
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, wet_bed);
+criterion_main!(benches);
