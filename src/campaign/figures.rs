@@ -4,62 +4,12 @@
 //! deviation, times from the release of the bed. One CSV (long format: series, time, mean,
 //! standard deviation, seeds) and one PNG per figure.
 
+use super::results::{band, load_cases, Band, CaseRuns};
 use super::{CampaignError, RunSpec};
 use crate::output::write_csv;
 use crate::plot::{line_chart, Chart, Series};
-use crate::post::compare::{interpolate, load, RunCurves};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// A case's seeds: its finished runs' curves.
-struct CaseRuns<'a> {
-    spec: &'a RunSpec,
-    curves: Vec<RunCurves>,
-}
-
-/// One curve of one case over its seeds, on the first seed's times within the span all cover.
-struct Band {
-    label: String,
-    times: Vec<f64>,
-    mean: Vec<f64>,
-    std: Vec<f64>,
-    seeds: usize,
-}
-
-fn band(case: &CaseRuns, curve: &str, label: String) -> Option<Band> {
-    let curves: Vec<&Vec<(f64, f64)>> = case
-        .curves
-        .iter()
-        .filter_map(|r| r.curves.get(curve))
-        .collect();
-    let first = curves.first()?;
-    let end = curves
-        .iter()
-        .filter_map(|c| c.last().map(|p| p.0))
-        .fold(f64::MAX, f64::min);
-    let release = case.spec.scene.file.run.release;
-    let (mut times, mut mean, mut std) = (Vec::new(), Vec::new(), Vec::new());
-    for &(t, _) in first.iter().filter(|p| p.0 >= release && p.0 <= end) {
-        let ys: Vec<f64> = curves.iter().map(|c| interpolate(c, t)).collect();
-        let n = ys.len() as f64;
-        let m = ys.iter().sum::<f64>() / n;
-        let s = if ys.len() > 1 {
-            (ys.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-        } else {
-            0.0
-        };
-        times.push(t - release);
-        mean.push(m);
-        std.push(s);
-    }
-    Some(Band {
-        label,
-        times,
-        mean,
-        std,
-        seeds: curves.len(),
-    })
-}
 
 /// What sets a configuration apart (Fig. 12 draws one per configuration).
 fn configuration(spec: &RunSpec) -> String {
@@ -150,21 +100,7 @@ fn write_figure(
 
 /// Writes the figures of the finished runs into `dir`; returns the files written.
 pub fn write(dir: &Path, runs: &[RunSpec]) -> Result<Vec<PathBuf>, CampaignError> {
-    let mut cases: BTreeMap<usize, CaseRuns> = BTreeMap::new();
-    for spec in runs.iter().filter(|r| r.is_finished()) {
-        let curves = load(&spec.dir).map_err(|e| CampaignError::Run {
-            path: spec.dir.clone(),
-            message: e.message,
-        })?;
-        cases
-            .entry(spec.case)
-            .or_insert_with(|| CaseRuns {
-                spec,
-                curves: Vec::new(),
-            })
-            .curves
-            .push(curves);
-    }
+    let cases = load_cases(runs)?;
     let mut files = Vec::new();
     let label = |c: &CaseRuns| {
         format!(

@@ -4,9 +4,12 @@
 //! because every run is: a finished run is kept, a stopped one resumes from its checkpoint.
 
 pub mod figures;
+pub mod paper;
+mod results;
 
 use crate::dem::scene::Scene;
 use crate::output::write_csv;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Table 4's cases.
@@ -152,11 +155,35 @@ impl Plan {
         )?)
     }
 
+    /// The summary of the finished runs.
+    pub fn summary_file(&self) -> PathBuf {
+        self.out.join(format!("summary-{}.csv", self.engine))
+    }
+
+    /// Where the figures go.
+    pub fn figures_dir(&self) -> PathBuf {
+        self.out.join(format!("figures-{}", self.engine))
+    }
+
+    /// The paper's statements checked on the finished runs.
+    pub fn checks_file(&self) -> PathBuf {
+        self.out.join(format!("checks-{}.md", self.engine))
+    }
+
+    /// Writes what the finished runs give: the summary, the figures and the paper's checks.
+    pub fn write_results(&self, runs: &[RunSpec]) -> Result<(), CampaignError> {
+        self.write_summary(runs)?;
+        figures::write(&self.figures_dir(), runs)?;
+        let report = paper::report(&results::load_cases(runs)?, &self.engine);
+        crate::output::write_atomic(&self.checks_file(), |w| w.write_all(report.as_bytes()))?;
+        Ok(())
+    }
+
     /// Writes `summary.csv`: one row per finished run, with the final fraction retained in total
     /// and per class, t50 and t90 of the undersize after the release, where the liquid is at the
     /// end in the paper's three groups (Fig. 14, each a fraction of all liquid; bridges split as
     /// if they ruptured) and the run time.
-    pub fn write_summary(&self, runs: &[RunSpec]) -> Result<PathBuf, CampaignError> {
+    fn write_summary(&self, runs: &[RunSpec]) -> Result<PathBuf, CampaignError> {
         let header = [
             "case",
             "seed",
@@ -178,7 +205,7 @@ impl Plan {
         for run in runs.iter().filter(|r| r.is_finished()) {
             rows.push(self.row(run)?);
         }
-        let path = self.out.join(format!("summary-{}.csv", self.engine));
+        let path = self.summary_file();
         write_csv(&path, &header, rows)?;
         Ok(path)
     }

@@ -4,7 +4,7 @@ use super::screen::{non_negative, run_liggghts, Engine};
 use super::CliResult;
 use std::io::Write;
 use std::time::{Duration, Instant};
-use wetdem::campaign::{figures, parse_cases, Plan, RunSpec, TIMING};
+use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
 use wetdem::dem::screening::{run as run_native, Options, Progress};
 use wetdem::output::write_atomic;
 
@@ -72,7 +72,6 @@ pub fn run(args: Args) -> CliResult {
         plan.engine,
         plan.out.display()
     );
-    let figures_dir = plan.out.join(format!("figures-{}", plan.engine));
     let (mut done_here, mut seconds_here) = (0usize, 0.0);
     for (k, spec) in runs.iter().enumerate() {
         if spec.is_finished() {
@@ -110,16 +109,18 @@ pub fn run(args: Args) -> CliResult {
         })?;
         done_here += 1;
         seconds_here += started.elapsed().as_secs_f64();
-        plan.write_summary(&runs)?;
-        figures::write(&figures_dir, &runs)?;
+        plan.write_results(&runs)?;
     }
-    let summary = plan.write_summary(&runs)?;
-    figures::write(&figures_dir, &runs)?;
+    if done_here == 0 {
+        plan.write_results(&runs)?;
+    }
     eprintln!(
-        "campaign: all {} runs finished; summary in {}, figures in {}",
+        "campaign: all {} runs finished; in {}: {}, {}/ and {}",
         runs.len(),
-        summary.display(),
-        figures_dir.display()
+        plan.out.display(),
+        plan.summary_file().display(),
+        plan.figures_dir().display(),
+        plan.checks_file().display()
     );
     Ok(())
 }
