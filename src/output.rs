@@ -18,7 +18,9 @@ pub fn temp_sibling(path: &Path) -> PathBuf {
     path.with_file_name(format!("{PARTIAL}{}-{name}", std::process::id()))
 }
 
-/// Removes the temporary files in `dir` (not below it) that a writer killed mid-write left.
+/// Removes the temporary files in `dir` (not below it) that a writer killed mid-write left:
+/// those of processes no longer running (a temporary file names its writer's process id), so
+/// that a writer still at work beside this one keeps its own.
 pub fn remove_partials(dir: &Path) -> io::Result<()> {
     let entries = match fs::read_dir(dir) {
         Ok(entries) => entries,
@@ -27,7 +29,15 @@ pub fn remove_partials(dir: &Path) -> io::Result<()> {
     };
     for entry in entries {
         let entry = entry?;
-        if entry.file_name().to_string_lossy().starts_with(PARTIAL) {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix(PARTIAL) else {
+            continue;
+        };
+        let writer = rest.split('-').next().unwrap_or("");
+        let alive = writer
+            .parse::<u32>()
+            .is_ok_and(|pid| pid != std::process::id() && Path::new("/proc").join(writer).exists());
+        if !alive {
             fs::remove_file(entry.path())?;
         }
     }
@@ -92,6 +102,28 @@ mod tests {
         assert!(err.is_err());
         assert_eq!(fs::read_to_string(&path).unwrap(), "old");
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn the_partial_files_of_dead_writers_are_removed_and_a_live_writers_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = |name: &str| {
+            fs::write(dir.path().join(name), "x").unwrap();
+            name.to_string()
+        };
+        // Process 1 always runs; no process has the largest id.
+        let live = file(&format!("{PARTIAL}1-summary.json"));
+        file(&format!("{PARTIAL}{}-summary.json", u32::MAX));
+        file(&format!("{PARTIAL}{}-a.csv", std::process::id()));
+        file(&format!("{PARTIAL}unnamed"));
+        let output = file("summary.json");
+        remove_partials(dir.path()).unwrap();
+        let mut left: Vec<String> = fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, [live, output]);
     }
 
     #[test]

@@ -116,7 +116,10 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
     // The paper's checks: cases 1 and 2 are run, but 0.05 s after the release is too short
     // for any window of the paper's; cases not run are named.
     let checks = std::fs::read_to_string(whole.join("checks-native.md")).unwrap();
-    assert!(checks.contains("Cases run: 1 (1 seeds), 2 (1 seeds)."), "{checks}");
+    assert!(
+        checks.contains("Cases run: 1 (1 seeds), 2 (1 seeds)."),
+        "{checks}"
+    );
     let fig12a = checks
         .lines()
         .find(|l| l.contains("a small liquid amount (M = 5 %) reduces"))
@@ -126,7 +129,10 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
         "{fig12a}"
     );
     assert!(checks.contains("case 4 not run"), "{checks}");
-    assert!(checks.contains("0 passed, 0 failed, 17 not run (of 17)."), "{checks}");
+    assert!(
+        checks.contains("0 passed, 0 failed, 17 not run (of 17)."),
+        "{checks}"
+    );
 
     // Killed in the middle of its second run, then called again: the first run is kept and the
     // second resumes from its checkpoint.

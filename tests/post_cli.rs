@@ -247,3 +247,77 @@ fn bad_input_gives_clear_errors_and_no_output() {
     ]));
     assert!(e.contains("fraction_retained.csv"), "{e}");
 }
+
+/// The files of `dir` by name, with their bytes.
+fn files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .map(|e| e.unwrap())
+                .map(|e| {
+                    let name = e.file_name().to_string_lossy().into_owned();
+                    (name, std::fs::read(e.path()).unwrap())
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn a_post_killed_at_any_moment_leaves_each_output_whole_or_absent_and_a_rerun_completes() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = &runs().serial;
+    let reference = dir.path().join("reference");
+    let started = std::time::Instant::now();
+    ok(&post(run, &reference, &[]));
+    let whole = files(&reference);
+    let took = started.elapsed();
+    assert!(
+        [
+            "fraction_retained.csv",
+            "fraction_retained.png",
+            "summary.json"
+        ]
+        .iter()
+        .all(|f| whole.contains_key(*f)),
+        "{:?}",
+        whole.keys()
+    );
+    for k in 0..12 {
+        let out = dir.path().join(format!("killed-{k}"));
+        let dt = TIMESTEP.to_string();
+        let text = run.join("text");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_wetdem"))
+            .args([
+                "post",
+                text.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--bin-flag",
+                "v_inbin",
+                "--timestep",
+                &dt,
+                "--aperture",
+                "0.0045",
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Moments from the reading to the end of the writing, densest where the files are written.
+        std::thread::sleep(took.mul_f64(0.3 + 0.06 * k as f64));
+        child.kill().unwrap();
+        child.wait().unwrap();
+        for (name, bytes) in files(&out) {
+            if name.starts_with(".partial-") {
+                continue;
+            }
+            assert!(
+                whole.get(&name) == Some(&bytes),
+                "kill {k}: {name} is not the complete output"
+            );
+        }
+        ok(&post(run, &out, &[]));
+        assert_eq!(files(&out), whole, "kill {k}: the rerun's outputs");
+    }
+}

@@ -10,7 +10,7 @@
 //!   final Y. [`crate::post::compare`] reads the CSV and this file back.
 
 use super::analysis::{Bin, Characteristics, Mass, Run, Settings};
-use crate::output::{write_atomic, write_csv};
+use crate::output::{remove_partials, write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};
 use serde::Serialize;
 use std::io::{self, Write};
@@ -64,6 +64,8 @@ fn other(e: impl std::fmt::Display) -> io::Error {
 
 /// Writes every output of a post-processed run into `dir`.
 pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Characteristics> {
+    // What an earlier writer killed here left.
+    remove_partials(dir)?;
     let keys = run.class_keys();
     let labels: Vec<String> = keys.iter().map(|k| k.label(&settings.classes)).collect();
     let time_unit = if settings.timestep.is_some() {
