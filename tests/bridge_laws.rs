@@ -513,6 +513,17 @@ fn willett_fit_range_is_reported_and_outside_stays_finite() {
     assert!(!WillettFull.in_fit_range(&inside, 0.2 * 1e-12));
     let steep = Pair::spheres(1e-4, 1e-4, deg(70.0), deg(70.0));
     assert!(!CapillaryModel::Willett.in_fit_range(&steep, 1e-2 * 1e-12));
+    // Below V* of about 1e-5 the fit's contact force passes 2 pi R sigma, the perfectly
+    // wetting bridge's: reported as outside the fit.
+    let wetting = Pair::spheres(1e-4, 1e-4, 0.0, 0.0);
+    let r = wetting.r_h();
+    for (v_star, inside) in [(1e-3, true), (1e-4, true), (1e-6, false), (1e-8, false)] {
+        let v = v_star * r.powi(3);
+        let over =
+            WillettFull.force(&wetting, v, 0.0, 0.07) > 2.0 * std::f64::consts::PI * r * 0.07;
+        assert_eq!(WillettFull.in_fit_range(&wetting, v), inside, "V* {v_star}");
+        assert_eq!(over, !inside, "V* {v_star}");
+    }
     assert!(CapillaryModel::Rabinovich.in_fit_range(&steep, 1.0));
     for v_star in [1e-30, 1e-9, 0.3, 2.0, 50.0] {
         for theta in [0.0, 60.0, 80.0, 89.0] {
@@ -583,6 +594,15 @@ proptest! {
         for model in ALL_LAWS {
             let f = model.force(&pair, volume, gap, sigma);
             prop_assert!(f.is_finite() && f >= 0.0, "{} gave {}", model, f);
+            // The jump when a bridge forms or ruptures is bounded: never more than twice the
+            // contact force of a perfectly wetting bridge, 2 pi sigma R (R the sphere-equivalent
+            // radius). Not the force at contact: with large angles and volumes the exact bridge,
+            // and the toroid, pull harder a little apart than at contact.
+            // Laws outside their fit range are only held to finite values.
+            let bound = 4.0 * std::f64::consts::PI * sigma * pair.sphere_equivalent_radius();
+            if model.in_fit_range(&pair, volume) {
+                prop_assert!(f <= bound, "{}: {} at the gap, bound {}", model, f, bound);
+            }
         }
         let rel_v = Relative { n: Vec3::new(0.0, 0.6, 0.8), v, w_s: r_i * Vec3::from(spin) };
         for visc in viscous_all() {

@@ -171,9 +171,24 @@ const WILLETT_MIN_V_STAR: f64 = 1e-9;
 const WILLETT_MAX_THETA: f64 = 50.0 * PI / 180.0;
 const WILLETT_MAX_V_STAR: f64 = 0.1;
 
+/// Willett's f1, `ln(F(0) / (2 pi R sigma))`, of the mean angle (rad) and `ln V*`.
+fn willett_f1(th: f64, l: f64) -> f64 {
+    let th2 = th * th;
+    (-0.44507 + 0.050832 * th - 1.1466 * th2)
+        + (-0.1119 - 0.000411 * th - 0.1490 * th2) * l
+        + (-0.012101 - 0.0036456 * th - 0.01255 * th2) * l * l
+        + (-0.0005 - 0.0003505 * th - 0.00029076 * th2) * l * l * l
+}
+
+/// Inside the stated fit (theta < 50 deg, V* < 0.1), and where the fit's contact force stays
+/// below `2 pi R sigma`, which no bridge exceeds: the cubic in ln V* passes it below V* of
+/// about 1e-5 (2.25 times it at V* = 1.4e-8).
 fn willett_in_fit_range(pair: &Pair, volume: f64) -> bool {
     let v_star = volume / pair.sphere_equivalent_radius().powi(3);
-    pair.theta_mean() <= WILLETT_MAX_THETA && v_star <= WILLETT_MAX_V_STAR
+    let th = pair.theta_mean();
+    th <= WILLETT_MAX_THETA
+        && v_star <= WILLETT_MAX_V_STAR
+        && willett_f1(th, v_star.max(WILLETT_MIN_V_STAR).ln()) <= 0.0
 }
 
 /// Willett's dimensionless half gap `S+ = (S/2) sqrt(R/V)`.
@@ -196,10 +211,7 @@ impl CapillaryLaw for WillettFull {
         let l = (volume / r.powi(3)).max(WILLETT_MIN_V_STAR).ln();
         let l2 = l * l;
         let l3 = l2 * l;
-        let f1 = (-0.44507 + 0.050832 * th - 1.1466 * th2)
-            + (-0.1119 - 0.000411 * th - 0.1490 * th2) * l
-            + (-0.012101 - 0.0036456 * th - 0.01255 * th2) * l2
-            + (-0.0005 - 0.0003505 * th - 0.00029076 * th2) * l3;
+        let f1 = willett_f1(th, l);
         let contact = 2.0 * PI * r * sigma;
         if s == 0.0 {
             return contact * f1.exp();
