@@ -61,6 +61,8 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
     for (row, moist) in rows.iter().zip([false, true]) {
         let y: f64 = row["Y"].parse().unwrap();
         assert!(y > 0.0 && y <= 1.0, "{row:?}");
+        let memory: f64 = row["peak_memory_mib"].parse().unwrap();
+        assert!(memory > 1.0 && memory < 1e5, "{row:?}");
         assert_eq!(
             row["t_end_s"], "0.4",
             "0.35 s before the release and 0.05 s after"
@@ -176,6 +178,7 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
         rows.into_iter()
             .map(|mut r| {
                 r.remove("run_time_s");
+                r.remove("peak_memory_mib");
                 r
             })
             .collect()

@@ -182,7 +182,7 @@ impl Plan {
     /// Writes `summary.csv`: one row per finished run, with the final fraction retained in total
     /// and per class, t50 and t90 of the undersize after the release, where the liquid is at the
     /// end in the paper's three groups (Fig. 14, each a fraction of all liquid; bridges split as
-    /// if they ruptured) and the run time.
+    /// if they ruptured), the run time and the peak memory of its last sitting.
     fn write_summary(&self, runs: &[RunSpec]) -> Result<PathBuf, CampaignError> {
         let header = [
             "case",
@@ -200,6 +200,7 @@ impl Plan {
             "liquid_screen_and_coarse",
             "liquid_fines_and_bin",
             "run_time_s",
+            "peak_memory_mib",
         ];
         let mut rows = Vec::new();
         for run in runs.iter().filter(|r| r.is_finished()) {
@@ -245,6 +246,11 @@ impl Plan {
         row.push(after_release(&c["t90"]));
         row.extend(liquid_groups(&run.dir.join("liquid.csv"))?);
         row.push(number(&timing["run_seconds"]));
+        row.push(
+            timing["peak_memory_bytes"]
+                .as_f64()
+                .map_or(String::new(), |b| format!("{:.1}", b / (1u64 << 20) as f64)),
+        );
         Ok(row)
     }
 }

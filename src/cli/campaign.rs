@@ -5,7 +5,7 @@ use super::CliResult;
 use std::io::Write;
 use std::time::{Duration, Instant};
 use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
-use wetdem::dem::screening::{run as run_native, Options, Progress};
+use wetdem::dem::screening::{run as run_native, Options, Outcome, Progress};
 use wetdem::output::write_atomic;
 
 #[derive(clap::Args)]
@@ -95,14 +95,19 @@ pub fn run(args: Args) -> CliResult {
         let scene = spec.dir.join("scene.toml");
         write_atomic(&scene, |w| w.write_all(spec.scene.source.as_bytes()))?;
         let started = Instant::now();
-        let seconds = match args.engine {
-            Engine::Native => run_one_native(spec, &args)?,
+        let timing = match args.engine {
+            Engine::Native => {
+                let outcome = run_one_native(spec, &args)?;
+                serde_json::json!({
+                    "run_seconds": outcome.wall_seconds,
+                    "peak_memory_bytes": outcome.peak_memory,
+                })
+            }
             Engine::Liggghts => {
                 run_liggghts(&spec.scene, &spec.dir, args.np as usize)?;
-                started.elapsed().as_secs_f64()
+                serde_json::json!({ "run_seconds": started.elapsed().as_secs_f64() })
             }
         };
-        let timing = serde_json::json!({ "run_seconds": seconds });
         write_atomic(&spec.dir.join(TIMING), |w| {
             serde_json::to_writer_pretty(&mut *w, &timing)?;
             Ok(())
@@ -125,12 +130,11 @@ pub fn run(args: Args) -> CliResult {
     Ok(())
 }
 
-/// One native run, from its checkpoint if an earlier call left one: its run time over all
-/// sittings.
+/// One native run, from its checkpoint if an earlier call left one.
 fn run_one_native(
     spec: &RunSpec,
     args: &Args,
-) -> Result<f64, Box<dyn std::error::Error + Send + Sync>> {
+) -> Result<Outcome, Box<dyn std::error::Error + Send + Sync>> {
     let opts = Options {
         out: Some(spec.dir.clone()),
         threads: args.threads as usize,
@@ -140,5 +144,5 @@ fn run_one_native(
         resume: true,
         label: spec.label(),
     };
-    Ok(run_native(&spec.scene, &opts)?.wall_seconds)
+    Ok(run_native(&spec.scene, &opts)?)
 }

@@ -110,8 +110,18 @@ pub struct Outcome {
     pub timings: Timings,
     pub output_seconds: f64,
     pub neighbour_builds: u64,
+    /// The process's peak resident memory in this sitting [bytes], where the system tells it.
+    pub peak_memory: Option<u64>,
     pub final_positions: Vec<(u32, Vec3)>,
     pub files: Vec<PathBuf>,
+}
+
+/// The peak resident memory of this process [bytes] (Linux: `VmHWM` of /proc/self/status).
+fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 /// Column names of a run's per-particle liquid, as the LIGGGHTS fix dumps them (`f_wet[1]`: the
@@ -388,6 +398,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         timings: engine.timings,
         output_seconds: rec.output_seconds,
         neighbour_builds: engine.rebuilds,
+        peak_memory: peak_memory(),
         final_positions,
         files: rec.files,
     };
@@ -728,6 +739,13 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
             o.particle_steps as f64 / o.wall_seconds,
             o.neighbour_builds
         )?;
+        if let Some(bytes) = o.peak_memory {
+            writeln!(
+                w,
+                "peak memory: {:.1} MiB (this sitting)",
+                bytes as f64 / (1 << 20) as f64
+            )?;
+        }
         writeln!(w, "time by phase, s and ns per particle-step:")?;
         let phases = o.timings.phases();
         let accounted: f64 = phases.iter().map(|(_, t)| t).sum::<f64>() + o.output_seconds;
