@@ -36,8 +36,8 @@ impl BoxGrid {
             grid.items.push((id, lo, hi));
             let a = grid.cell_of(&lo);
             let b = grid.cell_of(&hi);
-            let cells = (b - a).map(|n| (n + 1) as usize).iter().product::<usize>();
-            if cells > MAX_CELLS_PER_ITEM {
+            let cells: f64 = (0..3).map(|d| b[d] as f64 - a[d] as f64 + 1.0).product();
+            if cells > MAX_CELLS_PER_ITEM as f64 {
                 grid.everywhere.push(position);
                 continue;
             }
@@ -62,11 +62,27 @@ impl BoxGrid {
         let start = out.len();
         let lo = self.cell_of(&(q - Vec3::repeat(reach)));
         let hi = self.cell_of(&(q + Vec3::repeat(reach)));
-        for i in lo.x..=hi.x {
-            for j in lo.y..=hi.y {
-                for k in lo.z..=hi.z {
-                    if let Some(list) = self.cells.get(&[i, j, k]) {
-                        out.extend_from_slice(list);
+        let span = |a: i32, b: i32| (b as f64 - a as f64 + 1.0).max(0.0);
+        let cells_in_reach = span(lo.x, hi.x) * span(lo.y, hi.y) * span(lo.z, hi.z);
+        if cells_in_reach > self.cells.len() as f64 {
+            // A reach wider than the occupied cells (up to the whole range of cell indices):
+            // the occupied cells are fewer to visit.
+            for (c, list) in &self.cells {
+                let inside = (0..3).all(|d| {
+                    let (l, h) = ([lo.x, lo.y, lo.z][d], [hi.x, hi.y, hi.z][d]);
+                    (l..=h).contains(&c[d])
+                });
+                if inside {
+                    out.extend_from_slice(list);
+                }
+            }
+        } else {
+            for i in lo.x..=hi.x {
+                for j in lo.y..=hi.y {
+                    for k in lo.z..=hi.z {
+                        if let Some(list) = self.cells.get(&[i, j, k]) {
+                            out.extend_from_slice(list);
+                        }
                     }
                 }
             }
@@ -115,9 +131,15 @@ mod tests {
         }
         for cell in [0.005, 0.01, 0.05] {
             let grid = BoxGrid::new(cell, boxes.iter().copied());
-            for _ in 0..200 {
+            for n in 0..200 {
                 let q = Vec3::new(next(), next(), next()) * 0.25;
-                let reach = next() * 0.03;
+                // Now and then a reach past every box, up to one no cell index can hold.
+                let reach = match n % 50 {
+                    0 => 1.0,
+                    1 => 1e10,
+                    2 => 1e300,
+                    _ => next() * 0.03,
+                };
                 let mut found = vec![7];
                 grid.near(&q, reach, &mut found);
                 let expected: Vec<u32> = std::iter::once(7)

@@ -163,6 +163,29 @@ fn scene_errors_name_file_line_and_field() {
         "{e}"
     );
 
+    // A dimension of the wrong type: the apparatus's own line and key, though its dimensions
+    // are read through a flattened table.
+    let bad = BUILTIN.replace("aperture = 0.008", "aperture = \"wide\"");
+    let e = error_of(&bad);
+    assert!(
+        e.starts_with(&format!(
+            "s.toml:{}: field `apparatus.aperture`: invalid type",
+            line_of(&bad, "aperture = \"wide\"")
+        )),
+        "{e}"
+    );
+
+    // A class of spheres too large for the feed bin the charge is stacked in.
+    let bad = BUILTIN.replacen("diameter = 0.010\n", "diameter = 0.5\n", 1);
+    let e = error_of(&bad);
+    assert!(
+        e.starts_with(&format!(
+            "s.toml:{}: field `particles.class[2].diameter`: a sphere of 0.5 m does not fit in the feed bin",
+            line_of(&bad, "diameter = 0.5")
+        )),
+        "{e}"
+    );
+
     // An unknown apparatus dimension.
     let bad = BUILTIN.replace(
         "wire_diameter = 0.002",

@@ -351,6 +351,25 @@ pub struct Scene {
     pub dir: PathBuf,
 }
 
+/// The key of `[apparatus]` whose value the scene cannot take. The table's dimensions are read
+/// into [`Apparatus`] through `serde(flatten)`, which loses the position of a bad value (the
+/// error then points at the table): each key is tried alone to find it.
+fn apparatus_offender(text: &str) -> Option<String> {
+    let root: toml::Table = toml::from_str(text).ok()?;
+    let table = root.get("apparatus")?.as_table()?;
+    table
+        .iter()
+        .find(|(key, value)| match key.as_str() {
+            "wall_material" => !value.is_str(),
+            "natural_geometry" => !value.is_bool(),
+            _ => {
+                let alone = toml::Table::from_iter([((*key).clone(), (*value).clone())]);
+                Apparatus::deserialize(alone).is_err()
+            }
+        })
+        .map(|(key, _)| key.clone())
+}
+
 fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())]
         .bytes()
@@ -394,13 +413,24 @@ impl Scene {
                     message,
                 };
             }
-            let line = e.span().map(|s| line_of(text, s.start));
+            let mut line = e.span().map(|s| line_of(text, s.start));
             // The key on that line, when it has one, is the field at fault.
-            let field = line
+            let mut field = line
                 .and_then(|l| text.lines().nth(l - 1))
                 .and_then(|l| l.split_once('=').map(|(k, _)| k.trim().to_string()))
                 .filter(|k| !k.is_empty() && !k.starts_with('['))
                 .unwrap_or_default();
+            if field.is_empty() {
+                if let Some(key) = apparatus_offender(text) {
+                    let path = [Seg::Key("apparatus"), Seg::Name(key.clone())];
+                    line = toml_edit::ImDocument::parse(text)
+                        .ok()
+                        .and_then(|doc| span_of(doc.as_item(), &path))
+                        .map(|offset| line_of(text, offset))
+                        .or(line);
+                    field = format!("apparatus.{key}");
+                }
+            }
             SceneError {
                 file: name.into(),
                 line,
@@ -575,6 +605,19 @@ impl Scene {
             let field = m.split_whitespace().next().unwrap_or("").to_string();
             fault(vec![Key("apparatus"), Name(field)], m)
         })?;
+        // The charge is stacked in the feed bin, a sphere's width from its wall.
+        let feed_bin = s.apparatus.geometry.feed_bin_diameter;
+        for (k, c) in s.particles.class.iter().enumerate() {
+            if 1.05 * c.diameter > feed_bin {
+                return Err(fault(
+                    vec![Key("particles"), Key("class"), Index(k), Key("diameter")],
+                    format!(
+                        "a sphere of {} m does not fit in the feed bin ({feed_bin} m across)",
+                        c.diameter
+                    ),
+                ));
+            }
+        }
         positive(vec![Key("motion"), Key("frequency")], s.motion.frequency)?;
         positive(vec![Key("run"), Key("duration")], s.run.duration)?;
         if !(s.run.release >= 0.0) {
