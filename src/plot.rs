@@ -1,4 +1,4 @@
-//! Line charts as PNG, for reports and run outputs. Written atomically (see [`crate::output`]).
+//! Line and bar charts as PNG, for reports and run outputs. Written atomically (see [`crate::output`]).
 
 use crate::output::temp_sibling;
 use plotters::prelude::*;
@@ -58,6 +58,30 @@ pub struct PlotError {
 
 /// Draws `series` into the PNG at `path` (900 x 600 pixels).
 pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), PlotError> {
+    write_png(path, |tmp| draw(tmp, chart, series))
+}
+
+/// One group of bars: a value per category, with an error half-width each (zero for none).
+#[derive(Clone, Debug)]
+pub struct Bars {
+    pub label: String,
+    pub values: Vec<f64>,
+    pub errors: Vec<f64>,
+}
+
+/// Draws grouped bars into the PNG at `path`: one slot per category (named in order on the x
+/// axis description), one bar per group in each, with its error bar.
+pub fn bar_chart(
+    path: &Path,
+    chart: &Chart,
+    categories: &[String],
+    groups: &[Bars],
+) -> Result<(), PlotError> {
+    write_png(path, |tmp| draw_bars(tmp, chart, categories, groups))
+}
+
+/// Runs `draw` into a temporary sibling of `path`, renamed into place once complete.
+fn write_png(path: &Path, draw: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), PlotError> {
     let fail = |message: String| PlotError {
         path: path.display().to_string(),
         message,
@@ -66,12 +90,79 @@ pub fn line_chart(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), P
         std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
     }
     let tmp = temp_sibling(path);
-    let drawn = draw(&tmp, chart, series)
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    let drawn = draw(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
     drawn.map_err(|message| {
         let _ = std::fs::remove_file(&tmp);
         fail(message)
     })
+}
+
+fn draw_bars(
+    path: &Path,
+    chart: &Chart,
+    categories: &[String],
+    groups: &[Bars],
+) -> Result<(), String> {
+    let top = groups
+        .iter()
+        .flat_map(|g| g.values.iter().zip(&g.errors).map(|(v, e)| v + e.max(0.0)))
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    if categories.is_empty() || groups.is_empty() || !top.is_finite() {
+        return Err("no finite data points".into());
+    }
+    let n = categories.len() as f64;
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    let e = |err: &dyn std::fmt::Display| err.to_string();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut ctx = ChartBuilder::on(&root)
+        .caption(&chart.title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(84)
+        .build_cartesian_2d(0.0..n, 0.0..top.max(0.0) * 1.15 + f64::MIN_POSITIVE)
+        .map_err(|x| e(&x))?;
+    ctx.configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .x_desc(format!("{}: {}", chart.x_label, categories.join(", ")))
+        .y_desc(&chart.y_label)
+        .draw()
+        .map_err(|x| e(&x))?;
+    let width = 0.8 / groups.len() as f64;
+    for (k, g) in groups.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        let left = |i: usize| i as f64 + 0.1 + k as f64 * width;
+        let bars = g
+            .values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .map(|(i, &v)| {
+                Rectangle::new([(left(i), 0.0), (left(i) + width * 0.9, v)], color.filled())
+            });
+        ctx.draw_series(bars)
+            .map_err(|x| e(&x))?
+            .label(&g.label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], color.filled()));
+        let whiskers = g
+            .values
+            .iter()
+            .zip(&g.errors)
+            .enumerate()
+            .filter(|(_, (v, e))| v.is_finite() && e.is_finite() && **e > 0.0)
+            .map(|(i, (&v, &err))| {
+                let x = left(i) + width * 0.45;
+                PathElement::new(vec![(x, v - err), (x, v + err)], BLACK.stroke_width(2))
+            });
+        ctx.draw_series(whiskers).map_err(|x| e(&x))?;
+    }
+    ctx.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))
 }
 
 fn draw(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), String> {

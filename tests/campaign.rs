@@ -111,7 +111,24 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
         4,
         "two classes of two cases"
     );
-    for png in ["fig10_dry.png", &format!("fig12_{stem}.png")] {
+    // Fig. 14: the moist case only, its three groups summing to all the liquid.
+    let liquid: Vec<Vec<String>> = csv::Reader::from_path(figures.join("fig14_liquid.csv"))
+        .unwrap()
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    assert_eq!(liquid.len(), 3, "{liquid:?}");
+    assert!(
+        liquid.iter().all(|r| r[0] == "case 2" && r[4] == "1"),
+        "{liquid:?}"
+    );
+    let sum: f64 = liquid.iter().map(|r| r[2].parse::<f64>().unwrap()).sum();
+    assert!((sum - 1.0).abs() < 1e-12, "{liquid:?}");
+    for png in [
+        "fig10_dry.png",
+        &format!("fig12_{stem}.png"),
+        "fig14_liquid.png",
+    ] {
         assert!(std::fs::metadata(figures.join(png)).unwrap().len() > 1000);
     }
 

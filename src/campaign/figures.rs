@@ -2,12 +2,13 @@
 //! (its Fig. 10), dry against wet for each configuration (Fig. 12), and the small and near-mesh
 //! classes (Fig. 13), each curve the mean over the seeds with the seed-to-seed standard
 //! deviation, times from the release of the bed. One CSV (long format: series, time, mean,
-//! standard deviation, seeds) and one PNG per figure.
+//! standard deviation, seeds) and one PNG per figure; and where the liquid is at the end of each
+//! moist case (Fig. 14).
 
 use super::results::{band, load_cases, Band, CaseRuns};
-use super::{CampaignError, RunSpec};
+use super::{liquid_groups, CampaignError, RunSpec, LIQUID_GROUPS};
 use crate::output::write_csv;
-use crate::plot::{line_chart, Chart, Series};
+use crate::plot::{bar_chart, line_chart, Bars, Chart, Series};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -157,5 +158,73 @@ pub fn write(dir: &Path, runs: &[RunSpec]) -> Result<Vec<PathBuf>, CampaignError
             &classes,
         )?);
     }
+    files.extend(write_liquid_figure(dir, &cases)?);
     Ok(files)
+}
+
+/// Fig. 14: where the liquid is at the end of each moist case, in the paper's three groups,
+/// the mean over its seeds with one standard deviation.
+fn write_liquid_figure(
+    dir: &Path,
+    cases: &BTreeMap<usize, CaseRuns>,
+) -> Result<Vec<PathBuf>, CampaignError> {
+    let mut names = Vec::new();
+    let mut stats: Vec<[(f64, f64, usize); 3]> = Vec::new();
+    for (case, runs) in cases {
+        let seeds: Vec<[f64; 3]> = runs
+            .curves
+            .iter()
+            .map(|c| liquid_groups(&c.dir))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .flatten()
+            .collect();
+        if seeds.is_empty() {
+            continue;
+        }
+        let n = seeds.len() as f64;
+        names.push(format!("case {case}"));
+        stats.push(std::array::from_fn(|g| {
+            let mean = seeds.iter().map(|s| s[g]).sum::<f64>() / n;
+            let var = seeds.iter().map(|s| (s[g] - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+            (mean, var.sqrt(), seeds.len())
+        }));
+    }
+    if names.is_empty() {
+        return Ok(Vec::new());
+    }
+    let csv = dir.join("fig14_liquid.csv");
+    let rows = names.iter().zip(&stats).flat_map(|(name, groups)| {
+        groups
+            .iter()
+            .zip(LIQUID_GROUPS)
+            .map(move |(&(mean, std, seeds), group)| {
+                vec![
+                    name.clone(),
+                    group.to_string(),
+                    format!("{mean}"),
+                    format!("{std}"),
+                    seeds.to_string(),
+                ]
+            })
+    });
+    write_csv(&csv, &["case", "group", "mean", "std", "seeds"], rows)?;
+    let bars: Vec<Bars> = (0..3)
+        .map(|g| Bars {
+            label: LIQUID_GROUPS[g].to_string(),
+            values: stats.iter().map(|s| s[g].0).collect(),
+            errors: stats.iter().map(|s| s[g].1).collect(),
+        })
+        .collect();
+    let png = dir.join("fig14_liquid.png");
+    let chart = Chart {
+        title: "Liquid at the end, bridges split as if they ruptured (Fig. 14)".into(),
+        x_label: "moist cases".into(),
+        y_label: "fraction of the liquid [-]".into(),
+    };
+    bar_chart(&png, &chart, &names, &bars).map_err(|e| CampaignError::Run {
+        path: png.clone(),
+        message: e.to_string(),
+    })?;
+    Ok(vec![csv, png])
 }

@@ -244,7 +244,10 @@ impl Plan {
         }
         row.push(after_release(&c["t50"]));
         row.push(after_release(&c["t90"]));
-        row.extend(liquid_groups(&run.dir.join("liquid.csv"))?);
+        match liquid_groups(&run.dir)? {
+            Some(groups) => row.extend(groups.iter().map(|g| format!("{g}"))),
+            None => row.extend([String::new(), String::new(), String::new()]),
+        }
         row.push(number(&timing["run_seconds"]));
         row.push(
             timing["peak_memory_bytes"]
@@ -255,15 +258,22 @@ impl Plan {
     }
 }
 
-/// The last row of a run's `liquid.csv` in the paper's three groups, as fractions of the
-/// liquid there: feed bin, side walls and outlet; the material on the screen and the screen's
-/// wires; the material in the collecting bin and the bin. Empty for a dry run.
-fn liquid_groups(path: &Path) -> Result<Vec<String>, CampaignError> {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return Ok(vec![String::new(); 3]);
+/// The paper's three groups of the liquid (Fig. 14), as in a run's summary.
+pub const LIQUID_GROUPS: [&str; 3] = [
+    "feed bin, side walls and outlet",
+    "screen and coarse material",
+    "fines and collecting bin",
+];
+
+/// The last row of the `liquid.csv` in run directory `dir` in the paper's three groups
+/// ([`LIQUID_GROUPS`]), as fractions of the liquid there; `None` for a dry run.
+pub(crate) fn liquid_groups(dir: &Path) -> Result<Option<[f64; 3]>, CampaignError> {
+    let path = dir.join("liquid.csv");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(None);
     };
     let broken = |message: String| CampaignError::Run {
-        path: path.to_path_buf(),
+        path: path.clone(),
         message,
     };
     let mut lines = text.lines();
@@ -286,9 +296,9 @@ fn liquid_groups(path: &Path) -> Result<Vec<String>, CampaignError> {
     }
     let total: f64 = groups.iter().sum();
     if total <= 0.0 {
-        return Ok(vec![String::new(); 3]);
+        return Ok(None);
     }
-    Ok(groups.iter().map(|g| format!("{}", g / total)).collect())
+    Ok(Some(groups.map(|g| g / total)))
 }
 
 #[cfg(test)]
