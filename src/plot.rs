@@ -97,6 +97,29 @@ fn write_png(path: &Path, draw: impl FnOnce(&Path) -> Result<(), String>) -> Res
     })
 }
 
+type Frame<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A white page with the title and room for the axes' labels, over `x` and `y`.
+fn frame<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+) -> Result<Frame<'a, 'b>, String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(84)
+        .build_cartesian_2d(x, y)
+        .map_err(|e| e.to_string())
+}
+
 fn draw_bars(
     path: &Path,
     chart: &Chart,
@@ -114,14 +137,12 @@ fn draw_bars(
     let n = categories.len() as f64;
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     let e = |err: &dyn std::fmt::Display| err.to_string();
-    root.fill(&WHITE).map_err(|x| e(&x))?;
-    let mut ctx = ChartBuilder::on(&root)
-        .caption(&chart.title, ("sans-serif", 22))
-        .margin(16)
-        .x_label_area_size(48)
-        .y_label_area_size(84)
-        .build_cartesian_2d(0.0..n, 0.0..top.max(0.0) * 1.15 + f64::MIN_POSITIVE)
-        .map_err(|x| e(&x))?;
+    let mut ctx = frame(
+        &root,
+        &chart.title,
+        0.0..n,
+        0.0..top.max(0.0) * 1.15 + f64::MIN_POSITIVE,
+    )?;
     ctx.configure_mesh()
         .disable_x_mesh()
         .x_labels(0)
@@ -202,14 +223,7 @@ fn draw(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), String> {
 
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     let e = |err: &dyn std::fmt::Display| err.to_string();
-    root.fill(&WHITE).map_err(|x| e(&x))?;
-    let mut ctx = ChartBuilder::on(&root)
-        .caption(&chart.title, ("sans-serif", 22))
-        .margin(16)
-        .x_label_area_size(48)
-        .y_label_area_size(84)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|x| e(&x))?;
+    let mut ctx = frame(&root, &chart.title, x0..x1, y0..y1)?;
     ctx.configure_mesh()
         .x_desc(&chart.x_label)
         .y_desc(&chart.y_label)

@@ -13,23 +13,22 @@ fn wetdem(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `wetdem post` of a run's text dumps into `out`.
+fn post_command(run: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_wetdem"));
+    command
+        .arg("post")
+        .arg(run.join("text"))
+        .arg("--out")
+        .arg(out)
+        .args(["--bin-flag", "v_inbin", "--timestep", &TIMESTEP.to_string()])
+        .args(["--aperture", "0.0045"])
+        .args(extra);
+    command
+}
+
 fn post(run: &Path, out: &Path, extra: &[&str]) -> Output {
-    let dt = TIMESTEP.to_string();
-    let text = run.join("text");
-    let mut args = vec![
-        "post",
-        text.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--bin-flag",
-        "v_inbin",
-        "--timestep",
-        &dt,
-        "--aperture",
-        "0.0045",
-    ];
-    args.extend_from_slice(extra);
-    wetdem(&args)
+    post_command(run, out, extra).output().unwrap()
 }
 
 fn ok(o: &Output) -> String {
@@ -285,21 +284,7 @@ fn a_post_killed_at_any_moment_leaves_each_output_whole_or_absent_and_a_rerun_co
     );
     for k in 0..12 {
         let out = dir.path().join(format!("killed-{k}"));
-        let dt = TIMESTEP.to_string();
-        let text = run.join("text");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_wetdem"))
-            .args([
-                "post",
-                text.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--bin-flag",
-                "v_inbin",
-                "--timestep",
-                &dt,
-                "--aperture",
-                "0.0045",
-            ])
+        let mut child = post_command(run, &out, &[])
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .spawn()

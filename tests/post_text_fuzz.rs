@@ -1,31 +1,14 @@
 //! Random and mutated bytes into the `dump custom` text reader: errors, never panics.
 
+mod fuzz_support;
+
+use fuzz_support::mutate;
 use proptest::prelude::*;
 use std::path::Path;
 use wetdem::post::text::read_bytes;
 
 const SAMPLE: &str = "ITEM: TIMESTEP\n500\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n-0.03 0.03\n-0.03 0.03\n-0.005 0.12\n\
 ITEM: ATOMS id type x y z radius mass f_lb[1] v_inbin\n1 1 0.01 0.02 0.05 0.0015 3.5e-05 1e-10 0\n2 3 -0.01 0.0 0.02 0.0025 1.6e-04 3e-10 1\n";
-
-fn mutate(base: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
-    let mut bytes = base.to_vec();
-    for &(at, op, value) in edits {
-        if bytes.is_empty() {
-            bytes.push(value);
-            continue;
-        }
-        let at = at % bytes.len();
-        match op % 4 {
-            0 => bytes[at] = value,
-            1 => bytes.insert(at, value),
-            2 => {
-                bytes.remove(at);
-            }
-            _ => bytes.truncate(at),
-        }
-    }
-    bytes
-}
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]

@@ -1,6 +1,9 @@
 //! Mutated scenes into the scene reader and the engine it builds: a clear error naming the
 //! file (and where it can, the line and field), never a panic.
 
+mod fuzz_support;
+
+use fuzz_support::mutate;
 use proptest::prelude::*;
 use wetdem::dem::scene::Scene;
 
@@ -11,25 +14,6 @@ const VALUES: &[&str] = &[
     "0", "-1", "1e300", "-1e300", "1e-300", "nan", "inf", "-inf", "\"text\"", "[]", "[1, 2]",
     "true", "0.5", "2", "90.0", "1e6", "{}", "",
 ];
-
-fn mutate(base: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
-    let mut bytes = base.to_vec();
-    for &(at, op, value) in edits {
-        if bytes.is_empty() {
-            bytes.push(value);
-            continue;
-        }
-        let at = at % bytes.len();
-        match op % 3 {
-            0 => bytes[at] = value,
-            1 => bytes.insert(at, value),
-            _ => {
-                bytes.remove(at);
-            }
-        }
-    }
-    bytes
-}
 
 /// A scene that reads is built into an engine and its first steps taken, unless its charge is
 /// too large for a test.
