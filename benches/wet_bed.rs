@@ -31,12 +31,22 @@ fn bed(scene: &Scene) -> State {
 }
 
 fn wet_bed(c: &mut Criterion) {
-    let scene = Scene::case(2).expect("Table 4 case 2");
-    let state = bed(&scene);
+    // Run as a test (`cargo test --benches`, without `--bench`), the benchmark takes two steps
+    // of the built-in wet scene from its start instead of making the bed.
+    let benchmarking = std::env::args().any(|a| a == "--bench");
+    let (scene, state, default_steps) = if benchmarking {
+        let scene = Scene::case(2).expect("Table 4 case 2");
+        let state = bed(&scene);
+        (scene, state, 100)
+    } else {
+        let scene = Scene::builtin();
+        let state = scene.engine(1).expect("the built-in scene builds").state();
+        (scene, state, 2)
+    };
     let steps: u64 = std::env::var("WETDEM_BED_STEPS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(100);
+        .unwrap_or(default_steps);
     let mut group = c.benchmark_group("wet bed, case 2");
     group.sample_size(10);
     let particles = scene.engine(1).expect("case 2 builds").particles.len() as u64;
