@@ -49,10 +49,10 @@ fn wet_bed(c: &mut Criterion) {
         .unwrap_or(default_steps);
     let mut group = c.benchmark_group("wet bed, case 2");
     group.sample_size(10);
-    let particles = scene.engine(1).expect("case 2 builds").particles.len() as u64;
-    group.throughput(Throughput::Elements(steps * particles));
     for threads in [1, 2] {
-        let mut engine = scene.engine(threads).expect("case 2 builds");
+        let mut engine = scene.engine(threads).expect("the scene builds");
+        engine.restore(state.clone());
+        group.throughput(Throughput::Elements(steps * engine.particles.len() as u64));
         group.bench_function(format!("{steps} steps, {threads} threads"), |b| {
             b.iter_custom(|iterations| {
                 let mut spent = Duration::ZERO;

@@ -120,6 +120,15 @@ fn frame<'a, 'b>(
         .map_err(|e| e.to_string())
 }
 
+/// The series' labels in a box over the chart.
+fn legend<'a, 'b: 'a>(ctx: &mut Frame<'a, 'b>) -> Result<(), String> {
+    ctx.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 fn draw_bars(
     path: &Path,
     chart: &Chart,
@@ -178,11 +187,7 @@ fn draw_bars(
             });
         ctx.draw_series(whiskers).map_err(|x| e(&x))?;
     }
-    ctx.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(&x))?;
+    legend(&mut ctx)?;
     root.present().map_err(|x| e(&x))
 }
 
@@ -272,11 +277,7 @@ fn draw(path: &Path, chart: &Chart, series: &[Series]) -> Result<(), String> {
         }
     }
     if series.iter().any(|s| !s.label.is_empty()) {
-        ctx.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|x| e(&x))?;
+        legend(&mut ctx)?;
     }
     root.present().map_err(|x| e(&x))
 }

@@ -5,7 +5,7 @@
 //! standard deviation, seeds) and one PNG per figure; and where the liquid is at the end of each
 //! moist case (Fig. 14).
 
-use super::results::{band, load_cases, Band, CaseRuns};
+use super::results::{band, Band, CaseRuns};
 use super::{liquid_groups, CampaignError, RunSpec, LIQUID_GROUPS};
 use crate::output::write_csv;
 use crate::plot::{bar_chart, line_chart, Bars, Chart, Series};
@@ -99,9 +99,8 @@ fn write_figure(
     Ok(vec![csv, png])
 }
 
-/// Writes the figures of the finished runs into `dir`; returns the files written.
-pub fn write(dir: &Path, runs: &[RunSpec]) -> Result<Vec<PathBuf>, CampaignError> {
-    let cases = load_cases(runs)?;
+/// Writes the figures of the finished runs, by case, into `dir`; returns the files written.
+pub fn write(dir: &Path, cases: &BTreeMap<usize, CaseRuns>) -> Result<Vec<PathBuf>, CampaignError> {
     let mut files = Vec::new();
     let label = |c: &CaseRuns| {
         format!(
@@ -158,7 +157,7 @@ pub fn write(dir: &Path, runs: &[RunSpec]) -> Result<Vec<PathBuf>, CampaignError
             &classes,
         )?);
     }
-    files.extend(write_liquid_figure(dir, &cases)?);
+    files.extend(write_liquid_figure(dir, cases)?);
     Ok(files)
 }
 

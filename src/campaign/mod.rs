@@ -173,8 +173,9 @@ impl Plan {
     /// Writes what the finished runs give: the summary, the figures and the paper's checks.
     pub fn write_results(&self, runs: &[RunSpec]) -> Result<(), CampaignError> {
         self.write_summary(runs)?;
-        figures::write(&self.figures_dir(), runs)?;
-        let report = paper::report(&results::load_cases(runs)?, &self.engine);
+        let cases = results::load_cases(runs)?;
+        figures::write(&self.figures_dir(), &cases)?;
+        let report = paper::report(&cases, &self.engine);
         crate::output::write_atomic(&self.checks_file(), |w| w.write_all(report.as_bytes()))?;
         Ok(())
     }

@@ -463,13 +463,10 @@ mod tests {
 
     fn lookup<'a>(bands: &'a [(usize, Band)]) -> impl Fn(Window) -> Option<Band> + 'a {
         move |x: Window| {
-            bands.iter().find(|(c, _)| *c == x.case).map(|(_, b)| Band {
-                label: String::new(),
-                times: b.times.clone(),
-                mean: b.mean.clone(),
-                std: b.std.clone(),
-                seeds: b.seeds,
-            })
+            bands
+                .iter()
+                .find(|(c, _)| *c == x.case)
+                .map(|(_, b)| b.clone())
         }
     }
 

@@ -12,6 +12,7 @@ pub struct CaseRuns<'a> {
 }
 
 /// One curve of one case over its seeds, on the first seed's times within the span all cover.
+#[derive(Clone, Debug)]
 pub struct Band {
     pub label: String,
     pub times: Vec<f64>,
