@@ -60,34 +60,36 @@ impl CapillaryVisitor for Combined<'_, '_> {
     }
 }
 
+/// One capillary law alone over a bridge's gaps.
+struct Alone<'a, 'b> {
+    c: &'a mut BenchmarkGroup<'b, WallTime>,
+    name: &'static str,
+    pair: Pair,
+    tag: &'static str,
+}
+impl CapillaryVisitor for Alone<'_, '_> {
+    type Out = ();
+    fn visit<C: CapillaryLaw>(self, law: C) {
+        let volume = 2e-3 * self.pair.r_h().powi(3);
+        let gaps = gaps(&self.pair, volume);
+        let pair = self.pair;
+        self.c
+            .bench_function(format!("capillary/{}/{}", self.tag, self.name), |b| {
+                b.iter(|| {
+                    gaps.iter()
+                        .map(|&g| law.force(black_box(&pair), volume, g, 0.07))
+                        .sum::<f64>()
+                })
+            });
+    }
+}
+
 fn capillary_laws(criterion: &mut Criterion) {
     let mut group = criterion.benchmark_group("bridge");
     // Throughput counts single evaluations, so criterion's element rate is per bridge.
     group.throughput(Throughput::Elements(GAPS as u64));
     let c = &mut group;
     for model in CapillaryModel::ALL {
-        struct Alone<'a, 'b> {
-            c: &'a mut BenchmarkGroup<'b, WallTime>,
-            name: &'static str,
-            pair: Pair,
-            tag: &'static str,
-        }
-        impl CapillaryVisitor for Alone<'_, '_> {
-            type Out = ();
-            fn visit<C: CapillaryLaw>(self, law: C) {
-                let volume = 2e-3 * self.pair.r_h().powi(3);
-                let gaps = gaps(&self.pair, volume);
-                let pair = self.pair;
-                self.c
-                    .bench_function(format!("capillary/{}/{}", self.tag, self.name), |b| {
-                        b.iter(|| {
-                            gaps.iter()
-                                .map(|&g| law.force(black_box(&pair), volume, g, 0.07))
-                                .sum::<f64>()
-                        })
-                    });
-            }
-        }
         model.dispatch(Alone {
             c,
             name: model.name(),
@@ -119,6 +121,35 @@ fn capillary_laws(criterion: &mut Criterion) {
             name: model.name(),
         });
     }
+    // The exact law, from tables of the two families above.
+    let (spheres, wall) = (
+        Pair::spheres(1e-3, 1.5e-3, 0.35, 0.35),
+        Pair::wall(1e-3, 0.35, 0.5),
+    );
+    let exact =
+        tables::YoungLaplace::build(&[tables::Family::of(&spheres).0, tables::Family::of(&wall).0])
+            .expect("the bench's families tabulate");
+    for (pair, tag) in [(spheres, "spheres"), (wall, "wall")] {
+        Alone {
+            c,
+            name: "young-laplace",
+            pair,
+            tag,
+        }
+        .visit(exact.clone());
+    }
+    Alone {
+        c,
+        name: "rabinovich",
+        pair: wall,
+        tag: "wall",
+    }
+    .visit(Rabinovich { small_gap: false });
+    Combined {
+        c,
+        name: "young-laplace",
+    }
+    .visit(exact);
     group.finish();
 }
 

@@ -9,7 +9,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// One capillary law. Engines are generic over it so the law is chosen once per scene.
-pub trait CapillaryLaw: Copy + Send + Sync + 'static {
+pub trait CapillaryLaw: Clone + Send + Sync + 'static {
     /// The force with the pair's [`Pair::constants`] at hand (engines keep them per bridge).
     fn force_with(
         &self,

@@ -22,6 +22,7 @@ pub mod film;
 pub mod formation;
 mod numeric;
 pub mod rupture;
+pub mod tables;
 pub mod transfer;
 pub mod viscous;
 pub mod young_laplace;

@@ -1,0 +1,490 @@
+//! The exact capillary force at DEM speed: the Young-Laplace solver's force tabulated once per
+//! family of bridges and interpolated at every step.
+//!
+//! A family is what the dimensionless force depends on besides the volume and the gap: the two
+//! contact angles and the radius ratio (or a plane). Lengths are scaled by the smaller sphere's
+//! radius r_1, forces by sigma r_1, so one table serves every size of a family.
+//!
+//! Axes. The volume axis is uniform in ln V* (V* = V / r_1^3). Along the gap the force has two
+//! scales: it falls from its contact value over gaps of the order of the immersion depth
+//! d ~ sqrt(V* / 2 pi) (a few per cent of the rupture gap at small volumes), and it ends at the
+//! fold of the stable branch as sqrt(S_rup - S). The gap axis resolves both:
+//! zeta = ln(1 + S / d) / ln(1 + S_rup / d) is linear in S within d and logarithmic beyond,
+//! and g = sqrt(1 - zeta), 1 at contact and 0 at rupture, turns the fold's square root into a
+//! straight line. The rupture gap S_rup(V*), 1 / d and 1 / ln(1 + S_rup / d) are tabulated on
+//! the volume axis, so that an evaluation takes two logarithms and a square root. All are interpolated by four-point Lagrange cubics (tensor product for the
+//! force); end cells use ghost nodes extrapolated by the cubic through the first (last) four
+//! nodes, so every evaluation reads a fixed 4 x 4 block without branches.
+//!
+//! Error bound. After a table is built, the solver is evaluated at the centre of every cell
+//! (where a cubic's error peaks) and the largest relative deviation, of the force and of the
+//! rupture gap, is kept with the table ([`ForceTable::error`]). A table whose bound exceeds
+//! [`TARGET_ERROR`] is rebuilt with twice the nodes along both axes.
+//!
+//! Range. V* from [`V_STAR_MIN`] up to the largest volume the solver resolves for the family
+//! at contact (below [`V_STAR_MAX`]; convex bridges and contact lines past the equator are
+//! outside the solver's range). Outside it [`ForceTable::force`] returns `None` and the law
+//! falls back to Rabinovich (validation/models.md).
+
+use super::capillary::{CapillaryLaw, Rabinovich};
+use super::young_laplace::{Branch, YoungLaplaceError};
+use super::{Pair, PairConstants, Partner};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// The smallest V* tabulated: below the films' formation volumes of DEM scenes.
+pub const V_STAR_MIN: f64 = 1e-7;
+/// The largest V* sought: past it pendular bridges between spheres turn funicular.
+pub const V_STAR_MAX: f64 = 0.5;
+/// The fraction of the solver's largest volume that a table covers.
+pub const EDGE_MARGIN: f64 = 0.8;
+/// The largest relative error a table is built for, at the centres of its cells: within the
+/// 0.5 % the law promises, with a margin for points between the centres.
+pub const TARGET_ERROR: f64 = 4e-3;
+/// Nodes of the first build along the volume and the gap axis.
+const FIRST_NODES: (usize, usize) = (49, 33);
+/// Builds of finer tables before giving up on the target.
+const REFINEMENTS: usize = 1;
+
+/// What the dimensionless force of a bridge depends on besides volume and gap. Spheres are
+/// ordered smaller first (and, at equal radii, by contact angle), so either order of a pair
+/// finds the same family.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Family {
+    /// Contact angles on the first (smaller) sphere and on its partner, radians.
+    pub theta_1: f64,
+    pub theta_2: f64,
+    /// r_2 / r_1 >= 1 for a second sphere; `None` for a plane.
+    pub ratio: Option<f64>,
+}
+
+impl Family {
+    /// The family of `pair` and the radius r_1 that scales it.
+    pub fn of(pair: &Pair) -> (Family, f64) {
+        match pair.partner {
+            Partner::Wall => (
+                Family {
+                    theta_1: pair.theta_i,
+                    theta_2: pair.theta_j,
+                    ratio: None,
+                },
+                pair.r_i,
+            ),
+            Partner::Sphere { radius } => {
+                let keep =
+                    pair.r_i < radius || (pair.r_i == radius && pair.theta_i <= pair.theta_j);
+                let (r_1, r_2, theta_1, theta_2) = if keep {
+                    (pair.r_i, radius, pair.theta_i, pair.theta_j)
+                } else {
+                    (radius, pair.r_i, pair.theta_j, pair.theta_i)
+                };
+                (
+                    Family {
+                        theta_1,
+                        theta_2,
+                        ratio: Some(r_2 / r_1),
+                    },
+                    r_1,
+                )
+            }
+        }
+    }
+
+    /// The family's bridge with r_1 = 1.
+    fn unit_pair(&self) -> Pair {
+        match self.ratio {
+            Some(ratio) => Pair::spheres(1.0, ratio, self.theta_1, self.theta_2),
+            None => Pair::wall(1.0, self.theta_1, self.theta_2),
+        }
+    }
+}
+
+/// Why a family could not be tabulated.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TableError {
+    #[error(
+        "the Young-Laplace solver resolves no bridge of this family at V* = {V_STAR_MIN:e}: {0}"
+    )]
+    NoRange(YoungLaplaceError),
+    #[error("the Young-Laplace solver failed at V* = {v_star:e}, S* = {s_star:e}: {error}")]
+    Solve {
+        v_star: f64,
+        s_star: f64,
+        error: YoungLaplaceError,
+    },
+}
+
+/// The immersion depth that scales the gap axis near contact, in units of r_1.
+#[inline]
+fn depth(v_star: f64) -> f64 {
+    (v_star * (0.5 / std::f64::consts::PI)).sqrt()
+}
+
+/// The gap at g on the gap axis of a bridge with this rupture gap and depth.
+fn gap_at(g: f64, s_rup: f64, depth: f64) -> f64 {
+    if g <= 0.0 {
+        return s_rup;
+    }
+    (depth * ((1.0 - g * g) * (s_rup / depth).ln_1p()).exp_m1()).min(s_rup)
+}
+
+/// Four-point Lagrange weights at `t` in [0, 1] between the second and third of nodes at
+/// -1, 0, 1, 2.
+#[inline]
+fn weights(t: f64) -> [f64; 4] {
+    let (tp, tm, tmm) = (t + 1.0, t - 1.0, t - 2.0);
+    [
+        -t * tm * tmm * (1.0 / 6.0),
+        tp * tm * tmm * 0.5,
+        -tp * t * tmm * 0.5,
+        tp * t * tm * (1.0 / 6.0),
+    ]
+}
+
+/// The values of `nodes` with a ghost node at each end, extrapolated by the cubic through the
+/// four nodes nearest that end.
+fn padded(nodes: &[f64]) -> Vec<f64> {
+    let n = nodes.len();
+    let ghost = |a: f64, b: f64, c: f64, d: f64| 4.0 * a - 6.0 * b + 4.0 * c - d;
+    let mut out = Vec::with_capacity(n + 2);
+    out.push(ghost(nodes[0], nodes[1], nodes[2], nodes[3]));
+    out.extend_from_slice(nodes);
+    out.push(ghost(
+        nodes[n - 1],
+        nodes[n - 2],
+        nodes[n - 3],
+        nodes[n - 4],
+    ));
+    out
+}
+
+/// One family's force and rupture gap over (ln V*, g).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForceTable {
+    pub family: Family,
+    /// ln V* of the first volume node, and nodes per unit of ln V*.
+    ln_v_first: f64,
+    per_ln_v: f64,
+    volumes: usize,
+    gaps: usize,
+    /// S_rup / r_1, 1 / d and 1 / ln(1 + S_rup / d) at the volume nodes, with ghosts.
+    rupture: Vec<f64>,
+    inv_depth: Vec<f64>,
+    inv_span: Vec<f64>,
+    /// F / (sigma r_1) at (volume node, g node), volume-major, with ghosts on both axes.
+    force: Vec<f64>,
+    /// The largest V* covered.
+    pub v_star_max: f64,
+    error: f64,
+    /// (V*, S*) where the error was found.
+    worst: (f64, f64),
+}
+
+impl ForceTable {
+    /// Tabulates `family` within [`TARGET_ERROR`] where the solver allows it, refining up to
+    /// [`REFINEMENTS`] times; the bound reached is [`ForceTable::error`].
+    pub fn build(family: Family) -> Result<ForceTable, TableError> {
+        let v_star_max = largest_volume(&family)?;
+        let (mut volumes, mut gaps) = FIRST_NODES;
+        let mut table = ForceTable::tabulate(family, v_star_max, volumes, gaps)?;
+        for _ in 0..REFINEMENTS {
+            if table.error <= TARGET_ERROR {
+                break;
+            }
+            volumes = 2 * volumes - 1;
+            gaps = 2 * gaps - 1;
+            table = ForceTable::tabulate(family, v_star_max, volumes, gaps)?;
+        }
+        Ok(table)
+    }
+
+    /// The largest relative deviation from the solver found at the cells' centres, of the
+    /// force or of the rupture gap.
+    pub fn error(&self) -> f64 {
+        self.error
+    }
+
+    /// Whether the table is within [`TARGET_ERROR`]. One that is not is still used (its
+    /// error is stated), but the law reports its bridges as outside its fit.
+    pub fn meets_target(&self) -> bool {
+        self.error <= TARGET_ERROR
+    }
+
+    /// Where [`ForceTable::error`] was found: (V*, S / r_1).
+    pub fn worst(&self) -> (f64, f64) {
+        self.worst
+    }
+
+    /// Nodes along the volume and the gap axis.
+    pub fn nodes(&self) -> (usize, usize) {
+        (self.volumes, self.gaps)
+    }
+
+    fn tabulate(
+        family: Family,
+        v_star_max: f64,
+        volumes: usize,
+        gaps: usize,
+    ) -> Result<ForceTable, TableError> {
+        let (ln_first, ln_last) = (V_STAR_MIN.ln(), v_star_max.ln());
+        let per_ln_v = (volumes - 1) as f64 / (ln_last - ln_first);
+        let v_at = |u: f64| (ln_first + u / per_ln_v).exp();
+        let g_at = |y: f64| y / (gaps - 1) as f64;
+        let pair = family.unit_pair();
+        // One volume's rupture gap and forces at the g nodes (or between them, at offset 0.5).
+        let column = |u: f64, offset: f64| -> Result<(f64, Vec<f64>), TableError> {
+            let v_star = v_at(u);
+            let failed = |s_star: f64| {
+                move |error| TableError::Solve {
+                    v_star,
+                    s_star,
+                    error,
+                }
+            };
+            let branch = Branch::solve(&pair, v_star).map_err(failed(0.0))?;
+            let s_rup = branch.rupture_gap();
+            let count = if offset == 0.0 { gaps } else { gaps - 1 };
+            let forces = (0..count)
+                .map(|k| {
+                    let s_star = gap_at(g_at(k as f64 + offset), s_rup, depth(v_star));
+                    branch.force(s_star, 1.0).map_err(failed(s_star))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok((s_rup, forces))
+        };
+        let nodes = (0..volumes)
+            .into_par_iter()
+            .map(|i| column(i as f64, 0.0))
+            .collect::<Result<Vec<_>, _>>()?;
+        let rupture = padded(&nodes.iter().map(|(s, _)| *s).collect::<Vec<_>>());
+        let inv_depth = padded(
+            &(0..volumes)
+                .map(|i| 1.0 / depth(v_at(i as f64)))
+                .collect::<Vec<_>>(),
+        );
+        let inv_span = padded(
+            &nodes
+                .iter()
+                .enumerate()
+                .map(|(i, (s, _))| 1.0 / (s / depth(v_at(i as f64))).ln_1p())
+                .collect::<Vec<_>>(),
+        );
+        let padded_columns: Vec<Vec<f64>> = nodes.iter().map(|(_, f)| padded(f)).collect();
+        let mut force = Vec::with_capacity((volumes + 2) * (gaps + 2));
+        for k in 0..gaps + 2 {
+            let along: Vec<f64> = padded_columns.iter().map(|c| c[k]).collect();
+            force.extend(padded(&along));
+        }
+        // Stored gap-major above; transpose to volume-major.
+        let mut by_volume = vec![0.0; force.len()];
+        for k in 0..gaps + 2 {
+            for i in 0..volumes + 2 {
+                by_volume[i * (gaps + 2) + k] = force[k * (volumes + 2) + i];
+            }
+        }
+        let mut table = ForceTable {
+            family,
+            ln_v_first: ln_first,
+            per_ln_v,
+            volumes,
+            gaps,
+            rupture,
+            inv_depth,
+            inv_span,
+            force: by_volume,
+            v_star_max,
+            error: 0.0,
+            worst: (0.0, 0.0),
+        };
+        // The bound: every cell's centre, against the solver.
+        let centres = (0..volumes - 1)
+            .into_par_iter()
+            .map(|i| column(i as f64 + 0.5, 0.5))
+            .collect::<Result<Vec<_>, _>>()?;
+        // A point the table cannot evaluate counts as an infinite error.
+        let relative = |a: Option<f64>, b: f64| a.map_or(f64::INFINITY, |a| ((a - b) / b).abs());
+        let mut worst = (0.0, f64::NAN, f64::NAN);
+        let mut see = |e: f64, v_star: f64, s_star: f64| {
+            if e > worst.0 || e.is_nan() {
+                worst = (if e.is_nan() { f64::INFINITY } else { e }, v_star, s_star);
+            }
+        };
+        for (i, (s_rup, forces)) in centres.iter().enumerate() {
+            let v_star = v_at(i as f64 + 0.5);
+            see(relative(table.rupture_gap(v_star), *s_rup), v_star, *s_rup);
+            for (k, f) in forces.iter().enumerate() {
+                let s_star = gap_at(g_at(k as f64 + 0.5), *s_rup, depth(v_star));
+                see(relative(table.force(v_star, s_star), *f), v_star, s_star);
+            }
+        }
+        (table.error, table.worst) = (worst.0, (worst.1, worst.2));
+        Ok(table)
+    }
+
+    /// The volume cell of `v_star` and the weights within it, `None` outside the table.
+    #[inline]
+    fn volume_cell(&self, v_star: f64) -> Option<(usize, [f64; 4])> {
+        let u = (v_star.ln() - self.ln_v_first) * self.per_ln_v;
+        let last = (self.volumes - 1) as f64;
+        // The last node is the largest volume the solver resolved: a hair beyond it, rounding.
+        if !(u >= 0.0 && u <= last * (1.0 + 1e-12)) {
+            return None;
+        }
+        let cell = (u as usize).min(self.volumes - 2);
+        Some((cell, weights(u.min(last) - cell as f64)))
+    }
+
+    #[inline]
+    fn along_volume(values: &[f64], cell: usize, w: &[f64; 4]) -> f64 {
+        let r = &values[cell..cell + 4];
+        w[0] * r[0] + w[1] * r[1] + w[2] * r[2] + w[3] * r[3]
+    }
+
+    /// S_rup / r_1 of a bridge of `v_star`, `None` outside the table.
+    pub fn rupture_gap(&self, v_star: f64) -> Option<f64> {
+        let (cell, w) = self.volume_cell(v_star)?;
+        Some(ForceTable::along_volume(&self.rupture, cell, &w))
+    }
+
+    /// F / (sigma r_1) of a bridge of `v_star` at the gap `s_star` = S / r_1 (at contact for
+    /// `s_star <= 0`, at the fold past the rupture gap), `None` outside the table's volumes.
+    #[inline]
+    pub fn force(&self, v_star: f64, s_star: f64) -> Option<f64> {
+        let (cell, wv) = self.volume_cell(v_star)?;
+        let g = if s_star > 0.0 {
+            let x = s_star * ForceTable::along_volume(&self.inv_depth, cell, &wv);
+            let zeta = x.ln_1p() * ForceTable::along_volume(&self.inv_span, cell, &wv);
+            (1.0 - zeta).max(0.0).sqrt()
+        } else {
+            1.0
+        };
+        let y = g * (self.gaps - 1) as f64;
+        let row = (y as usize).min(self.gaps - 2);
+        let wq = weights(y - row as f64);
+        let stride = self.gaps + 2;
+        let mut sum = 0.0;
+        for (a, wa) in wv.iter().enumerate() {
+            let f = &self.force[(cell + a) * stride + row..][..4];
+            sum += wa * (wq[0] * f[0] + wq[1] * f[1] + wq[2] * f[2] + wq[3] * f[3]);
+        }
+        Some(sum)
+    }
+}
+
+/// The capillary law `young-laplace`: the exact static force from the tables of the families a
+/// scene holds. A bridge outside them (another family, or a volume beyond a table) gets
+/// Rabinovich's force, and [`CapillaryLaw::in_fit_range`] says so, so that engines warn; so
+/// does a bridge of a family whose table misses its error target.
+#[derive(Clone, Debug)]
+pub struct YoungLaplace {
+    tables: Arc<[ForceTable]>,
+}
+
+impl YoungLaplace {
+    /// Tabulates each of `families` (repeats are built once), in parallel.
+    pub fn build(families: &[Family]) -> Result<YoungLaplace, TableError> {
+        let mut distinct: Vec<Family> = Vec::new();
+        for f in families {
+            if !distinct.contains(f) {
+                distinct.push(*f);
+            }
+        }
+        let tables = distinct
+            .into_par_iter()
+            .map(ForceTable::build)
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(YoungLaplace {
+            tables: tables.into(),
+        })
+    }
+
+    pub fn tables(&self) -> &[ForceTable] {
+        &self.tables
+    }
+
+    /// The table of `pair`'s family, with r_1.
+    #[inline]
+    fn table_of(&self, pair: &Pair) -> (Option<&ForceTable>, f64) {
+        let (family, r_1) = Family::of(pair);
+        (self.tables.iter().find(|t| t.family == family), r_1)
+    }
+}
+
+impl CapillaryLaw for YoungLaplace {
+    #[inline]
+    fn force_with(
+        &self,
+        pair: &Pair,
+        constants: &PairConstants,
+        volume: f64,
+        gap: f64,
+        sigma: f64,
+    ) -> f64 {
+        let (table, r_1) = self.table_of(pair);
+        let scaled = table.and_then(|t| t.force(volume / (r_1 * r_1 * r_1), gap / r_1));
+        match scaled {
+            Some(f) if sigma.is_finite() => sigma * r_1 * f,
+            _ => Rabinovich { small_gap: false }.force_with(pair, constants, volume, gap, sigma),
+        }
+    }
+
+    /// False outside the tables, and for a family whose table misses [`TARGET_ERROR`].
+    fn in_fit_range(&self, pair: &Pair, volume: f64) -> bool {
+        let (table, r_1) = self.table_of(pair);
+        table.is_some_and(|t| {
+            t.meets_target() && t.rupture_gap(volume / (r_1 * r_1 * r_1)).is_some()
+        })
+    }
+}
+
+/// The largest V* tabulated: [`V_STAR_MAX`], or [`EDGE_MARGIN`] times the largest volume whose
+/// whole stable branch the solver resolves (found to 0.1 % in ln V*). Towards that edge the
+/// contact lines near a sphere's equator or the meniscus turns convex, and the force and the
+/// rupture gap bend too sharply for the table's cells.
+fn largest_volume(family: &Family) -> Result<f64, TableError> {
+    let pair = family.unit_pair();
+    let solves = |v: f64| Branch::solve(&pair, v);
+    solves(V_STAR_MIN).map_err(TableError::NoRange)?;
+    if solves(V_STAR_MAX).is_ok() {
+        return Ok(V_STAR_MAX);
+    }
+    let (mut good, mut bad) = (V_STAR_MIN.ln(), V_STAR_MAX.ln());
+    while bad - good > 1e-3 {
+        let mid = 0.5 * (good + bad);
+        if solves(mid.exp()).is_ok() {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    Ok(EDGE_MARGIN * good.exp())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lagrange_weights_reproduce_cubics() {
+        let cubic = |x: f64| 0.3 - 1.2 * x + 0.7 * x * x - 0.25 * x * x * x;
+        for t in [0.0, 0.13, 0.5, 0.99, 1.0] {
+            let w = weights(t);
+            let at = w[0] * cubic(-1.0) + w[1] * cubic(0.0) + w[2] * cubic(1.0) + w[3] * cubic(2.0);
+            assert!((at - cubic(t)).abs() < 1e-14, "t = {t}");
+        }
+        let ends = padded(&[0.0, 1.0, 8.0, 27.0, 64.0]);
+        assert!((ends[0] + 1.0).abs() < 1e-12 && (ends[6] - 125.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn either_order_of_a_pair_finds_the_same_family_and_scale() {
+        let (a, ra) = Family::of(&Pair::spheres(0.0035, 0.0025, 0.7, 0.2));
+        let (b, rb) = Family::of(&Pair::spheres(0.0025, 0.0035, 0.2, 0.7));
+        assert_eq!((a, ra), (b, rb));
+        assert_eq!(ra, 0.0025);
+        assert_eq!(a.theta_1, 0.2);
+        let (c, _) = Family::of(&Pair::spheres(0.002, 0.002, 0.7, 0.2));
+        let (d, _) = Family::of(&Pair::spheres(0.002, 0.002, 0.2, 0.7));
+        assert_eq!(c, d);
+    }
+}
