@@ -89,7 +89,7 @@ fn capillary_laws(criterion: &mut Criterion) {
     // Throughput counts single evaluations, so criterion's element rate is per bridge.
     group.throughput(Throughput::Elements(GAPS as u64));
     let c = &mut group;
-    for model in CapillaryModel::ALL {
+    for model in CapillaryModel::CLOSED_FORMS {
         model.dispatch(Alone {
             c,
             name: model.name(),
@@ -115,7 +115,7 @@ fn capillary_laws(criterion: &mut Criterion) {
             },
         );
     }
-    for model in CapillaryModel::ALL {
+    for model in CapillaryModel::CLOSED_FORMS {
         model.dispatch(Combined {
             c,
             name: model.name(),

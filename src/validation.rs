@@ -185,7 +185,7 @@ fn run_case(case: &Case, dir: &Path) -> Result<CaseResult, ValidationError> {
     } else {
         1.0
     };
-    for model in CapillaryModel::ALL {
+    for model in CapillaryModel::CLOSED_FORMS {
         let curve = pull.curve(CurveModel::Law(model)).map_err(&err)?;
         let forces: Vec<Option<f64>> = gaps
             .iter()
@@ -721,7 +721,7 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
         .filter(|r| !r.id.starts_with("fig5b"))
         .collect();
     let mut rows = Vec::new();
-    for (k, model) in CapillaryModel::ALL.into_iter().enumerate() {
+    for (k, model) in CapillaryModel::CLOSED_FORMS.into_iter().enumerate() {
         let seconds = time_per_call(200_000, |i| {
             model.force(
                 &pair,

@@ -8,7 +8,7 @@ use wetdem::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_s
 use wetdem::bridge::rupture::capillary_number;
 use wetdem::bridge::*;
 
-const ALL_LAWS: [CapillaryModel; 5] = CapillaryModel::ALL;
+const ALL_LAWS: [CapillaryModel; 5] = CapillaryModel::CLOSED_FORMS;
 
 fn deg(d: f64) -> f64 {
     d.to_radians()

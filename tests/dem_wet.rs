@@ -4,7 +4,9 @@
 mod dem_support;
 
 use dem_support::one_wall;
+use wetdem::bridge::tables::YoungLaplace;
 use wetdem::bridge::transfer::TransferTables;
+use wetdem::bridge::young_laplace::Branch;
 use wetdem::bridge::{CapillaryModel, Pair};
 use wetdem::dem::contact::RollingModel;
 use wetdem::dem::engine::{Engine, Particles, Settings};
@@ -12,7 +14,7 @@ use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, Particle
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::screening::{run, Options};
 use wetdem::dem::wall::{Shape, Walls};
-use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
+use wetdem::dem::wet::{bridge_families, laws_from_names, register_walls, site_size, Wet};
 use wetdem::dem::Vec3;
 use wetdem::liquid::Liquid;
 
@@ -22,13 +24,27 @@ const MASS: f64 = 10.0;
 const SIGMA: f64 = 0.07275;
 
 fn engine_with(particles: Particles, walls: Walls, capillary: &str, liquid: Vec<f64>) -> Engine {
+    engine_of_types(&[R], particles, walls, capillary, liquid)
+}
+
+/// Particle types of these radii (POM, 40 deg), on steel walls (45 deg).
+fn engine_of_types(
+    radii: &[f64],
+    particles: Particles,
+    walls: Walls,
+    capillary: &str,
+    liquid: Vec<f64>,
+) -> Engine {
     let theta = 40f64.to_radians();
-    let types = vec![ParticleType {
-        name: "p".into(),
-        material: 0,
-        radius: R,
-        mass: MASS,
-    }];
+    let types: Vec<ParticleType> = radii
+        .iter()
+        .map(|&radius| ParticleType {
+            name: "p".into(),
+            material: 0,
+            radius,
+            mass: MASS,
+        })
+        .collect();
     let settings = ContactSettings {
         kn: 1e5,
         kt: 1e5 * 2.0 / 7.0,
@@ -41,12 +57,17 @@ fn engine_with(particles: Particles, walls: Walls, capillary: &str, liquid: Vec<
         restitution: 0.8,
     };
     let table = ContactTable::build(&types, 2, &[1], &settings, |_, _| it);
-    let laws = laws_from_names(capillary, "off", "off", "auto", false, "film", SIGMA, 0.0).unwrap();
+    let mut laws =
+        laws_from_names(capillary, "off", "off", "auto", false, "film", SIGMA, 0.0).unwrap();
     let wall_sites: Vec<_> = walls
         .walls
         .iter()
         .map(|w| (45f64.to_radians(), site_size(w.size)))
         .collect();
+    if laws.capillary == CapillaryModel::YoungLaplace {
+        let kinds: Vec<(f64, f64)> = radii.iter().map(|&r| (r, theta)).collect();
+        laws.tables = YoungLaplace::build(&bridge_families(&kinds, &[45f64.to_radians()])).unwrap();
+    }
     let transfer = TransferTables::new(51).unwrap();
     let mut store = Liquid::new();
     register_walls(&mut store, &walls);
@@ -54,7 +75,7 @@ fn engine_with(particles: Particles, walls: Walls, capillary: &str, liquid: Vec<
         laws,
         liquid: store,
         particle_liquid: liquid,
-        theta_type: vec![theta],
+        theta_type: vec![theta; radii.len()],
         wall_sites,
         transfer,
         density: 998.2,
@@ -183,6 +204,96 @@ fn pull_from_a_wall_follows_the_sphere_wall_law() {
     let total = wet.liquid.ledger(wet.particle_liquid.iter().sum()).total();
     assert!((total - l).abs() <= 1e-15 * l);
     assert!(wet.liquid.wall_liquid(0) > 0.0);
+}
+
+/// The `young-laplace` law in the engine against the solver itself: unequal spheres pulled
+/// apart, and a sphere leaving a plane with other angles on the sphere (40 deg) and the plane
+/// (45 deg); every step's force within 0.5 % of the exact bridge up to 0.8 of its rupture gap.
+#[test]
+fn pulled_bridges_follow_the_exact_young_laplace_force() {
+    let (r_1, r_2) = (R, 1.4 * R);
+    let theta = 40f64.to_radians();
+    let film = 2e-5;
+    let pulls = [
+        (
+            Walls::default(),
+            Pair::spheres(r_1, r_2, theta, theta),
+            [
+                (
+                    0,
+                    Vec3::new(-r_1 - 5e-6, 0.0, 0.0),
+                    Vec3::new(-0.01, 0.0, 0.0),
+                ),
+                (
+                    1,
+                    Vec3::new(r_2 + 5e-6, 0.0, 0.0),
+                    Vec3::new(0.01, 0.0, 0.0),
+                ),
+            ]
+            .to_vec(),
+        ),
+        (
+            one_wall(
+                vec![Shape::Disc {
+                    centre: Vec3::zeros(),
+                    radius: 0.05,
+                }],
+                None,
+            ),
+            Pair::wall(r_1, theta, 45f64.to_radians()),
+            [(
+                0,
+                Vec3::new(0.0, 0.0, r_1 + 5e-6),
+                Vec3::new(0.0, 0.0, 0.01),
+            )]
+            .to_vec(),
+        ),
+    ];
+    for (walls, pair, bodies) in pulls {
+        let mut p = Particles::default();
+        let mut liquid = Vec::new();
+        for (n, &(kind, x, v)) in bodies.iter().enumerate() {
+            let radius = [r_1, r_2][kind as usize];
+            p.push(n as u32 + 1, kind, radius, MASS, x, v);
+            liquid.push(wetdem::bridge::film::liquid_for_thickness(radius, film));
+        }
+        let wall = bodies.len() == 1;
+        let mut engine = engine_of_types(&[r_1, r_2], p, walls, "young-laplace", liquid);
+        let (mut checked, mut branch) = (0, None);
+        for _ in 0..20000 {
+            engine.advance().unwrap();
+            let wet = engine.wet.as_ref().unwrap();
+            let Some((_, bridge)) = wet.liquid.bridges.sorted().first().copied() else {
+                if checked > 0 {
+                    break;
+                }
+                continue;
+            };
+            let f = engine.particles.force[0];
+            if f == Vec3::zeros() {
+                continue;
+            }
+            let branch: &Branch =
+                branch.get_or_insert_with(|| Branch::solve(&pair, bridge.volume).unwrap());
+            let x = &engine.particles.x;
+            let gap = if wall {
+                x[0].z - r_1
+            } else {
+                (x[1] - x[0]).norm() - r_1 - r_2
+            };
+            if gap > 0.8 * branch.rupture_gap() {
+                continue;
+            }
+            let exact = branch.force(gap, SIGMA).unwrap();
+            assert!(
+                ((f.norm() - exact) / exact).abs() < 5e-3,
+                "{pair:?} at gap {gap:e}: {} against {exact}",
+                f.norm()
+            );
+            checked += 1;
+        }
+        assert!(checked > 100, "{pair:?}: {checked} steps on the curve");
+    }
 }
 
 #[test]

@@ -185,7 +185,7 @@ mod pull {
             sigma: 0.0206,
             eta: 0.0,
         };
-        for law in CapillaryModel::ALL {
+        for law in CapillaryModel::CLOSED_FORMS {
             check(&case, law);
         }
     }

@@ -318,6 +318,9 @@ pub enum CapillaryModel {
     Willett,
     WillettSimple,
     Weigert,
+    /// The exact static force, from tables that an engine builds for its scene's families
+    /// ([`crate::bridge::tables`]).
+    YoungLaplace,
 }
 
 /// Engines hand their per-scene loop to [`CapillaryModel::dispatch`], which calls `visit` with
@@ -328,7 +331,8 @@ pub trait CapillaryVisitor {
 }
 
 impl CapillaryModel {
-    pub const ALL: [CapillaryModel; 5] = [
+    /// The laws that need no tables.
+    pub const CLOSED_FORMS: [CapillaryModel; 5] = [
         CapillaryModel::Rabinovich,
         CapillaryModel::RabinovichSmallGap,
         CapillaryModel::Willett,
@@ -343,9 +347,13 @@ impl CapillaryModel {
             CapillaryModel::Willett => "willett",
             CapillaryModel::WillettSimple => "willett-simple",
             CapillaryModel::Weigert => "weigert",
+            CapillaryModel::YoungLaplace => "young-laplace",
         }
     }
 
+    /// The concrete law. `young-laplace` comes without tables here, so every bridge gets its
+    /// fallback and is reported outside the fit: engines dispatch it with their tables
+    /// ([`crate::liquid::Laws::dispatch`]).
     pub fn dispatch<V: CapillaryVisitor>(self, v: V) -> V::Out {
         match self {
             CapillaryModel::Rabinovich => v.visit(Rabinovich { small_gap: false }),
@@ -353,6 +361,7 @@ impl CapillaryModel {
             CapillaryModel::Willett => v.visit(WillettFull),
             CapillaryModel::WillettSimple => v.visit(WillettSimple),
             CapillaryModel::Weigert => v.visit(WeigertRipperger),
+            CapillaryModel::YoungLaplace => v.visit(super::tables::YoungLaplace::default()),
         }
     }
 
@@ -387,14 +396,15 @@ impl fmt::Display for CapillaryModel {
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown capillary model `{0}` (expected one of: rabinovich, rabinovich-small-gap, willett, willett-simple, weigert)")]
+#[error("unknown capillary model `{0}` (expected one of: rabinovich, rabinovich-small-gap, willett, willett-simple, weigert, young-laplace)")]
 pub struct UnknownCapillaryModel(pub String);
 
 impl FromStr for CapillaryModel {
     type Err = UnknownCapillaryModel;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        CapillaryModel::ALL
+        CapillaryModel::CLOSED_FORMS
             .into_iter()
+            .chain([CapillaryModel::YoungLaplace])
             .find(|m| m.name() == s)
             .ok_or_else(|| UnknownCapillaryModel(s.to_string()))
     }

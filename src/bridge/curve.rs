@@ -16,7 +16,7 @@ pub enum CurveModel {
 impl CurveModel {
     /// Every model, laws first, in the order of the curve columns.
     pub fn all() -> Vec<CurveModel> {
-        CapillaryModel::ALL
+        CapillaryModel::CLOSED_FORMS
             .into_iter()
             .map(CurveModel::Law)
             .chain([CurveModel::YoungLaplace])

@@ -375,9 +375,18 @@ impl ForceTable {
 /// scene holds. A bridge outside them (another family, or a volume beyond a table) gets
 /// Rabinovich's force, and [`CapillaryLaw::in_fit_range`] says so, so that engines warn; so
 /// does a bridge of a family whose table misses its error target.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct YoungLaplace {
     tables: Arc<[ForceTable]>,
+}
+
+/// No tables: every bridge falls back.
+impl Default for YoungLaplace {
+    fn default() -> Self {
+        YoungLaplace {
+            tables: Arc::from(Vec::new()),
+        }
+    }
 }
 
 impl YoungLaplace {

@@ -7,11 +7,13 @@ use super::engine::{Engine, EngineError, Particles, Settings};
 use super::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
 use super::start::{self, StartError};
 use super::wall::{Motion, Walls};
-use super::wet::{laws_from_names, register_walls, site_size, uniform_film, Wet};
+use super::wet::{bridge_families, laws_from_names, register_walls, site_size, uniform_film, Wet};
 use super::Vec3;
 use crate::apparatus::{Apparatus, Build};
 use crate::bridge::film::liquid_for_thickness;
+use crate::bridge::tables::YoungLaplace;
 use crate::bridge::transfer::TransferTables;
+use crate::bridge::CapillaryModel;
 use crate::liquid::{Laws, Liquid, WallSize};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -999,7 +1001,7 @@ impl Scene {
             .liquid
             .as_ref()
             .expect("checked: a moist scene has [liquid]");
-        let laws = self.laws().expect("checked");
+        let mut laws = self.laws().expect("checked");
         let total_mass: f64 = particles.mass.iter().sum();
         let volume = self.moisture_percent() / 100.0 * total_mass / l.density;
         let h = uniform_film(&particles.radius, volume);
@@ -1019,6 +1021,15 @@ impl Scene {
             .iter()
             .map(|w| (materials[w.material].contact_angle, site_size(w.size)))
             .collect();
+        if laws.capillary == CapillaryModel::YoungLaplace {
+            let kinds: Vec<(f64, f64)> = types
+                .iter()
+                .zip(&theta_type)
+                .map(|(t, &th)| (t.radius, th))
+                .collect();
+            let wall_angles: Vec<f64> = wall_sites.iter().map(|&(theta, _)| theta).collect();
+            laws.tables = YoungLaplace::build(&bridge_families(&kinds, &wall_angles))?;
+        }
         let transfer = TransferTables::new(l.transfer_points)
             .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?;
         let mut liquid = Liquid::new();

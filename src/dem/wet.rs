@@ -3,6 +3,7 @@
 //! distribution. Only a moist scene builds any of this.
 
 use super::wall::{WallSize as GeometrySize, Walls};
+use crate::bridge::tables::Family;
 use crate::bridge::transfer::TransferTables;
 use crate::bridge::{CapillaryModel, Pair, Rupture, UnknownName, Viscous};
 use crate::liquid::{Laws, Liquid, WallSize};
@@ -51,7 +52,7 @@ pub fn laws_from_names(
     eta: f64,
 ) -> Result<Laws, (&'static str, String)> {
     let capillary: CapillaryModel = capillary.parse().map_err(|_| {
-        ("capillary", format!("unknown capillary law `{capillary}` (rabinovich, rabinovich-small-gap, willett, willett-simple, weigert)"))
+        ("capillary", format!("unknown capillary law `{capillary}` (rabinovich, rabinovich-small-gap, willett, willett-simple, weigert, young-laplace)"))
     })?;
     let named = |field: &'static str| move |e: UnknownName| (field, e.to_string());
     let normal = viscous_normal.parse().map_err(named("viscous_normal"))?;
@@ -62,6 +63,7 @@ pub fn laws_from_names(
     let formation = formation.parse().map_err(named("formation"))?;
     Ok(Laws {
         capillary,
+        tables: Default::default(),
         viscous: Viscous {
             eta,
             normal,
@@ -72,6 +74,21 @@ pub fn laws_from_names(
         formation,
         sigma,
     })
+}
+
+/// Every family of bridges a scene can form: each pair of particle types (radius and contact
+/// angle), and each type with each wall's contact angle.
+pub fn bridge_families(types: &[(f64, f64)], wall_angles: &[f64]) -> Vec<Family> {
+    let mut families = Vec::new();
+    for (k, &(r_a, theta_a)) in types.iter().enumerate() {
+        for &(r_b, theta_b) in &types[k..] {
+            families.push(Family::of(&Pair::spheres(r_a, r_b, theta_a, theta_b)).0);
+        }
+        for &theta_w in wall_angles {
+            families.push(Family::of(&Pair::wall(r_a, theta_a, theta_w)).0);
+        }
+    }
+    families
 }
 
 /// The film thickness that puts `total` liquid volume on particles of these radii (one

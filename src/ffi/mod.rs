@@ -208,14 +208,15 @@ impl Default for WetdemFix {
     fn default() -> Self {
         let laws = Laws {
             capillary: crate::bridge::CapillaryModel::Rabinovich,
+            tables: Default::default(),
             viscous: Default::default(),
             rupture: Default::default(),
             formation: FormationCriterion::Film,
             sigma: 0.0,
         };
         WetdemFix {
-            laws,
             kernel: laws.dispatch(Build),
+            laws,
             sigma: None,
             theta: Vec::new(),
             theta_wall: 0.0,
@@ -241,9 +242,16 @@ impl WetdemFix {
     fn set_word(&mut self, key: &str, value: &str) -> Result<(), String> {
         match key {
             "capillary" => {
-                self.laws.capillary = value
+                let law: crate::bridge::CapillaryModel = value
                     .parse()
                     .map_err(|e: crate::bridge::capillary::UnknownCapillaryModel| e.to_string())?;
+                if law == crate::bridge::CapillaryModel::YoungLaplace {
+                    return Err(
+                        "capillary young-laplace runs in the native engine only so far (its tables are built from a scene's particle classes); choose a closed-form law here"
+                            .to_string(),
+                    );
+                }
+                self.laws.capillary = law;
             }
             "viscous_normal" => {
                 self.laws.viscous.normal = value.parse().map_err(|e: UnknownName| e.to_string())?

@@ -5,6 +5,7 @@ use super::store::{Bridge, BridgeConstants, BridgeHint, BridgeKey, Tag, WallId};
 use super::Liquid;
 use crate::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_sphere_volumes};
 use crate::bridge::rupture::capillary_number;
+use crate::bridge::tables::YoungLaplace;
 use crate::bridge::transfer::{TransferPartner, TransferShape};
 use crate::bridge::{
     film, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, PairConstants,
@@ -12,9 +13,11 @@ use crate::bridge::{
 };
 
 /// The laws of one scene, as read from a scene file or a LIGGGHTS fix line.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Laws {
     pub capillary: CapillaryModel,
+    /// The tables of `young-laplace` (empty for the other laws).
+    pub tables: YoungLaplace,
     pub viscous: Viscous,
     pub rupture: Rupture,
     pub formation: FormationCriterion,
@@ -50,7 +53,10 @@ impl Laws {
                 self.0.visit(LawSet::new(law, &self.1))
             }
         }
-        self.capillary.dispatch(Adapter(visitor, *self))
+        match self.capillary {
+            CapillaryModel::YoungLaplace => visitor.visit(LawSet::new(self.tables.clone(), self)),
+            closed => closed.dispatch(Adapter(visitor, self.clone())),
+        }
     }
 }
 
