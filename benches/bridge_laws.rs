@@ -224,6 +224,7 @@ fn liquid_step(criterion: &mut Criterion) {
     }
     let laws = Laws {
         capillary: CapillaryModel::Rabinovich,
+        tables: Default::default(),
         viscous: Viscous {
             eta: 0.1,
             ..Viscous::default()

@@ -33,6 +33,7 @@ fn transfer(shape: &TransferShape, v_star: f64) -> f64 {
 fn laws(formation: FormationCriterion) -> Laws {
     Laws {
         capillary: CapillaryModel::Rabinovich,
+        tables: Default::default(),
         viscous: Viscous {
             eta: 0.01,
             ..Viscous::default()
