@@ -66,7 +66,8 @@ fn engine_of_types(
         .collect();
     if laws.capillary == CapillaryModel::YoungLaplace {
         let kinds: Vec<(f64, f64)> = radii.iter().map(|&r| (r, theta)).collect();
-        laws.tables = YoungLaplace::build(&bridge_families(&kinds, &[45f64.to_radians()])).unwrap();
+        laws.tables =
+            YoungLaplace::build_in(&bridge_families(&kinds, &[45f64.to_radians()]), None).unwrap();
     }
     let transfer = TransferTables::new(51).unwrap();
     let mut store = Liquid::new();

@@ -37,7 +37,8 @@ fn law() -> &'static YoungLaplace {
     static LAW: std::sync::OnceLock<YoungLaplace> = std::sync::OnceLock::new();
     LAW.get_or_init(|| {
         let families: Vec<Family> = table4_pairs().iter().map(|p| Family::of(p).0).collect();
-        YoungLaplace::build(&families).expect("Table 4's families tabulate")
+        // Built afresh, not read from a cache: this checks what the code builds now.
+        YoungLaplace::build_in(&families, None).expect("Table 4's families tabulate")
     })
 }
 

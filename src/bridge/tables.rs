@@ -21,6 +21,9 @@
 //! rupture gap, is kept with the table ([`ForceTable::error`]). A table whose bound exceeds
 //! [`TARGET_ERROR`] is rebuilt with twice the nodes along both axes.
 //!
+//! Cache. A built table is kept in [`cache_dir`] under a name made of its family's exact bits
+//! and [`TABLE_VERSION`], so a scene's tables are built once per machine.
+//!
 //! Range. V* from [`V_STAR_MIN`] up to the largest volume the solver resolves for the family
 //! at contact (below [`V_STAR_MAX`]; convex bridges and contact lines past the equator are
 //! outside the solver's range). Outside it [`ForceTable::force`] returns `None` and the law
@@ -30,7 +33,25 @@ use super::capillary::{CapillaryLaw, Rabinovich};
 use super::young_laplace::{Branch, YoungLaplaceError};
 use super::{Pair, PairConstants, Partner};
 use rayon::prelude::*;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// Changes whenever the solver's results or a table's construction change, so that tables
+/// cached by another version are not read.
+pub const TABLE_VERSION: u32 = 1;
+
+/// Where tables are kept between runs: `$WETDEM_CACHE`, else `$XDG_CACHE_HOME/wetdem`, else
+/// `$HOME/.cache/wetdem`.
+pub fn cache_dir() -> Option<PathBuf> {
+    let var = |name: &str| {
+        std::env::var_os(name)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
+    var("WETDEM_CACHE")
+        .or_else(|| var("XDG_CACHE_HOME").map(|d| d.join("wetdem")))
+        .or_else(|| var("HOME").map(|d| d.join(".cache").join("wetdem")))
+}
 
 /// The smallest V* tabulated: below the films' formation volumes of DEM scenes.
 pub const V_STAR_MIN: f64 = 1e-7;
@@ -49,7 +70,7 @@ const REFINEMENTS: usize = 1;
 /// What the dimensionless force of a bridge depends on besides volume and gap. Spheres are
 /// ordered smaller first (and, at equal radii, by contact angle), so either order of a pair
 /// finds the same family.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Family {
     /// Contact angles on the first (smaller) sphere and on its partner, radians.
     pub theta_1: f64,
@@ -88,6 +109,18 @@ impl Family {
                 )
             }
         }
+    }
+
+    /// The file name of its cached table: the exact bits of its angles and ratio.
+    fn cache_name(&self) -> String {
+        let ratio = self
+            .ratio
+            .map_or("plane".to_string(), |r| format!("{:016x}", r.to_bits()));
+        format!(
+            "young-laplace-v{TABLE_VERSION}-{:016x}-{:016x}-{ratio}.bin",
+            self.theta_1.to_bits(),
+            self.theta_2.to_bits()
+        )
     }
 
     /// The family's bridge with r_1 = 1.
@@ -159,7 +192,7 @@ fn padded(nodes: &[f64]) -> Vec<f64> {
 }
 
 /// One family's force and rupture gap over (ln V*, g).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ForceTable {
     pub family: Family,
     /// ln V* of the first volume node, and nodes per unit of ln V*.
@@ -202,6 +235,25 @@ impl ForceTable {
     /// force or of the rupture gap.
     pub fn error(&self) -> f64 {
         self.error
+    }
+
+    /// The family's table from `cache` when it holds one of this version, else built and left
+    /// there (a cache that cannot be written only costs the next run a build).
+    pub fn cached(family: Family, cache: Option<&Path>) -> Result<ForceTable, TableError> {
+        let file = cache.map(|dir| dir.join(family.cache_name()));
+        let kept = file
+            .as_deref()
+            .and_then(|f| std::fs::read(f).ok())
+            .and_then(|bytes| postcard::from_bytes::<ForceTable>(&bytes).ok())
+            .filter(|t| t.family == family);
+        if let Some(table) = kept {
+            return Ok(table);
+        }
+        let table = ForceTable::build(family)?;
+        if let (Some(file), Ok(bytes)) = (file, postcard::to_stdvec(&table)) {
+            let _ = crate::output::write_atomic(&file, |w| std::io::Write::write_all(w, &bytes));
+        }
+        Ok(table)
     }
 
     /// Whether the table is within [`TARGET_ERROR`]. One that is not is still used (its
@@ -390,8 +442,13 @@ impl Default for YoungLaplace {
 }
 
 impl YoungLaplace {
-    /// Tabulates each of `families` (repeats are built once), in parallel.
+    /// The tables of `families` from [`cache_dir`], building those it lacks.
     pub fn build(families: &[Family]) -> Result<YoungLaplace, TableError> {
+        YoungLaplace::build_in(families, cache_dir().as_deref())
+    }
+
+    /// Tabulates each of `families` (repeats once), in parallel, through the cache `cache`.
+    pub fn build_in(families: &[Family], cache: Option<&Path>) -> Result<YoungLaplace, TableError> {
         let mut distinct: Vec<Family> = Vec::new();
         for f in families {
             if !distinct.contains(f) {
@@ -400,7 +457,7 @@ impl YoungLaplace {
         }
         let tables = distinct
             .into_par_iter()
-            .map(ForceTable::build)
+            .map(|f| ForceTable::cached(f, cache))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(YoungLaplace {
             tables: tables.into(),
@@ -483,6 +540,20 @@ mod tests {
         }
         let ends = padded(&[0.0, 1.0, 8.0, 27.0, 64.0]);
         assert!((ends[0] + 1.0).abs() < 1e-12 && (ends[6] - 125.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_cached_table_is_read_back_whole_and_a_damaged_one_rebuilt() {
+        let dir = std::env::temp_dir().join(format!("wetdem-tables-{}", std::process::id()));
+        let family = Family::of(&Pair::spheres(1.0, 1.0, 0.26, 0.26)).0;
+        let built = ForceTable::cached(family, Some(&dir)).unwrap();
+        let file = dir.join(family.cache_name());
+        assert!(file.is_file());
+        assert_eq!(ForceTable::cached(family, Some(&dir)).unwrap(), built);
+        std::fs::write(&file, b"not a table").unwrap();
+        assert_eq!(ForceTable::cached(family, Some(&dir)).unwrap(), built);
+        assert_ne!(std::fs::read(&file).unwrap(), b"not a table");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
