@@ -5,6 +5,7 @@
 //       [film_thickness H | liquid_content PERCENT | liquid_content_per_particle PERCENT | liquid_volume L]
 //       [liquid_density RHO]
 //       [walls MESH_ID ...] [wall_contact_angle T] [wall_film H] [wire_radius R1 .. Rm]
+//       [radii R1 ...]
 //       [transfer_points N] [reach F]
 
 #include "fix_liquid_bridge.h"
@@ -54,7 +55,7 @@ enum { COMM_LIQUID, COMM_SCALE };
 const char *const KEYWORDS[] = {"capillary", "viscous", "viscosity", "surface_tension", "contact_angle",
                                 "rupture", "dynamic_rupture", "formation", "min_gap_factor",
                                 "film_thickness", "liquid_content", "liquid_content_per_particle", "liquid_volume", "liquid_density", "walls",
-                                "wall_contact_angle", "wall_film", "wire_radius", "transfer_points", "reach"};
+                                "wall_contact_angle", "wall_film", "wire_radius", "transfer_points", "reach", "radii"};
 
 bool is_keyword(const char *word) {
   for (size_t k = 0; k < sizeof(KEYWORDS) / sizeof(KEYWORDS[0]); k++)
@@ -205,11 +206,12 @@ void FixLiquidBridge::parse(int narg, char **arg) {
         error->all(FLERR, msg);
       }
     }
-    if (strcmp(key, "walls") == 0) {
+    if (strcmp(key, "walls") == 0 || strcmp(key, "radii") == 0) {
       values = 0;
       while (iarg + 1 + values < narg && !is_keyword(arg[iarg + 1 + values])) values++;
       if (values == 0) {
-        snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword 'walls' needs at least one fix mesh/surface ID");
+        snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword '%s' needs at least one %s", key,
+                 strcmp(key, "walls") == 0 ? "fix mesh/surface ID" : "radius (m)");
         error->all(FLERR, msg);
       }
     }
@@ -217,7 +219,7 @@ void FixLiquidBridge::parse(int narg, char **arg) {
       snprintf(msg, sizeof(msg),
                "Illegal fix liquidbridge command: unknown keyword '%s' (keywords: capillary viscous viscosity "
                "surface_tension contact_angle rupture dynamic_rupture formation min_gap_factor film_thickness "
-               "liquid_content liquid_content_per_particle liquid_volume liquid_density walls wall_contact_angle wall_film wire_radius transfer_points reach)",
+               "liquid_content liquid_content_per_particle liquid_volume liquid_density walls wall_contact_angle wall_film wire_radius transfer_points reach radii)",
                key);
       error->all(FLERR, msg);
     }
@@ -243,6 +245,10 @@ void FixLiquidBridge::parse(int narg, char **arg) {
       std::vector<double> radii(values);
       for (int k = 0; k < values; k++) radii[k] = parse_number(key, v[k]);
       check_core(wetdem_fix_set_wire_radii(core, &radii[0], values, message, sizeof(message)), key);
+    } else if (strcmp(key, "radii") == 0) {
+      std::vector<double> radii(values);
+      for (int k = 0; k < values; k++) radii[k] = parse_number(key, v[k]);
+      check_core(wetdem_fix_set_radii(core, &radii[0], values, message, sizeof(message)), key);
     } else if (strcmp(key, "walls") == 0) {
       for (int k = 0; k < values; k++) wall_ids.push_back(v[k]);
     } else if (strcmp(key, "reach") == 0) {

@@ -70,6 +70,8 @@ int wetdem_fix_set_number(WetdemFix *fix, const char *key, double value, char *m
 int wetdem_fix_set_contact_angles(WetdemFix *fix, const double *degrees, int n, char *msg, size_t len);
 /* Per listed wall: the radius of its wires (the small-wall formation rule), 0 for a plane. */
 int wetdem_fix_set_wire_radii(WetdemFix *fix, const double *radii, int n, char *msg, size_t len);
+/* The particles' radii, for the tables of capillary young-laplace. */
+int wetdem_fix_set_radii(WetdemFix *fix, const double *radii, int n, char *msg, size_t len);
 int wetdem_fix_finish(WetdemFix *fix, int ntypes, char *msg, size_t len);
 
 /* liquid_content: 1 while the charge's common film is undecided. set_charge decides it from the

@@ -4,7 +4,7 @@
 mod dem_support;
 
 use dem_support::one_wall;
-use wetdem::bridge::tables::YoungLaplace;
+use wetdem::bridge::tables::{families, YoungLaplace};
 use wetdem::bridge::transfer::TransferTables;
 use wetdem::bridge::young_laplace::Branch;
 use wetdem::bridge::{CapillaryModel, Pair};
@@ -14,7 +14,7 @@ use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, Particle
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::screening::{run, Options};
 use wetdem::dem::wall::{Shape, Walls};
-use wetdem::dem::wet::{bridge_families, laws_from_names, register_walls, site_size, Wet};
+use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
 use wetdem::dem::Vec3;
 use wetdem::liquid::Liquid;
 
@@ -67,7 +67,7 @@ fn engine_of_types(
     if laws.capillary == CapillaryModel::YoungLaplace {
         let kinds: Vec<(f64, f64)> = radii.iter().map(|&r| (r, theta)).collect();
         laws.tables =
-            YoungLaplace::build_in(&bridge_families(&kinds, &[45f64.to_radians()]), None).unwrap();
+            YoungLaplace::build_in(&families(&kinds, &[45f64.to_radians()]), None).unwrap();
     }
     let transfer = TransferTables::new(51).unwrap();
     let mut store = Liquid::new();

@@ -18,6 +18,7 @@ mod liggghts_support;
 mod pull {
     use super::liggghts_support::{by_step, read_dump, run_ok, Frame};
     use wetdem::bridge::transfer::{TransferPartner, TransferShape, TransferTable};
+    use wetdem::bridge::young_laplace::Branch;
     use wetdem::bridge::{
         CapillaryModel, NormalViscous, Pair, Relative, Rupture, TangentialViscous, Vec3, Viscous,
     };
@@ -206,6 +207,45 @@ mod pull {
         ] {
             check(&case, law);
         }
+    }
+
+    /// `capillary young-laplace` in LIGGGHTS, unequal spheres (Fig. 4b's): the force on the
+    /// pulled sphere within 0.5 % of the exact bridge (the solver itself) at every recorded gap
+    /// up to 0.8 of its rupture gap.
+    #[test]
+    fn fig4b_unequal_spheres_follow_the_exact_young_laplace_force() {
+        let dir = tempfile::tempdir().unwrap();
+        let dump = dir.path().join("pull.dump");
+        run_ok(
+            dir.path(),
+            "fig4b.in",
+            1,
+            &[
+                ("out", dump.display().to_string()),
+                ("law", "young-laplace".to_string()),
+            ],
+        );
+        let frames = by_step(read_dump(&dump));
+        let first = frames.values().next().unwrap();
+        let (r1, r2) = (first.value(1, "radius"), first.value(2, "radius"));
+        let volume = 2.0 * first.value(2, "f_wet[4]");
+        let branch = Branch::solve(&Pair::spheres(r1, r2, 0.0, 0.0), volume).unwrap();
+        let mut checked = 0;
+        for frame in frames.values() {
+            let gap = (frame.value(2, "x") - frame.value(1, "x")).abs() - r1 - r2;
+            if gap <= 0.0 || gap > 0.8 * branch.rupture_gap() {
+                continue;
+            }
+            let exact = branch.force(gap, 0.027).unwrap();
+            let fx = -frame.value(2, "fx");
+            assert!(
+                ((fx - exact) / exact).abs() < 5e-3,
+                "step {} gap {gap:e}: LIGGGHTS {fx:e} N, Young-Laplace {exact:e} N",
+                frame.step
+            );
+            checked += 1;
+        }
+        assert!(checked > 50, "{checked} steps checked");
     }
 
     #[test]

@@ -248,6 +248,15 @@ mod scene {
             ),
             (format!("{ok} colour blue"), "unknown keyword 'colour'"),
             (
+                format!("{ok} capillary young-laplace"),
+                "capillary young-laplace needs keyword 'radii'",
+            ),
+            (
+                format!("{ok} radii 0.001 -0.002"),
+                "keyword 'radii': a particle radius is positive (m), got -0.002",
+            ),
+            (format!("{ok} radii"), "keyword 'radii' needs at least one radius (m)"),
+            (
                 format!("{ok} formation"),
                 "keyword 'formation' needs 1 value",
             ),

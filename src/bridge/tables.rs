@@ -132,6 +132,21 @@ impl Family {
     }
 }
 
+/// Every family of bridges that particles of these kinds (radius, contact angle) form with
+/// each other and with walls of these contact angles: what both engines tabulate.
+pub fn families(kinds: &[(f64, f64)], wall_angles: &[f64]) -> Vec<Family> {
+    let mut out = Vec::new();
+    for (k, &(r_a, theta_a)) in kinds.iter().enumerate() {
+        for &(r_b, theta_b) in &kinds[k..] {
+            out.push(Family::of(&Pair::spheres(r_a, r_b, theta_a, theta_b)).0);
+        }
+        for &theta_w in wall_angles {
+            out.push(Family::of(&Pair::wall(r_a, theta_a, theta_w)).0);
+        }
+    }
+    out
+}
+
 /// Why a family could not be tabulated.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TableError {

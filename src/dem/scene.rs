@@ -7,11 +7,11 @@ use super::engine::{Engine, EngineError, Particles, Settings};
 use super::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
 use super::start::{self, StartError};
 use super::wall::{Motion, Walls};
-use super::wet::{bridge_families, laws_from_names, register_walls, site_size, uniform_film, Wet};
+use super::wet::{laws_from_names, register_walls, site_size, uniform_film, Wet};
 use super::Vec3;
 use crate::apparatus::{Apparatus, Build};
 use crate::bridge::film::liquid_for_thickness;
-use crate::bridge::tables::YoungLaplace;
+use crate::bridge::tables::{families, YoungLaplace};
 use crate::bridge::transfer::TransferTables;
 use crate::bridge::CapillaryModel;
 use crate::liquid::{Laws, Liquid, WallSize};
@@ -1028,7 +1028,7 @@ impl Scene {
                 .map(|(t, &th)| (t.radius, th))
                 .collect();
             let wall_angles: Vec<f64> = wall_sites.iter().map(|&(theta, _)| theta).collect();
-            laws.tables = YoungLaplace::build(&bridge_families(&kinds, &wall_angles))?;
+            laws.tables = YoungLaplace::build(&families(&kinds, &wall_angles))?;
         }
         let transfer = TransferTables::new(l.transfer_points)
             .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?;

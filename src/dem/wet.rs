@@ -3,7 +3,6 @@
 //! distribution. Only a moist scene builds any of this.
 
 use super::wall::{WallSize as GeometrySize, Walls};
-use crate::bridge::tables::Family;
 use crate::bridge::transfer::TransferTables;
 use crate::bridge::{CapillaryModel, Pair, Rupture, UnknownName, Viscous};
 use crate::liquid::{Laws, Liquid, WallSize};
@@ -74,21 +73,6 @@ pub fn laws_from_names(
         formation,
         sigma,
     })
-}
-
-/// Every family of bridges a scene can form: each pair of particle types (radius and contact
-/// angle), and each type with each wall's contact angle.
-pub fn bridge_families(types: &[(f64, f64)], wall_angles: &[f64]) -> Vec<Family> {
-    let mut families = Vec::new();
-    for (k, &(r_a, theta_a)) in types.iter().enumerate() {
-        for &(r_b, theta_b) in &types[k..] {
-            families.push(Family::of(&Pair::spheres(r_a, r_b, theta_a, theta_b)).0);
-        }
-        for &theta_w in wall_angles {
-            families.push(Family::of(&Pair::wall(r_a, theta_a, theta_w)).0);
-        }
-    }
-    families
 }
 
 /// The film thickness that puts `total` liquid volume on particles of these radii (one

@@ -154,6 +154,8 @@ pub struct WetdemFix {
     /// Per wall: the wire radius of a screen made of wires thinner than the particles (the
     /// small-wall formation rule), 0 for a plane.
     wire_radius: Vec<f64>,
+    /// The particles' radii, for the tables of `capillary young-laplace`.
+    radii: Vec<f64>,
     initial: InitialLiquid,
     liquid_density: f64,
     wall_film: f64,
@@ -221,6 +223,7 @@ impl Default for WetdemFix {
             theta: Vec::new(),
             theta_wall: 0.0,
             wire_radius: Vec::new(),
+            radii: Vec::new(),
             initial: InitialLiquid::FilmThickness(0.0),
             liquid_density: 1000.0,
             wall_film: 0.0,
@@ -245,12 +248,6 @@ impl WetdemFix {
                 let law: crate::bridge::CapillaryModel = value
                     .parse()
                     .map_err(|e: crate::bridge::capillary::UnknownCapillaryModel| e.to_string())?;
-                if law == crate::bridge::CapillaryModel::YoungLaplace {
-                    return Err(
-                        "capillary young-laplace runs in the native engine only so far (its tables are built from a scene's particle classes); choose a closed-form law here"
-                            .to_string(),
-                    );
-                }
                 self.laws.capillary = law;
             }
             "viscous_normal" => {
@@ -340,6 +337,18 @@ impl WetdemFix {
             return Err(format!("keyword 'contact_angle' is required, with one angle (degrees) per atom type ({ntypes})"));
         }
         self.laws.sigma = sigma;
+        if self.laws.capillary == crate::bridge::CapillaryModel::YoungLaplace {
+            if self.radii.is_empty() {
+                return Err("capillary young-laplace needs keyword 'radii' with the particles' radii (m): its tables are built for those".into());
+            }
+            let mut kinds = Vec::new();
+            for &theta in &self.theta {
+                kinds.extend(self.radii.iter().map(|&r| (r, theta)));
+            }
+            let families = crate::bridge::tables::families(&kinds, &[self.theta_wall]);
+            self.laws.tables = crate::bridge::tables::YoungLaplace::build(&families)
+                .map_err(|e| format!("capillary young-laplace: {e}"))?;
+        }
         self.kernel = self.laws.dispatch(Build);
         Ok(())
     }
@@ -727,6 +736,27 @@ pub unsafe extern "C" fn wetdem_fix_set_wire_radii(
         Some(r) => Err(format!("a wire radius is >= 0 (m; 0 for a plane), got {r}")),
         None => {
             (*fix).wire_radius = values.to_vec();
+            Ok(())
+        }
+    };
+    outcome(result, msg, len)
+}
+
+/// # Safety
+/// `fix` is live; `radii` holds `n` values; `msg` holds `len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_set_radii(
+    fix: *mut WetdemFix,
+    radii: *const f64,
+    n: c_int,
+    msg: *mut c_char,
+    len: usize,
+) -> c_int {
+    let values = std::slice::from_raw_parts(radii, n.max(0) as usize);
+    let result = match values.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
+        Some(r) => Err(format!("a particle radius is positive (m), got {r}")),
+        None => {
+            (*fix).radii = values.to_vec();
             Ok(())
         }
     };
