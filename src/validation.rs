@@ -3,7 +3,9 @@
 //! gaps (including which radius ordering of the unequal-sphere law they confirm), the
 //! transfer-ratio trends of the paper's Fig. 7, and run time against error.
 
+use crate::bridge::capillary::CapillaryLaw;
 use crate::bridge::curve::{CurveModel, PullOff};
+use crate::bridge::tables::{Family, YoungLaplace};
 use crate::bridge::transfer::{transfer_ratio, TransferPartner, TransferShape, TransferTable};
 use crate::bridge::young_laplace::{Branch, YoungLaplaceError};
 use crate::bridge::{
@@ -26,6 +28,8 @@ pub enum ValidationError {
     },
     #[error("transfer ratio: {0}")]
     Transfer(#[from] crate::bridge::transfer::TransferError),
+    #[error("young-laplace table: {0}")]
+    Table(#[from] crate::bridge::tables::TableError),
     #[error(transparent)]
     Plot(#[from] PlotError),
     #[error(transparent)]
@@ -105,7 +109,7 @@ pub fn cases() -> Vec<Case> {
 /// One law's error against Young-Laplace on one case.
 #[derive(Clone, Debug)]
 pub struct LawError {
-    pub model: CapillaryModel,
+    pub model: CurveModel,
     /// Max and RMS relative force error over the gaps where both bridges exist.
     pub max_rel: f64,
     pub rms_rel: f64,
@@ -185,8 +189,11 @@ fn run_case(case: &Case, dir: &Path) -> Result<CaseResult, ValidationError> {
     } else {
         1.0
     };
-    for model in CapillaryModel::CLOSED_FORMS {
-        let curve = pull.curve(CurveModel::Law(model)).map_err(&err)?;
+    let laws_only = CurveModel::all()
+        .into_iter()
+        .filter(|m| matches!(m, CurveModel::Law(_)));
+    for model in laws_only {
+        let curve = pull.curve(model).map_err(&err)?;
         let forces: Vec<Option<f64>> = gaps
             .iter()
             .map(|&g| pull.force(&curve, g))
@@ -738,6 +745,22 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
             error: format!("{:.2} %", 100.0 * mean_rms),
         });
     }
+    let table = YoungLaplace::build(&[Family::of(&pair).0])?;
+    let seconds = time_per_call(200_000, |i| {
+        table.force(
+            &pair,
+            volume,
+            black_box(s_rup * (i % 1000) as f64 * 1e-3),
+            0.027,
+        )
+    });
+    let k = CapillaryModel::CLOSED_FORMS.len();
+    let mean_rms = statics.iter().map(|r| r.laws[k].rms_rel).sum::<f64>() / statics.len() as f64;
+    rows.push(Timing {
+        what: "young-laplace-table force".into(),
+        seconds,
+        error: format!("{:.2} %", 100.0 * mean_rms),
+    });
     let branch = Branch::solve(&pair, volume).map_err(yl_error("timing"))?;
     let gap_end = branch.rupture_gap();
     let seconds = time_per_call(200, |i| {

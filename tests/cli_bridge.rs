@@ -60,12 +60,13 @@ fn curve_of_fig_4a_has_every_model_from_contact_to_rupture() {
             "willett_N",
             "willett-simple_N",
             "weigert_N",
+            "young-laplace-table_N",
             "young-laplace_N"
         ]
     );
     assert_eq!(rows.len(), 50);
     assert_eq!(rows[0][0].parse::<f64>().unwrap(), 0.0);
-    assert!(rows.iter().all(|r| r.len() == 7));
+    assert!(rows.iter().all(|r| r.len() == 8));
     // Contact value of the simplified Willett law: 2 pi sigma R cos(0).
     let contact: f64 = rows[0][4].parse().unwrap();
     assert!((contact / (2.0 * std::f64::consts::PI * 0.0206 * 2.381e-3) - 1.0).abs() < 1e-12);

@@ -1,12 +1,15 @@
 //! Force-gap curves of one bridge pulled apart, for every closed-form law and for the exact
 //! Young-Laplace bridge: what `wetdem bridge` prints and `wetdem validate` measures.
 
+use super::capillary::CapillaryLaw;
+use super::tables::{Family, YoungLaplace};
 use super::young_laplace::{Branch, YoungLaplaceError};
 use super::{CapillaryModel, Pair, Relative, Rupture, Vec3, Viscous};
 use std::fmt;
 use std::str::FromStr;
 
-/// A closed-form capillary law, or the exact Young-Laplace bridge.
+/// A capillary law (the tabulated `young-laplace` one is named `young-laplace-table` here), or
+/// the exact Young-Laplace bridge itself.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CurveModel {
     Law(CapillaryModel),
@@ -18,6 +21,7 @@ impl CurveModel {
     pub fn all() -> Vec<CurveModel> {
         CapillaryModel::CLOSED_FORMS
             .into_iter()
+            .chain([CapillaryModel::YoungLaplace])
             .map(CurveModel::Law)
             .chain([CurveModel::YoungLaplace])
             .collect()
@@ -25,6 +29,7 @@ impl CurveModel {
 
     pub fn name(self) -> &'static str {
         match self {
+            CurveModel::Law(CapillaryModel::YoungLaplace) => "young-laplace-table",
             CurveModel::Law(m) => m.name(),
             CurveModel::YoungLaplace => "young-laplace",
         }
@@ -40,21 +45,14 @@ impl fmt::Display for CurveModel {
 impl FromStr for CurveModel {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        if s == "young-laplace" {
-            return Ok(CurveModel::YoungLaplace);
-        }
-        s.parse::<CapillaryModel>()
-            .map(CurveModel::Law)
-            .map_err(|_| {
-                let names: Vec<&str> = CurveModel::all()
-                    .into_iter()
-                    .map(CurveModel::name)
-                    .collect();
-                format!(
-                    "unknown model `{s}` (expected one of: {}, or all)",
-                    names.join(", ")
-                )
-            })
+        let all = CurveModel::all();
+        all.iter().copied().find(|m| m.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|m| m.name()).collect();
+            format!(
+                "unknown model `{s}` (expected one of: {}, or all)",
+                names.join(", ")
+            )
+        })
     }
 }
 
@@ -80,6 +78,7 @@ pub struct ModelCurve {
 
 enum Source {
     Law(CapillaryModel),
+    Table(YoungLaplace),
     Exact(Box<Branch>),
 }
 
@@ -89,9 +88,22 @@ impl PullOff {
         self.rupture.gap(&self.pair, self.volume, 0.0)
     }
 
-    /// Solves what `model` needs once (the Young-Laplace branch) and returns its curve.
+    /// Solves what `model` needs once (the Young-Laplace branch, or the table of the pair's
+    /// family) and returns its curve. The table's curve ends at its own rupture gap.
     pub fn curve(&self, model: CurveModel) -> Result<ModelCurve, YoungLaplaceError> {
         Ok(match model {
+            CurveModel::Law(CapillaryModel::YoungLaplace) => {
+                let (family, r_1) = Family::of(&self.pair);
+                let law = YoungLaplace::build(&[family]).map_err(|e| {
+                    YoungLaplaceError::NoConvergence(format!("young-laplace table: {e}"))
+                })?;
+                let end = law.tables()[0].rupture_gap(self.volume / r_1.powi(3));
+                ModelCurve {
+                    model,
+                    rupture_gap: end.map_or(self.law_rupture_gap(), |s| s * r_1),
+                    source: Source::Table(law),
+                }
+            }
             CurveModel::Law(law) => ModelCurve {
                 model,
                 rupture_gap: self.law_rupture_gap(),
@@ -134,6 +146,7 @@ impl PullOff {
         }
         let capillary = match &curve.source {
             Source::Law(law) => law.force(&self.pair, self.volume, gap, self.sigma),
+            Source::Table(law) => law.force(&self.pair, self.volume, gap, self.sigma),
             Source::Exact(branch) => match branch.force(gap, self.sigma) {
                 Ok(f) => f,
                 Err(YoungLaplaceError::Ruptured { .. }) => return Ok(None),
