@@ -13,7 +13,8 @@
 #   a setting is key=value for a line `key = value` of the scene, several joined by '+'
 #   (string values quoted: capillary='"willett"').
 # Writes validation/knobs-NAME.md (NAME: caseN or builtin) followed by validation/knobs-NAME.findings.md
-# when it exists. Resumable: a run whose summary.txt exists is kept. PARALLEL runs at a time
+# when it exists. Resumable: a run whose summary.txt exists is kept, and a run stopped midway
+# goes on from its last checkpoint (every 10 minutes of run time). PARALLEL runs at a time
 # (of THREADS threads each); the run times compare only when the runs have the machine to
 # themselves: one at a time, alone.
 set -euo pipefail
@@ -57,7 +58,7 @@ for moisture in $moistures; do
 done
 run_one() {
     [ -f "$work/$1/summary.txt" ] && return 0
-    "$wetdem" screen "$work/$1.toml" --threads "$threads" --out "$work/$1" > "$work/$1.log" 2>&1 \
+    "$wetdem" screen "$work/$1.toml" --threads "$threads" --out "$work/$1" --resume >> "$work/$1.log" 2>&1 \
         || { echo "failed: $1 (see $work/$1.log)" >&2; return 1; }
     echo "done: $1"
 }
