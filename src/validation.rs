@@ -9,7 +9,8 @@ use crate::bridge::tables::{Family, YoungLaplace};
 use crate::bridge::transfer::{transfer_ratio, TransferPartner, TransferShape, TransferTable};
 use crate::bridge::young_laplace::{Branch, YoungLaplaceError};
 use crate::bridge::{
-    CapillaryModel, Pair, Partner, Rabinovich, Rupture, RuptureCriterion, Viscous, WeigertRipperger,
+    CapillaryModel, CapillaryVisitor, Pair, Partner, Rabinovich, Rupture, RuptureCriterion,
+    Viscous, WeigertRipperger,
 };
 use crate::output::write_atomic;
 use crate::plot::{line_chart, Chart, PlotError, Series};
@@ -727,16 +728,35 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
         .iter()
         .filter(|r| !r.id.starts_with("fig5b"))
         .collect();
+    /// One law's time per force call over the first part of the timing pair's bridge.
+    struct TimeLaw<'a>(&'a Pair, f64, f64);
+    impl CapillaryVisitor for TimeLaw<'_> {
+        type Out = f64;
+        fn visit<C: CapillaryLaw>(self, law: C) -> f64 {
+            let TimeLaw(pair, volume, s_rup) = self;
+            time_per_call(200_000, |i| {
+                law.force(
+                    pair,
+                    volume,
+                    black_box(s_rup * (i % 1000) as f64 * 1e-3),
+                    0.027,
+                )
+            })
+        }
+    }
+    let table = YoungLaplace::build(&[Family::of(&pair).0])?;
     let mut rows = Vec::new();
-    for (k, model) in CapillaryModel::CLOSED_FORMS.into_iter().enumerate() {
-        let seconds = time_per_call(200_000, |i| {
-            model.force(
-                &pair,
-                volume,
-                black_box(s_rup * (i % 1000) as f64 * 1e-3),
-                0.027,
-            )
-        });
+    // In the order of each case's laws (CurveModel::all).
+    let laws = CapillaryModel::CLOSED_FORMS
+        .into_iter()
+        .chain([CapillaryModel::YoungLaplace]);
+    for (k, law) in laws.enumerate() {
+        let timing = TimeLaw(&pair, volume, s_rup);
+        let seconds = match law {
+            CapillaryModel::YoungLaplace => timing.visit(table.clone()),
+            closed => closed.dispatch(timing),
+        };
+        let model = CurveModel::Law(law);
         let mean_rms =
             statics.iter().map(|r| r.laws[k].rms_rel).sum::<f64>() / statics.len() as f64;
         rows.push(Timing {
@@ -745,22 +765,6 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
             error: format!("{:.2} %", 100.0 * mean_rms),
         });
     }
-    let table = YoungLaplace::build(&[Family::of(&pair).0])?;
-    let seconds = time_per_call(200_000, |i| {
-        table.force(
-            &pair,
-            volume,
-            black_box(s_rup * (i % 1000) as f64 * 1e-3),
-            0.027,
-        )
-    });
-    let k = CapillaryModel::CLOSED_FORMS.len();
-    let mean_rms = statics.iter().map(|r| r.laws[k].rms_rel).sum::<f64>() / statics.len() as f64;
-    rows.push(Timing {
-        what: "young-laplace-table force".into(),
-        seconds,
-        error: format!("{:.2} %", 100.0 * mean_rms),
-    });
     let branch = Branch::solve(&pair, volume).map_err(yl_error("timing"))?;
     let gap_end = branch.rupture_gap();
     let seconds = time_per_call(200, |i| {

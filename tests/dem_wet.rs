@@ -159,6 +159,27 @@ fn pull_test_reproduces_the_bridge_force_curve() {
     }
 }
 
+/// Steps a pull until its one bridge has ended, calling `each` with the engine and the bridge's
+/// volume at every step where the bridge holds and pulls on particle 0; returns the calls.
+fn while_bridged(engine: &mut Engine, mut each: impl FnMut(&Engine, f64)) -> usize {
+    let mut calls = 0;
+    for _ in 0..20000 {
+        engine.advance().unwrap();
+        let wet = engine.wet.as_ref().unwrap();
+        let Some((_, bridge)) = wet.liquid.bridges.sorted().first().copied() else {
+            if calls > 0 {
+                break;
+            }
+            continue;
+        };
+        if engine.particles.force[0] != Vec3::zeros() {
+            each(engine, bridge.volume);
+            calls += 1;
+        }
+    }
+    calls
+}
+
 #[test]
 fn pull_from_a_wall_follows_the_sphere_wall_law() {
     let walls = one_wall(
@@ -180,25 +201,11 @@ fn pull_from_a_wall_follows_the_sphere_wall_law() {
     );
     let mut engine = engine_with(p, walls, "rabinovich", vec![l]);
     let pair = Pair::wall(R, 40f64.to_radians(), 45f64.to_radians());
-    let mut checked = 0;
-    for _ in 0..20000 {
-        engine.advance().unwrap();
-        let wet = engine.wet.as_ref().unwrap();
-        let Some((_, bridge)) = wet.liquid.bridges.sorted().first().copied() else {
-            if checked > 0 {
-                break;
-            }
-            continue;
-        };
-        let f = engine.particles.force[0];
-        if f == Vec3::zeros() {
-            continue;
-        }
+    let checked = while_bridged(&mut engine, |engine, volume| {
         let gap = engine.particles.x[0].z - R;
-        let expected = CapillaryModel::Rabinovich.force(&pair, bridge.volume, gap, SIGMA);
-        assert_eq!(f, Vec3::new(0.0, 0.0, -expected));
-        checked += 1;
-    }
+        let expected = CapillaryModel::Rabinovich.force(&pair, volume, gap, SIGMA);
+        assert_eq!(engine.particles.force[0], Vec3::new(0.0, 0.0, -expected));
+    });
     assert!(checked > 100, "{checked} steps on the curve");
     // The wall kept its share after the rupture and the books balance.
     let wet = engine.wet.as_ref().unwrap();
@@ -261,21 +268,9 @@ fn pulled_bridges_follow_the_exact_young_laplace_force() {
         let wall = bodies.len() == 1;
         let mut engine = engine_of_types(&[r_1, r_2], p, walls, "young-laplace", liquid);
         let (mut checked, mut branch) = (0, None);
-        for _ in 0..20000 {
-            engine.advance().unwrap();
-            let wet = engine.wet.as_ref().unwrap();
-            let Some((_, bridge)) = wet.liquid.bridges.sorted().first().copied() else {
-                if checked > 0 {
-                    break;
-                }
-                continue;
-            };
-            let f = engine.particles.force[0];
-            if f == Vec3::zeros() {
-                continue;
-            }
+        while_bridged(&mut engine, |engine, volume| {
             let branch: &Branch =
-                branch.get_or_insert_with(|| Branch::solve(&pair, bridge.volume).unwrap());
+                branch.get_or_insert_with(|| Branch::solve(&pair, volume).unwrap());
             let x = &engine.particles.x;
             let gap = if wall {
                 x[0].z - r_1
@@ -283,16 +278,18 @@ fn pulled_bridges_follow_the_exact_young_laplace_force() {
                 (x[1] - x[0]).norm() - r_1 - r_2
             };
             if gap > 0.8 * branch.rupture_gap() {
-                continue;
+                return;
             }
-            let exact = branch.force(gap, SIGMA).unwrap();
+            let (f, exact) = (
+                engine.particles.force[0].norm(),
+                branch.force(gap, SIGMA).unwrap(),
+            );
             assert!(
-                ((f.norm() - exact) / exact).abs() < 5e-3,
-                "{pair:?} at gap {gap:e}: {} against {exact}",
-                f.norm()
+                ((f - exact) / exact).abs() < 5e-3,
+                "{pair:?} at gap {gap:e}: {f} against {exact}"
             );
             checked += 1;
-        }
+        });
         assert!(checked > 100, "{pair:?}: {checked} steps on the curve");
     }
 }

@@ -721,6 +721,23 @@ pub unsafe extern "C" fn wetdem_fix_set_contact_angles(
     outcome(result, msg, len)
 }
 
+/// The `n` lengths at `values` if each is `valid`, else the first that is not, after `rule`.
+///
+/// # Safety
+/// `values` holds `n` values.
+unsafe fn lengths(
+    values: *const f64,
+    n: c_int,
+    valid: impl Fn(f64) -> bool,
+    rule: &str,
+) -> Result<Vec<f64>, String> {
+    let values = std::slice::from_raw_parts(values, n.max(0) as usize);
+    match values.iter().find(|&&r| !valid(r)) {
+        Some(r) => Err(format!("{rule}, got {r}")),
+        None => Ok(values.to_vec()),
+    }
+}
+
 /// # Safety
 /// `fix` is live; `radii` holds `n` values; `msg` holds `len` bytes.
 #[no_mangle]
@@ -731,14 +748,13 @@ pub unsafe extern "C" fn wetdem_fix_set_wire_radii(
     msg: *mut c_char,
     len: usize,
 ) -> c_int {
-    let values = std::slice::from_raw_parts(radii, n.max(0) as usize);
-    let result = match values.iter().find(|r| r.is_nan() || **r < 0.0) {
-        Some(r) => Err(format!("a wire radius is >= 0 (m; 0 for a plane), got {r}")),
-        None => {
-            (*fix).wire_radius = values.to_vec();
-            Ok(())
-        }
-    };
+    let result = lengths(
+        radii,
+        n,
+        |r| r >= 0.0,
+        "a wire radius is >= 0 (m; 0 for a plane)",
+    )
+    .map(|r| (*fix).wire_radius = r);
     outcome(result, msg, len)
 }
 
@@ -752,14 +768,13 @@ pub unsafe extern "C" fn wetdem_fix_set_radii(
     msg: *mut c_char,
     len: usize,
 ) -> c_int {
-    let values = std::slice::from_raw_parts(radii, n.max(0) as usize);
-    let result = match values.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
-        Some(r) => Err(format!("a particle radius is positive (m), got {r}")),
-        None => {
-            (*fix).radii = values.to_vec();
-            Ok(())
-        }
-    };
+    let result = lengths(
+        radii,
+        n,
+        |r| r.is_finite() && r > 0.0,
+        "a particle radius is positive (m)",
+    )
+    .map(|r| (*fix).radii = r);
     outcome(result, msg, len)
 }
 
