@@ -127,8 +127,7 @@ fn capillary_laws(criterion: &mut Criterion) {
         Pair::wall(1e-3, 0.35, 0.5),
     );
     let exact =
-        tables::YoungLaplace::build(&[tables::Family::of(&spheres).0, tables::Family::of(&wall).0])
-            .expect("the bench's families tabulate");
+        tables::YoungLaplace::build(&[tables::Family::of(&spheres).0, tables::Family::of(&wall).0]);
     for (pair, tag) in [(spheres, "spheres"), (wall, "wall")] {
         Alone {
             c,

@@ -744,7 +744,10 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
             })
         }
     }
-    let table = YoungLaplace::build(&[Family::of(&pair).0])?;
+    let table = YoungLaplace::build(&[Family::of(&pair).0]);
+    if let Some((_, e)) = table.failures().first() {
+        return Err(e.clone().into());
+    }
     let mut rows = Vec::new();
     // In the order of each case's laws (CurveModel::all).
     let laws = CapillaryModel::CLOSED_FORMS

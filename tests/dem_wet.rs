@@ -66,8 +66,7 @@ fn engine_of_types(
         .collect();
     if laws.capillary == CapillaryModel::YoungLaplace {
         let kinds: Vec<(f64, f64)> = radii.iter().map(|&r| (r, theta)).collect();
-        laws.tables =
-            YoungLaplace::build_in(&families(&kinds, &[45f64.to_radians()]), None).unwrap();
+        laws.tables = YoungLaplace::build_in(&families(&kinds, &[45f64.to_radians()]), None);
     }
     let transfer = TransferTables::new(51).unwrap();
     let mut store = Liquid::new();

@@ -189,6 +189,43 @@ mod in_liggghts {
     /// The short scene on one and on two MPI ranks: the same samples while no sphere has three
     /// contacts (LIGGGHTS sums its own contact forces in neighbour-list order, which differs
     /// between rank counts), the ledger balanced on both.
+    /// `capillary = "young-laplace"` in both engines on the screening scene: the case's fix
+    /// line names the classes' radii, LIGGGHTS builds its tables from them and its ledger
+    /// balances, and no bridge in either engine falls outside the tables.
+    #[test]
+    fn the_exact_law_runs_in_both_engines_on_the_screening_case() {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = short_scene(dir.path());
+        let text = std::fs::read_to_string(&scene)
+            .unwrap()
+            .replace(
+                "capillary = \"rabinovich\"",
+                "capillary = \"young-laplace\"",
+            )
+            .replace("duration = 0.03", "duration = 0.015");
+        assert!(text.contains("young-laplace"));
+        std::fs::write(&scene, text).unwrap();
+        let scene = scene.to_str().unwrap();
+        let native = wetdem(dir.path(), &["screen", scene, "--out", "native"]);
+        let liggghts = wetdem(
+            dir.path(),
+            &["screen", scene, "--engine", "liggghts", "--out", "liggghts"],
+        );
+        let input = std::fs::read_to_string(dir.path().join("liggghts/case/in.screen")).unwrap();
+        assert!(
+            input.contains("capillary young-laplace") && input.contains("radii 2.5e-3 3.5e-3 5e-3"),
+            "{input}"
+        );
+        for log in [&native, &liggghts] {
+            assert!(!log.contains("fit range"), "{log}");
+        }
+        let rows = thermo(&liggghts, "Step");
+        assert!(rows.len() > 2);
+        for row in rows {
+            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
+        }
+    }
+
     #[test]
     fn one_and_two_ranks_run_the_screening_case_alike() {
         let dir = tempfile::tempdir().unwrap();

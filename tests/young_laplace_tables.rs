@@ -38,7 +38,9 @@ fn law() -> &'static YoungLaplace {
     LAW.get_or_init(|| {
         let families: Vec<Family> = table4_pairs().iter().map(|p| Family::of(p).0).collect();
         // Built afresh, not read from a cache: this checks what the code builds now.
-        YoungLaplace::build_in(&families, None).expect("Table 4's families tabulate")
+        let law = YoungLaplace::build_in(&families, None);
+        assert!(law.failures().is_empty(), "{:?}", law.failures());
+        law
     })
 }
 

@@ -94,9 +94,12 @@ impl PullOff {
         Ok(match model {
             CurveModel::Law(CapillaryModel::YoungLaplace) => {
                 let (family, r_1) = Family::of(&self.pair);
-                let law = YoungLaplace::build(&[family]).map_err(|e| {
-                    YoungLaplaceError::NoConvergence(format!("young-laplace table: {e}"))
-                })?;
+                let law = YoungLaplace::build(&[family]);
+                if let Some((_, e)) = law.failures().first() {
+                    return Err(YoungLaplaceError::NoConvergence(format!(
+                        "young-laplace table: {e}"
+                    )));
+                }
                 let end = law.tables()[0].rupture_gap(self.volume / r_1.powi(3));
                 ModelCurve {
                     model,

@@ -439,12 +439,14 @@ impl ForceTable {
 }
 
 /// The capillary law `young-laplace`: the exact static force from the tables of the families a
-/// scene holds. A bridge outside them (another family, or a volume beyond a table) gets
-/// Rabinovich's force, and [`CapillaryLaw::in_fit_range`] says so, so that engines warn; so
-/// does a bridge of a family whose table misses its error target.
+/// scene holds. A bridge outside them (another family, a family the solver could not
+/// tabulate, or a volume beyond a table) gets Rabinovich's force, and
+/// [`CapillaryLaw::in_fit_range`] says so, so that engines warn; so does a bridge of a family
+/// whose table misses its error target.
 #[derive(Clone, Debug, PartialEq)]
 pub struct YoungLaplace {
     tables: Arc<[ForceTable]>,
+    failed: Arc<[(Family, TableError)]>,
 }
 
 /// No tables: every bridge falls back.
@@ -452,31 +454,46 @@ impl Default for YoungLaplace {
     fn default() -> Self {
         YoungLaplace {
             tables: Arc::from(Vec::new()),
+            failed: Arc::from(Vec::new()),
         }
     }
 }
 
 impl YoungLaplace {
     /// The tables of `families` from [`cache_dir`], building those it lacks.
-    pub fn build(families: &[Family]) -> Result<YoungLaplace, TableError> {
+    pub fn build(families: &[Family]) -> YoungLaplace {
         YoungLaplace::build_in(families, cache_dir().as_deref())
     }
 
     /// Tabulates each of `families` (repeats once), in parallel, through the cache `cache`.
-    pub fn build_in(families: &[Family], cache: Option<&Path>) -> Result<YoungLaplace, TableError> {
+    /// A family the solver cannot tabulate is left out ([`YoungLaplace::failures`]).
+    pub fn build_in(families: &[Family], cache: Option<&Path>) -> YoungLaplace {
         let mut distinct: Vec<Family> = Vec::new();
         for f in families {
             if !distinct.contains(f) {
                 distinct.push(*f);
             }
         }
-        let tables = distinct
+        let built: Vec<(Family, Result<ForceTable, TableError>)> = distinct
             .into_par_iter()
-            .map(|f| ForceTable::cached(f, cache))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(YoungLaplace {
+            .map(|f| (f, ForceTable::cached(f, cache)))
+            .collect();
+        let (mut tables, mut failed) = (Vec::new(), Vec::new());
+        for (family, result) in built {
+            match result {
+                Ok(table) => tables.push(table),
+                Err(e) => failed.push((family, e)),
+            }
+        }
+        YoungLaplace {
             tables: tables.into(),
-        })
+            failed: failed.into(),
+        }
+    }
+
+    /// The families the solver could not tabulate, and why.
+    pub fn failures(&self) -> &[(Family, TableError)] {
+        &self.failed
     }
 
     pub fn tables(&self) -> &[ForceTable] {

@@ -225,8 +225,6 @@ pub enum EngineError {
     Threads(usize, String),
     #[error("{0}")]
     Transfer(String),
-    #[error("liquid.capillary = \"young-laplace\": {0}")]
-    Tables(#[from] crate::bridge::tables::TableError),
     #[error("particle {id} left the finite range (position {x:?}) at t = {time} s: the time step is too large or the scene unstable")]
     Unstable { id: u32, x: [f64; 3], time: f64 },
     #[error("{} overlap by {:.0} % of the smaller radius at step {step} (t = {time:.6} s), beyond the engine's limit of {:.0} %: the time step ({dt:.3e} s) is too large for the contact stiffness (raise `steps_per_contact`: velocity Verlet needs more than pi/2, and the screening scenes use 10 to 50), or particles were placed overlapping", describe(.who), 100.0 * .fraction, 100.0 * OVERLAP_LIMIT)]

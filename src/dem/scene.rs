@@ -1028,7 +1028,7 @@ impl Scene {
                 .map(|(t, &th)| (t.radius, th))
                 .collect();
             let wall_angles: Vec<f64> = wall_sites.iter().map(|&(theta, _)| theta).collect();
-            laws.tables = YoungLaplace::build(&families(&kinds, &wall_angles))?;
+            laws.tables = YoungLaplace::build(&families(&kinds, &wall_angles));
         }
         let transfer = TransferTables::new(l.transfer_points)
             .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?;

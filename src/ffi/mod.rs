@@ -342,12 +342,13 @@ impl WetdemFix {
                 return Err("capillary young-laplace needs keyword 'radii' with the particles' radii (m): its tables are built for those".into());
             }
             let mut kinds = Vec::new();
-            for &theta in &self.theta {
-                kinds.extend(self.radii.iter().map(|&r| (r, theta)));
+            for (k, &theta) in self.theta.iter().enumerate() {
+                if !self.theta[..k].contains(&theta) {
+                    kinds.extend(self.radii.iter().map(|&r| (r, theta)));
+                }
             }
             let families = crate::bridge::tables::families(&kinds, &[self.theta_wall]);
-            self.laws.tables = crate::bridge::tables::YoungLaplace::build(&families)
-                .map_err(|e| format!("capillary young-laplace: {e}"))?;
+            self.laws.tables = crate::bridge::tables::YoungLaplace::build(&families);
         }
         self.kernel = self.laws.dispatch(Build);
         Ok(())

@@ -9,6 +9,7 @@
 //! `liggghts -in in.screen`.
 
 use crate::apparatus::{Apparatus, Build, Part};
+use crate::bridge::CapillaryModel;
 use crate::dem::contact::RollingModel;
 use crate::dem::engine::Particles;
 use crate::dem::scene::Scene;
@@ -358,11 +359,17 @@ impl Case {
             line!("# Liquid bridges (wetdem's fix): {} % of the particles' mass as water, one film thickness on", scene.moisture_percent());
             line!("# every particle, dry walls; bridges with the closest element of every part (the screen's");
             line!("# elements are wires of radius {:e} m); reach = the largest rupture gap over the smallest radius.", 0.5 * geometry.wire_diameter);
+            // The exact law tabulates the bridges of the particles' radii.
+            let tables = if l.capillary == CapillaryModel::YoungLaplace.name() {
+                format!(" &\n    radii {}", list(types.iter().map(|t| t.radius)))
+            } else {
+                String::new()
+            };
             line!(
                 "fix {FIX_ID} all liquidbridge capillary {} viscous {} {} viscosity {:e} min_gap_factor 0.001 &\n    \
                  surface_tension {:e} contact_angle {} rupture {} dynamic_rupture {} formation {} &\n    \
                  liquid_content {:e} liquid_density {:e} transfer_points {} reach {} &\n    \
-                 walls {} wall_contact_angle {:e} wire_radius {}",
+                 walls {} wall_contact_angle {:e} wire_radius {}{tables}",
                 l.capillary, l.viscous_normal, l.viscous_tangential, l.viscosity, l.surface_tension,
                 list(angles.iter().copied()), l.rupture, if l.dynamic_rupture { "yes" } else { "no" }, l.formation,
                 scene.moisture_percent(), l.density, l.transfer_points, reach_factor(scene, &start)?,
