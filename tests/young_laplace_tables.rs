@@ -3,7 +3,7 @@
 //! walls, mixed angles, V* from formation to the largest the solver resolves).
 
 use proptest::prelude::*;
-use wetdem::bridge::capillary::CapillaryLaw;
+use wetdem::bridge::capillary::{CapillaryLaw, Rabinovich};
 use wetdem::bridge::tables::{Family, YoungLaplace, TARGET_ERROR, V_STAR_MIN};
 use wetdem::bridge::young_laplace::Branch;
 use wetdem::bridge::Pair;
@@ -66,6 +66,54 @@ fn every_table_states_its_error_and_all_but_the_glass_wall_one_meet_the_target()
             "{:?}",
             t.family
         );
+    }
+}
+
+/// Where the law has no table for a bridge it gives Rabinovich's force and reports the bridge
+/// outside its fit (engines warn): past a table's largest volume, for a family it was not built
+/// for, and for a family the solver cannot tabulate. Equal spheres of 40 and 45 deg are one: the
+/// fold search loses the meniscus near V* = 2.4e-3 (validation/models.md, section 2).
+#[test]
+fn without_a_table_the_law_falls_back_to_rabinovich_and_says_so() {
+    let rabinovich = Rabinovich { small_gap: false };
+    let pom = 40f64.to_radians();
+    let inside = Pair::spheres(2.5e-3, 2.5e-3, pom, pom);
+    let r3 = 2.5e-3f64.powi(3);
+    let table = law()
+        .tables()
+        .iter()
+        .find(|t| t.family == Family::of(&inside).0)
+        .expect("a table");
+    // Inside, the table's force, which differs from Rabinovich's.
+    let volume = 1e-3 * r3;
+    assert!(law().in_fit_range(&inside, volume));
+    let (exact, fallback) = (
+        law().force(&inside, volume, 1e-5, SIGMA),
+        rabinovich.force(&inside, volume, 1e-5, SIGMA),
+    );
+    assert!(((exact - fallback) / exact).abs() > 1e-2, "{exact} {fallback}");
+    let mut outside = vec![(inside, 1.5 * table.v_star_max * r3)];
+    outside.push((
+        Pair::spheres(2.5e-3, 2.5e-3, 30f64.to_radians(), 30f64.to_radians()),
+        volume,
+    ));
+    let mixed = Pair::spheres(2.5e-3, 2.5e-3, pom, 45f64.to_radians());
+    let untabulated = YoungLaplace::build_in(&[Family::of(&mixed).0], None);
+    assert_eq!(untabulated.failures().len(), 1);
+    assert!(untabulated.tables().is_empty());
+    assert!(!untabulated.in_fit_range(&mixed, volume));
+    assert_eq!(
+        untabulated.force(&mixed, volume, 1e-5, SIGMA),
+        rabinovich.force(&mixed, volume, 1e-5, SIGMA)
+    );
+    for (pair, volume) in outside {
+        assert!(!law().in_fit_range(&pair, volume));
+        for gap in [0.0, 1e-5, 1e-4] {
+            assert_eq!(
+                law().force(&pair, volume, gap, SIGMA),
+                rabinovich.force(&pair, volume, gap, SIGMA)
+            );
+        }
     }
 }
 
