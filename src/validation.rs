@@ -4,7 +4,7 @@
 //! transfer-ratio trends of the paper's Fig. 7, and run time against error.
 
 use crate::bridge::capillary::CapillaryLaw;
-use crate::bridge::curve::{CurveModel, PullOff};
+use crate::bridge::curve::{CurveModel, ModelCurve, PullOff};
 use crate::bridge::tables::{Family, YoungLaplace};
 use crate::bridge::transfer::{transfer_ratio, TransferPartner, TransferShape, TransferTable};
 use crate::bridge::young_laplace::{Branch, YoungLaplaceError};
@@ -147,21 +147,66 @@ fn yl_error(case: &str) -> impl Fn(YoungLaplaceError) -> ValidationError + '_ {
     }
 }
 
-fn run_case(case: &Case, dir: &Path) -> Result<CaseResult, ValidationError> {
-    let pull = &case.pull;
-    let err = yl_error(case.id);
-    let yl = pull.curve(CurveModel::YoungLaplace).map_err(&err)?;
-    let branch = Branch::solve(&pull.pair, pull.volume).map_err(&err)?;
-    let law_rupture = pull.law_rupture_gap();
-    let end = yl.rupture_gap.max(law_rupture);
+/// The exact curve of `pull`, and its forces at [`CURVE_POINTS`] gaps from contact to the
+/// larger of its rupture gap and the closed-form laws' (`None` past its own).
+fn exact_curve(
+    pull: &PullOff,
+) -> Result<(ModelCurve, Vec<f64>, Vec<Option<f64>>), YoungLaplaceError> {
+    let yl = pull.curve(CurveModel::YoungLaplace)?;
+    let end = yl.rupture_gap.max(pull.law_rupture_gap());
     let gaps: Vec<f64> = (0..CURVE_POINTS)
         .map(|k| end * k as f64 / (CURVE_POINTS - 1) as f64)
         .collect();
-    let exact: Vec<Option<f64>> = gaps
+    let exact = gaps
         .iter()
         .map(|&g| pull.force(&yl, g))
-        .collect::<Result<_, _>>()
-        .map_err(&err)?;
+        .collect::<Result<_, _>>()?;
+    Ok((yl, gaps, exact))
+}
+
+/// `model`'s error against the exact forces `exact` at `gaps` (where both bridges exist), and
+/// its forces there.
+fn law_error(
+    pull: &PullOff,
+    model: CurveModel,
+    gaps: &[f64],
+    exact: &[Option<f64>],
+    exact_rupture: f64,
+) -> Result<(LawError, Vec<Option<f64>>), YoungLaplaceError> {
+    let curve = pull.curve(model)?;
+    let forces: Vec<Option<f64>> = gaps
+        .iter()
+        .map(|&g| pull.force(&curve, g))
+        .collect::<Result<_, _>>()?;
+    let rel: Vec<(f64, f64)> = gaps
+        .iter()
+        .zip(forces.iter().zip(exact))
+        .filter_map(|(&g, (f, e))| Some((g, (f.as_ref()? / e.as_ref()? - 1.0).abs())))
+        .collect();
+    let all: Vec<f64> = rel.iter().map(|&(_, r)| r).collect();
+    let early: Vec<f64> = rel
+        .iter()
+        .filter(|&&(g, _)| g < 0.5 * exact_rupture)
+        .map(|&(_, r)| r)
+        .collect();
+    let (max_rel, rms_rel) = max_and_rms(&all);
+    let (early_max_rel, early_rms_rel) = max_and_rms(&early);
+    let law = LawError {
+        model,
+        max_rel,
+        rms_rel,
+        early_max_rel,
+        early_rms_rel,
+    };
+    Ok((law, forces))
+}
+
+fn run_case(case: &Case, dir: &Path) -> Result<CaseResult, ValidationError> {
+    let pull = &case.pull;
+    let err = yl_error(case.id);
+    let (yl, gaps, exact) = exact_curve(pull).map_err(&err)?;
+    let branch = Branch::solve(&pull.pair, pull.volume).map_err(&err)?;
+    let law_rupture = pull.law_rupture_gap();
     let mut yl_consistency: f64 = 0.0;
     for &g in gaps.iter().filter(|&&g| g <= yl.rupture_gap) {
         let m = branch.meniscus_at(g, pull.sigma).map_err(&err)?;
@@ -194,32 +239,8 @@ fn run_case(case: &Case, dir: &Path) -> Result<CaseResult, ValidationError> {
         .into_iter()
         .filter(|m| matches!(m, CurveModel::Law(_)));
     for model in laws_only {
-        let curve = pull.curve(model).map_err(&err)?;
-        let forces: Vec<Option<f64>> = gaps
-            .iter()
-            .map(|&g| pull.force(&curve, g))
-            .collect::<Result<_, _>>()
-            .map_err(&err)?;
-        let rel: Vec<(f64, f64)> = gaps
-            .iter()
-            .zip(forces.iter().zip(&exact))
-            .filter_map(|(&g, (f, e))| Some((g, (f.as_ref()? / e.as_ref()? - 1.0).abs())))
-            .collect();
-        let all: Vec<f64> = rel.iter().map(|&(_, r)| r).collect();
-        let early: Vec<f64> = rel
-            .iter()
-            .filter(|&&(g, _)| g < 0.5 * yl.rupture_gap)
-            .map(|&(_, r)| r)
-            .collect();
-        let (max_rel, rms_rel) = max_and_rms(&all);
-        let (early_max_rel, early_rms_rel) = max_and_rms(&early);
-        laws.push(LawError {
-            model,
-            max_rel,
-            rms_rel,
-            early_max_rel,
-            early_rms_rel,
-        });
+        let (law, forces) = law_error(pull, model, &gaps, &exact, yl.rupture_gap).map_err(&err)?;
+        laws.push(law);
         let points = gaps
             .iter()
             .zip(&forces)
@@ -555,6 +576,7 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
 
     transfer_section(w, dir)?;
     timing_section(w, &results)?;
+    pareto_section(w, dir)?;
 
     let path = dir.join("report.md");
     write_atomic(&path, |f| f.write_all(md.as_bytes()))?;
@@ -713,6 +735,34 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
     Ok(())
 }
 
+/// One law's time per force call over the first part of a bridge: (pair, volume, its
+/// rupture gap).
+struct TimeLaw<'a>(&'a Pair, f64, f64);
+
+impl CapillaryVisitor for TimeLaw<'_> {
+    type Out = f64;
+    fn visit<C: CapillaryLaw>(self, law: C) -> f64 {
+        let TimeLaw(pair, volume, s_rup) = self;
+        time_per_call(200_000, |i| {
+            law.force(
+                pair,
+                volume,
+                black_box(s_rup * (i % 1000) as f64 * 1e-3),
+                0.027,
+            )
+        })
+    }
+}
+
+impl TimeLaw<'_> {
+    fn of(self, law: CapillaryModel, tables: &YoungLaplace) -> f64 {
+        match law {
+            CapillaryModel::YoungLaplace => self.visit(tables.clone()),
+            closed => closed.dispatch(self),
+        }
+    }
+}
+
 fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), ValidationError> {
     let _ = writeln!(w, "## Run time against error\n");
     let _ = writeln!(
@@ -728,22 +778,6 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
         .iter()
         .filter(|r| !r.id.starts_with("fig5b"))
         .collect();
-    /// One law's time per force call over the first part of the timing pair's bridge.
-    struct TimeLaw<'a>(&'a Pair, f64, f64);
-    impl CapillaryVisitor for TimeLaw<'_> {
-        type Out = f64;
-        fn visit<C: CapillaryLaw>(self, law: C) -> f64 {
-            let TimeLaw(pair, volume, s_rup) = self;
-            time_per_call(200_000, |i| {
-                law.force(
-                    pair,
-                    volume,
-                    black_box(s_rup * (i % 1000) as f64 * 1e-3),
-                    0.027,
-                )
-            })
-        }
-    }
     let table = YoungLaplace::build(&[Family::of(&pair).0]);
     if let Some((_, e)) = table.failures().first() {
         return Err(e.clone().into());
@@ -754,11 +788,7 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
         .into_iter()
         .chain([CapillaryModel::YoungLaplace]);
     for (k, law) in laws.enumerate() {
-        let timing = TimeLaw(&pair, volume, s_rup);
-        let seconds = match law {
-            CapillaryModel::YoungLaplace => timing.visit(table.clone()),
-            closed => closed.dispatch(timing),
-        };
+        let seconds = TimeLaw(&pair, volume, s_rup).of(law, &table);
         let model = CurveModel::Law(law);
         let mean_rms =
             statics.iter().map(|r| r.laws[k].rms_rel).sum::<f64>() / statics.len() as f64;
@@ -837,6 +867,102 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
         w,
         "\n(transfer: r_j/r_i = 0.5, 40/40 deg; forces: Fig. 4b geometry)\n"
     );
+    Ok(())
+}
+
+/// Every capillary law's cost against its error over a bridge's life on the bridges of Table 4,
+/// between spheres and on walls: the front a scene's law is chosen from.
+fn pareto_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
+    let (pom, steel) = (deg(40.0), deg(45.0));
+    let v_stars = [1e-3, 1e-2, 0.05];
+    let kinds = [
+        (
+            "spheres",
+            [
+                Pair::spheres(2.5e-3, 2.5e-3, pom, pom),
+                Pair::spheres(2.5e-3, 3.5e-3, pom, pom),
+            ],
+        ),
+        (
+            "walls",
+            [Pair::wall(2.5e-3, pom, steel), Pair::wall(5e-3, pom, steel)],
+        ),
+    ];
+    let families: Vec<Family> = kinds
+        .iter()
+        .flat_map(|(_, pairs)| pairs.iter().map(|p| Family::of(p).0))
+        .collect();
+    let tables = YoungLaplace::build(&families);
+    if let Some((_, e)) = tables.failures().first() {
+        return Err(e.clone().into());
+    }
+    let laws: Vec<CapillaryModel> = CapillaryModel::CLOSED_FORMS
+        .into_iter()
+        .chain([CapillaryModel::YoungLaplace])
+        .collect();
+    // (ns per call, RMS error) per law, per kind.
+    let mut front = vec![Vec::new(); laws.len()];
+    for (_, pairs) in &kinds {
+        let pulls: Vec<PullOff> = pairs
+            .iter()
+            .flat_map(|p| v_stars.map(|v| static_pull(*p, v * p.r_i.powi(3), 0.0728)))
+            .collect();
+        let exact = pulls
+            .iter()
+            .map(exact_curve)
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(yl_error("pareto"))?;
+        let timed = &pulls[1];
+        for (k, &law) in laws.iter().enumerate() {
+            let mut rms = 0.0;
+            for (pull, (yl, gaps, forces)) in pulls.iter().zip(&exact) {
+                let (e, _) = law_error(pull, CurveModel::Law(law), gaps, forces, yl.rupture_gap)
+                    .map_err(yl_error("pareto"))?;
+                rms += e.rms_rel / pulls.len() as f64;
+            }
+            let s_rup = exact[1].0.rupture_gap;
+            let seconds = TimeLaw(&timed.pair, timed.volume, s_rup).of(law, &tables);
+            front[k].push((seconds, rms));
+        }
+    }
+    let _ = writeln!(
+        w,
+        "## Every law's cost against its error, on the bridges of Table 4\n"
+    );
+    let _ = writeln!(
+        w,
+        "RMS relative force error against Young-Laplace over a bridge's life ({CURVE_POINTS} gaps from contact to \
+         rupture), mean over V* = 1e-3, 1e-2 and 0.05 and two pairs: POM spheres (40 deg) of 2.5 mm with 2.5 and \
+         3.5 mm, and POM spheres of 2.5 and 5 mm on steel (45 deg). Time per call as in the section above (the \
+         table law's tables built beforehand). Plot: `pareto.png`, both axes logarithmic.\n"
+    );
+    let _ = writeln!(
+        w,
+        "| law | spheres: time | spheres: RMS error | walls: time | walls: RMS error |\n|---|---|---|---|---|"
+    );
+    let mut series = Vec::new();
+    for (law, points) in laws.iter().zip(&front) {
+        let model = CurveModel::Law(*law);
+        let _ = writeln!(
+            w,
+            "| {model} | {} | {:.2} % | {} | {:.2} % |",
+            human_time(points[0].0),
+            100.0 * points[0].1,
+            human_time(points[1].0),
+            100.0 * points[1].1
+        );
+        for ((kind, _), &(seconds, rms)) in kinds.iter().zip(points) {
+            let at = ((seconds * 1e9).log10(), (100.0 * rms).log10());
+            series.push(Series::markers(format!("{model}, {kind}"), vec![at]));
+        }
+    }
+    let _ = writeln!(w, "\n![pareto](pareto.png)\n");
+    let chart = Chart {
+        title: "capillary laws: cost against error (Table 4 bridges)".into(),
+        x_label: "log10 time per call [ns]".into(),
+        y_label: "log10 RMS force error [%]".into(),
+    };
+    line_chart(&dir.join("pareto.png"), &chart, &series)?;
     Ok(())
 }
 

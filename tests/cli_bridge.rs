@@ -291,3 +291,39 @@ fn transfer_command() {
         .iter()
         .all(|r| (r[1].parse::<f64>().unwrap() - 0.5).abs() < 1e-12));
 }
+
+/// `wetdem validate` writes the whole report; on the Table 4 bridges the tabulated exact law is
+/// within 0.5 % RMS of the solver, between spheres and on walls, and every law has its row.
+#[test]
+fn validate_reports_every_law_s_cost_and_error_on_table_4_bridges() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = wetdem(&["validate", "--out", dir.path().to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.path().join("pareto.png").is_file());
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let section = report
+        .split("## Every law's cost against its error")
+        .nth(1)
+        .expect("the cost-error section");
+    for law in CapillaryModel::CLOSED_FORMS {
+        assert!(
+            section.contains(&format!("| {} |", law.name())),
+            "{}",
+            law.name()
+        );
+    }
+    let row = section
+        .lines()
+        .find(|l| l.starts_with("| young-laplace-table |"))
+        .expect("the table law's row");
+    let errors: Vec<f64> = row
+        .split('|')
+        .filter_map(|c| c.trim().strip_suffix(" %")?.parse().ok())
+        .collect();
+    assert_eq!(errors.len(), 2, "{row}");
+    assert!(errors.iter().all(|&e| e < 0.5), "{row}");
+}

@@ -91,7 +91,10 @@ fn without_a_table_the_law_falls_back_to_rabinovich_and_says_so() {
         law().force(&inside, volume, 1e-5, SIGMA),
         rabinovich.force(&inside, volume, 1e-5, SIGMA),
     );
-    assert!(((exact - fallback) / exact).abs() > 1e-2, "{exact} {fallback}");
+    assert!(
+        ((exact - fallback) / exact).abs() > 1e-2,
+        "{exact} {fallback}"
+    );
     let mut outside = vec![(inside, 1.5 * table.v_star_max * r3)];
     outside.push((
         Pair::spheres(2.5e-3, 2.5e-3, 30f64.to_radians(), 30f64.to_radians()),
