@@ -147,11 +147,12 @@ fn yl_error(case: &str) -> impl Fn(YoungLaplaceError) -> ValidationError + '_ {
     }
 }
 
-/// The exact curve of `pull`, and its forces at [`CURVE_POINTS`] gaps from contact to the
-/// larger of its rupture gap and the closed-form laws' (`None` past its own).
-fn exact_curve(
-    pull: &PullOff,
-) -> Result<(ModelCurve, Vec<f64>, Vec<Option<f64>>), YoungLaplaceError> {
+/// An exact curve, the gaps it is sampled at, and its forces there (`None` past its rupture).
+type ExactCurve = (ModelCurve, Vec<f64>, Vec<Option<f64>>);
+
+/// The exact curve of `pull` at [`CURVE_POINTS`] gaps from contact to the larger of its rupture
+/// gap and the closed-form laws'.
+fn exact_curve(pull: &PullOff) -> Result<ExactCurve, YoungLaplaceError> {
     let yl = pull.curve(CurveModel::YoungLaplace)?;
     let end = yl.rupture_gap.max(pull.law_rupture_gap());
     let gaps: Vec<f64> = (0..CURVE_POINTS)
