@@ -732,8 +732,91 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
             at(sphere(q, th), v)
         );
     }
-    let _ = writeln!(w);
+    wall_split_rows(w);
     Ok(())
+}
+
+/// The exact split of sphere-wall bridges at their folds beside the parabola's, over V*, and
+/// the trend each shows: the test of the paper's statement that T_i rises with V* when
+/// theta_i < theta_w and falls when theta_i > theta_w.
+fn wall_split_rows(w: &mut String) {
+    let v_stars = [0.02, 0.05, 0.1, 0.2];
+    let _ = writeln!(
+        w,
+        "\nSphere on a wall (V* = V / r_i^3; each cell: parabola / Young-Laplace at its fold; glass on steel is \
+         15/45 deg, POM on steel 40/45):\n"
+    );
+    let _ = writeln!(
+        w,
+        "| theta_i / theta_w [deg] | {} | trend with V*, parabola / Young-Laplace |\n|---|---|---|---|---|---|",
+        v_stars.map(|v| format!("V* = {v}")).join(" | ")
+    );
+    let trend = |values: &[Option<f64>]| {
+        let known: Vec<f64> = values.iter().flatten().copied().collect();
+        match known.windows(2).map(|p| p[1] - p[0]).collect::<Vec<_>>() {
+            d if d.is_empty() => "unknown",
+            d if d.iter().all(|&x| x > 0.0) => "rises",
+            d if d.iter().all(|&x| x < 0.0) => "falls",
+            _ => "not monotone",
+        }
+    };
+    // (theta_i < theta_w, the exact trend) per shape, for the verdict on the paper's statement.
+    let mut verdicts = Vec::new();
+    for (th_i, th_w) in [
+        (10.0, 50.0),
+        (15.0, 45.0),
+        (40.0, 45.0),
+        (40.0, 0.0),
+        (10.0, 0.0),
+    ] {
+        let pair = Pair::wall(1e-3, deg(th_i), deg(th_w));
+        let exact: Vec<Option<f64>> = v_stars
+            .iter()
+            .map(|&v| {
+                Branch::solve(&pair, v * 1e-9)
+                    .and_then(|b| b.meniscus_at(b.rupture_gap(), 1.0))
+                    .ok()
+                    .map(|m| m.volume_side_1 / (m.volume_side_1 + m.volume_side_2))
+            })
+            .collect();
+        let shape = TransferShape {
+            partner: TransferPartner::LargeWall,
+            ratio: 1.0,
+            theta_i: deg(th_i),
+            theta_j: deg(th_w),
+        };
+        let approximate: Vec<Option<f64>> = v_stars
+            .iter()
+            .map(|&v| transfer_ratio(&shape, v).ok())
+            .collect();
+        let cells: Vec<String> = approximate
+            .iter()
+            .zip(&exact)
+            .map(|(a, e)| {
+                let show = |x: &Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.4}"));
+                format!("{} / {}", show(a), show(e))
+            })
+            .collect();
+        let _ = writeln!(
+            w,
+            "| {th_i} / {th_w} | {} | {} / {} |",
+            cells.join(" | "),
+            trend(&approximate),
+            trend(&exact)
+        );
+        verdicts.push((th_i < th_w, trend(&exact)));
+    }
+    let agree = verdicts
+        .iter()
+        .filter(|(wetter, t)| *t == if *wetter { "rises" } else { "falls" })
+        .count();
+    let _ = writeln!(
+        w,
+        "\nThe paper's statement (T_i rises with V* when theta_i < theta_w, falls when theta_i > theta_w) holds for \
+         the exact split in {agree} of these {} shapes. (Past V* = 0.18 the glass-on-steel fold is short: \
+         validation/models.md section 2.)\n",
+        verdicts.len()
+    );
 }
 
 /// One law's time per force call over the first part of a bridge: (pair, volume, its
