@@ -104,6 +104,17 @@ fn scene_errors_name_file_line_and_field() {
         )
     );
 
+    // An unknown transfer law.
+    let bad = BUILTIN.replace("transfer = \"parabola\"", "transfer = \"neck\"");
+    let e = error_of(&bad);
+    assert_eq!(
+        e,
+        format!(
+            "s.toml:{}: field `liquid.transfer`: unknown transfer law `neck` (expected parabola or young-laplace)",
+            line_of(&bad, "transfer = \"neck\"")
+        )
+    );
+
     // An unknown material.
     let bad = BUILTIN.replace("wall_material = \"steel\"", "wall_material = \"brass\"");
     let e = error_of(&bad);

@@ -5,7 +5,9 @@ mod dem_support;
 
 use dem_support::one_wall;
 use wetdem::bridge::tables::{families, YoungLaplace};
-use wetdem::bridge::transfer::TransferTables;
+use wetdem::bridge::transfer::{
+    exact_split, transfer_ratio, TransferLaw, TransferPartner, TransferShape, TransferTables,
+};
 use wetdem::bridge::young_laplace::Branch;
 use wetdem::bridge::{CapillaryModel, Pair};
 use wetdem::dem::contact::RollingModel;
@@ -211,6 +213,56 @@ fn pull_from_a_wall_follows_the_sphere_wall_law() {
     let total = wet.liquid.ledger(wet.particle_liquid.iter().sum()).total();
     assert!((total - l).abs() <= 1e-15 * l);
     assert!(wet.liquid.wall_liquid(0) > 0.0);
+}
+
+/// With `transfer = "young-laplace"`, a sphere leaving a wall leaves on it the share of the
+/// exact bridge beyond its neck at rupture, not the parabola's (which for POM on steel gives
+/// the sphere more than twice as much).
+#[test]
+fn a_ruptured_wall_bridge_splits_as_the_exact_meniscus_at_its_neck() {
+    let walls = one_wall(
+        vec![Shape::Disc {
+            centre: Vec3::zeros(),
+            radius: 0.05,
+        }],
+        None,
+    );
+    let l = wetdem::bridge::film::liquid_for_thickness(R, 2e-5);
+    let mut p = Particles::default();
+    p.push(
+        1,
+        0,
+        R,
+        MASS,
+        Vec3::new(0.0, 0.0, R + 5e-6),
+        Vec3::new(0.0, 0.0, 0.01),
+    );
+    let mut engine = engine_with(p, walls, "rabinovich", vec![l]);
+    engine.wet.as_mut().unwrap().transfer = TransferTables::new(51)
+        .unwrap()
+        .with_law(TransferLaw::YoungLaplace);
+    let mut last_volume = 0.0;
+    let checked = while_bridged(&mut engine, |_, volume| last_volume = volume);
+    assert!(checked > 100);
+    let shape = TransferShape {
+        partner: TransferPartner::LargeWall,
+        ratio: 1.0,
+        theta_i: 40f64.to_radians(),
+        theta_j: 45f64.to_radians(),
+    };
+    let v_star = last_volume / R.powi(3);
+    let exact = exact_split(&shape, v_star).unwrap();
+    let parabola = transfer_ratio(&shape, v_star).unwrap();
+    assert!(parabola - exact > 0.1, "{parabola} against {exact}");
+    let wet = engine.wet.as_ref().unwrap();
+    let on_wall = wet.liquid.wall_liquid(0) / last_volume;
+    assert!(
+        (on_wall - (1.0 - exact)).abs() < 5e-3,
+        "wall share {on_wall} against the exact {}",
+        1.0 - exact
+    );
+    let total = wet.liquid.ledger(wet.particle_liquid.iter().sum()).total();
+    assert!((total - l).abs() <= 1e-15 * l);
 }
 
 /// The `young-laplace` law in the engine against the solver itself: unequal spheres pulled

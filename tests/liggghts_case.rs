@@ -64,6 +64,11 @@ fn a_scene_liggghts_cannot_run_is_refused_before_writing() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("field `run.release`"), "{stderr}");
     assert!(!dir.path().join("case").exists(), "nothing half-written");
+    let exact_split = wetdem::dem::scene::BUILTIN
+        .replace("transfer = \"parabola\"", "transfer = \"young-laplace\"");
+    let scene = Scene::parse(&exact_split, "split.toml").unwrap();
+    let e = Case::of(&scene).err().unwrap().to_string();
+    assert!(e.starts_with("field `liquid.transfer`"), "{e}");
 }
 
 #[cfg(wetdem_liggghts)]

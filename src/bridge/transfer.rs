@@ -16,8 +16,12 @@
 //!
 //! At run time T_i comes from [`TransferTables`]: tables over V* in [0, 0.5], interpolated
 //! linearly, at radius-ratio nodes interpolated by cubic Lagrange, built when first needed.
+//!
+//! The law `young-laplace` ([`TransferLaw`]) tabulates instead the exact split: the liquid on
+//! each side of the neck of the Young-Laplace bridge at its own rupture gap ([`exact_split`]).
 
 use super::numeric::brent_root;
+use super::young_laplace::Branch;
 use super::{Pair, Rupture};
 use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -48,6 +52,56 @@ pub enum TransferError {
     InvalidInput(String),
     #[error("transfer ratio not solved: {0}")]
     NoSolution(String),
+}
+
+/// Where the split of a rupturing bridge comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TransferLaw {
+    /// The paper's parabola at the default rupture law's gap.
+    #[default]
+    Parabola,
+    /// The exact bridge at its fold, split at its neck.
+    YoungLaplace,
+}
+
+impl TransferLaw {
+    pub const ALL: [TransferLaw; 2] = [TransferLaw::Parabola, TransferLaw::YoungLaplace];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TransferLaw::Parabola => "parabola",
+            TransferLaw::YoungLaplace => "young-laplace",
+        }
+    }
+}
+
+impl std::str::FromStr for TransferLaw {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        TransferLaw::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| {
+                format!("unknown transfer law `{s}` (expected parabola or young-laplace)")
+            })
+    }
+}
+
+/// T_i of the exact bridge of `v_star` at its rupture gap: the liquid between i and the neck
+/// plane over the whole (a wire is a sphere of its radius, as in the parabola's construction).
+pub fn exact_split(shape: &TransferShape, v_star: f64) -> Result<f64, TransferError> {
+    shape.validate()?;
+    let pair = match shape.partner {
+        TransferPartner::Sphere | TransferPartner::Wire => {
+            Pair::spheres(1.0, shape.ratio, shape.theta_i, shape.theta_j)
+        }
+        TransferPartner::LargeWall => Pair::wall(1.0, shape.theta_i, shape.theta_j),
+    };
+    let volume = v_star * shape.r_h(1.0).powi(3);
+    let m = Branch::solve(&pair, volume)
+        .and_then(|b| b.meniscus_at(b.rupture_gap(), 1.0))
+        .map_err(|e| TransferError::NoSolution(format!("exact split at V* = {v_star:e}: {e}")))?;
+    Ok(m.volume_side_1 / (m.volume_side_1 + m.volume_side_2))
 }
 
 /// The largest V* a table covers; beyond it lookups are clamped.
@@ -317,8 +371,40 @@ impl TransferTable {
         })
     }
 
-    /// The smallest V* at which the parabola has a solution; below it the table holds that
-    /// value.
+    /// The exact split ([`exact_split`]) at the same nodes. A node the solver cannot resolve
+    /// (beyond its range) holds the value of the nearest node it resolved, so a table never
+    /// mixes the two constructions; none resolved is an error.
+    pub fn build_exact(shape: TransferShape, points: usize) -> Result<Self, TransferError> {
+        if points < 2 {
+            return Err(TransferError::InvalidInput(format!(
+                "a transfer table needs at least 2 points, got {points}"
+            )));
+        }
+        let node = |k: usize| node_v_star(k, points).max(V_STAR_LIMIT);
+        let solved: Vec<Result<f64, TransferError>> =
+            (0..points).map(|k| exact_split(&shape, node(k))).collect();
+        let resolved: Vec<usize> = (0..points).filter(|&k| solved[k].is_ok()).collect();
+        let Some(&first) = resolved.first() else {
+            return Err(solved[points - 1].clone().unwrap_err());
+        };
+        let values = (0..points)
+            .map(|k| {
+                let nearest = *resolved
+                    .iter()
+                    .min_by_key(|&&n| n.abs_diff(k))
+                    .expect("one node resolved");
+                solved[nearest].clone().expect("a resolved node")
+            })
+            .collect();
+        Ok(TransferTable {
+            shape,
+            values,
+            smallest_solved: node(first),
+        })
+    }
+
+    /// The smallest V* at which the table's construction has a solution; below it the table
+    /// holds that value.
     pub fn smallest_solved(&self) -> f64 {
         self.smallest_solved
     }
@@ -369,6 +455,7 @@ struct TableKey {
 #[derive(Debug, Default)]
 pub struct TransferTables {
     points: usize,
+    law: TransferLaw,
     tables: Mutex<HashMap<TableKey, Option<TransferTable>>>,
     /// Lookups at V* beyond [`TABLE_V_STAR_MAX`] (clamped to the table's end).
     beyond_range: AtomicUsize,
@@ -378,6 +465,7 @@ impl Clone for TransferTables {
     fn clone(&self) -> Self {
         TransferTables {
             points: self.points,
+            law: self.law,
             tables: Mutex::new(self.lock().clone()),
             beyond_range: AtomicUsize::new(self.beyond_range.load(Ordering::Relaxed)),
         }
@@ -396,6 +484,15 @@ impl TransferTables {
             points,
             ..TransferTables::default()
         })
+    }
+
+    /// The same tables built by `law`.
+    pub fn with_law(self, law: TransferLaw) -> Self {
+        TransferTables { law, ..self }
+    }
+
+    pub fn law(&self) -> TransferLaw {
+        self.law
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<TableKey, Option<TransferTable>>> {
@@ -420,7 +517,12 @@ impl TransferTables {
             };
             let table = tables.entry(key).or_insert_with(|| {
                 let ratio = (node as f64 * RATIO_NODE_STEP).exp();
-                TransferTable::build(TransferShape { ratio, ..*shape }, self.points).ok()
+                let shape = TransferShape { ratio, ..*shape };
+                match self.law {
+                    TransferLaw::Parabola => TransferTable::build(shape, self.points),
+                    TransferLaw::YoungLaplace => TransferTable::build_exact(shape, self.points),
+                }
+                .ok()
             });
             table.as_ref().map(|t| t.lookup(v_star)).ok_or_else(|| {
                 TransferError::NoSolution(format!(
@@ -574,6 +676,32 @@ mod tests {
                 assert!(t(10.0, 30.0) > t(40.0, 30.0));
             }
         }
+    }
+
+    /// The exact split: one half for a symmetric bridge, complementary shares for a bridge seen
+    /// from either side, and a table that holds the solver's values at its nodes.
+    #[test]
+    fn the_exact_split_is_symmetric_and_tabulated_at_its_nodes() {
+        for v in [0.01, 0.1] {
+            let equal = exact_split(&spheres(1.0, 30.0, 30.0), v).unwrap();
+            assert!((equal - 0.5).abs() < 1e-9, "{equal}");
+            let (a, b) = (
+                exact_split(&spheres(0.5, 10.0, 30.0), v).unwrap(),
+                exact_split(&spheres(2.0, 30.0, 10.0), v).unwrap(),
+            );
+            assert!((a + b - 1.0).abs() < 1e-6, "{a} + {b}");
+        }
+        let shape = spheres(0.5, 40.0, 40.0);
+        let table = TransferTable::build_exact(shape, 11).unwrap();
+        for k in [3, 7] {
+            let v = node_v_star(k, 11);
+            // To rounding: the lookup finds the node through (V* / 0.5)^(1/4).
+            assert!((table.lookup(v) - exact_split(&shape, v).unwrap()).abs() < 1e-12);
+        }
+        assert!("neck"
+            .parse::<TransferLaw>()
+            .unwrap_err()
+            .contains("young-laplace"));
     }
 
     #[test]

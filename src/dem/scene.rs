@@ -12,7 +12,7 @@ use super::Vec3;
 use crate::apparatus::{Apparatus, Build};
 use crate::bridge::film::liquid_for_thickness;
 use crate::bridge::tables::{families, YoungLaplace};
-use crate::bridge::transfer::TransferTables;
+use crate::bridge::transfer::{TransferLaw, TransferTables};
 use crate::bridge::CapillaryModel;
 use crate::liquid::{Laws, Liquid, WallSize};
 use serde::Deserialize;
@@ -198,6 +198,9 @@ pub struct LiquidSpec {
     /// Points of each transfer-ratio table over V*.
     #[serde(default = "table_points")]
     pub transfer_points: usize,
+    /// How a rupturing bridge's liquid is split: `parabola` (the paper's) or `young-laplace`.
+    #[serde(default = "parabola")]
+    pub transfer: String,
 }
 
 fn water_density() -> f64 {
@@ -217,6 +220,9 @@ fn auto() -> String {
 }
 fn film() -> String {
     "film".into()
+}
+fn parabola() -> String {
+    TransferLaw::Parabola.name().into()
 }
 fn table_points() -> usize {
     201
@@ -653,6 +659,9 @@ impl Scene {
         if let Some(l) = &s.liquid {
             self.laws()
                 .map_err(|(field, m)| fault(vec![Key("liquid"), Name(field.into())], m))?;
+            l.transfer
+                .parse::<TransferLaw>()
+                .map_err(|m| fault(vec![Key("liquid"), Key("transfer")], m))?;
             if l.transfer_points < 2 {
                 return Err(fault(
                     vec![Key("liquid"), Key("transfer_points")],
@@ -1030,8 +1039,13 @@ impl Scene {
             let wall_angles: Vec<f64> = wall_sites.iter().map(|&(theta, _)| theta).collect();
             laws.tables = YoungLaplace::build(&families(&kinds, &wall_angles));
         }
+        let law = l
+            .transfer
+            .parse::<TransferLaw>()
+            .map_err(EngineError::Transfer)?;
         let transfer = TransferTables::new(l.transfer_points)
-            .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?;
+            .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?
+            .with_law(law);
         let mut liquid = Liquid::new();
         register_walls(&mut liquid, walls);
         Ok(Wet {

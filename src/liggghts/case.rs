@@ -9,6 +9,7 @@
 //! `liggghts -in in.screen`.
 
 use crate::apparatus::{Apparatus, Build, Part};
+use crate::bridge::transfer::TransferLaw;
 use crate::bridge::CapillaryModel;
 use crate::dem::contact::RollingModel;
 use crate::dem::engine::Particles;
@@ -171,6 +172,15 @@ fn check(scene: &Scene) -> Result<(), CaseError> {
                 "the plate's release must fall inside the run (0, {}) s, got {}",
                 s.run.duration, s.run.release
             ),
+        ));
+    }
+    if s.liquid
+        .as_ref()
+        .is_some_and(|l| l.transfer != TransferLaw::Parabola.name())
+    {
+        return Err(refuse(
+            "liquid.transfer",
+            "the fix splits ruptured bridges by the parabola only; the exact split runs natively",
         ));
     }
     if s.particles.class.iter().any(|c| c.material.is_some()) {
