@@ -181,8 +181,8 @@ fn while_bridged(engine: &mut Engine, mut each: impl FnMut(&Engine, f64)) -> usi
     calls
 }
 
-#[test]
-fn pull_from_a_wall_follows_the_sphere_wall_law() {
+/// A wetted sphere just above a plate, leaving it at 10 mm/s; with its liquid.
+fn leaving_a_plate(capillary: &str) -> (Engine, f64) {
     let walls = one_wall(
         vec![Shape::Disc {
             centre: Vec3::zeros(),
@@ -200,7 +200,12 @@ fn pull_from_a_wall_follows_the_sphere_wall_law() {
         Vec3::new(0.0, 0.0, R + 5e-6),
         Vec3::new(0.0, 0.0, 0.01),
     );
-    let mut engine = engine_with(p, walls, "rabinovich", vec![l]);
+    (engine_with(p, walls, capillary, vec![l]), l)
+}
+
+#[test]
+fn pull_from_a_wall_follows_the_sphere_wall_law() {
+    let (mut engine, l) = leaving_a_plate("rabinovich");
     let pair = Pair::wall(R, 40f64.to_radians(), 45f64.to_radians());
     let checked = while_bridged(&mut engine, |engine, volume| {
         let gap = engine.particles.x[0].z - R;
@@ -220,24 +225,7 @@ fn pull_from_a_wall_follows_the_sphere_wall_law() {
 /// the sphere more than twice as much).
 #[test]
 fn a_ruptured_wall_bridge_splits_as_the_exact_meniscus_at_its_neck() {
-    let walls = one_wall(
-        vec![Shape::Disc {
-            centre: Vec3::zeros(),
-            radius: 0.05,
-        }],
-        None,
-    );
-    let l = wetdem::bridge::film::liquid_for_thickness(R, 2e-5);
-    let mut p = Particles::default();
-    p.push(
-        1,
-        0,
-        R,
-        MASS,
-        Vec3::new(0.0, 0.0, R + 5e-6),
-        Vec3::new(0.0, 0.0, 0.01),
-    );
-    let mut engine = engine_with(p, walls, "rabinovich", vec![l]);
+    let (mut engine, l) = leaving_a_plate("rabinovich");
     engine.wet.as_mut().unwrap().transfer = TransferTables::new(51)
         .unwrap()
         .with_law(TransferLaw::YoungLaplace);
