@@ -6,7 +6,7 @@
 //       [liquid_density RHO]
 //       [walls MESH_ID ...] [wall_contact_angle T] [wall_film H] [wire_radius R1 .. Rm]
 //       [radii R1 ...]
-//       [transfer_points N] [reach F]
+//       [transfer parabola|young-laplace] [transfer_points N] [reach F]
 
 #include "fix_liquid_bridge.h"
 
@@ -55,7 +55,7 @@ enum { COMM_LIQUID, COMM_SCALE };
 const char *const KEYWORDS[] = {"capillary", "viscous", "viscosity", "surface_tension", "contact_angle",
                                 "rupture", "dynamic_rupture", "formation", "min_gap_factor",
                                 "film_thickness", "liquid_content", "liquid_content_per_particle", "liquid_volume", "liquid_density", "walls",
-                                "wall_contact_angle", "wall_film", "wire_radius", "transfer_points", "reach", "radii"};
+                                "wall_contact_angle", "wall_film", "wire_radius", "transfer", "transfer_points", "reach", "radii"};
 
 bool is_keyword(const char *word) {
   for (size_t k = 0; k < sizeof(KEYWORDS) / sizeof(KEYWORDS[0]); k++)
@@ -219,7 +219,7 @@ void FixLiquidBridge::parse(int narg, char **arg) {
       snprintf(msg, sizeof(msg),
                "Illegal fix liquidbridge command: unknown keyword '%s' (keywords: capillary viscous viscosity "
                "surface_tension contact_angle rupture dynamic_rupture formation min_gap_factor film_thickness "
-               "liquid_content liquid_content_per_particle liquid_volume liquid_density walls wall_contact_angle wall_film wire_radius transfer_points reach radii)",
+               "liquid_content liquid_content_per_particle liquid_volume liquid_density walls wall_contact_angle wall_film wire_radius transfer transfer_points reach radii)",
                key);
       error->all(FLERR, msg);
     }
@@ -258,7 +258,7 @@ void FixLiquidBridge::parse(int narg, char **arg) {
         error->all(FLERR, msg);
       }
     } else if (strcmp(key, "capillary") == 0 || strcmp(key, "rupture") == 0 || strcmp(key, "dynamic_rupture") == 0 ||
-               strcmp(key, "formation") == 0) {
+               strcmp(key, "formation") == 0 || strcmp(key, "transfer") == 0) {
       check_core(wetdem_fix_set_word(core, key, v[0], message, sizeof(message)), key);
     } else {
       check_core(wetdem_fix_set_number(core, key, parse_number(key, v[0]), message, sizeof(message)), key);

@@ -64,11 +64,19 @@ fn a_scene_liggghts_cannot_run_is_refused_before_writing() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("field `run.release`"), "{stderr}");
     assert!(!dir.path().join("case").exists(), "nothing half-written");
+}
+
+#[test]
+fn the_case_splits_ruptured_bridges_as_the_scene_says() {
     let exact_split = wetdem::dem::scene::BUILTIN
         .replace("transfer = \"parabola\"", "transfer = \"young-laplace\"");
     let scene = Scene::parse(&exact_split, "split.toml").unwrap();
-    let e = Case::of(&scene).err().unwrap().to_string();
-    assert!(e.starts_with("field `liquid.transfer`"), "{e}");
+    let script = Case::of(&scene).unwrap().script;
+    assert!(script.contains("transfer young-laplace"), "{script}");
+    let scene = Scene::parse(wetdem::dem::scene::BUILTIN, "default.toml").unwrap();
+    // The default split is the fix's default: the committed example does not spell it out.
+    let script = Case::of(&scene).unwrap().script;
+    assert!(!script.contains("transfer parabola") && !script.contains("transfer young"));
 }
 
 #[cfg(wetdem_liggghts)]

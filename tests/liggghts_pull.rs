@@ -266,6 +266,9 @@ mod pull {
 #[cfg(wetdem_liggghts)]
 mod pull_wall {
     use super::liggghts_support::{by_step, read_dump, run_ok};
+    use wetdem::bridge::transfer::{
+        exact_split, transfer_ratio, TransferPartner, TransferShape, TransferTable,
+    };
     use wetdem::bridge::{CapillaryModel, Pair, Rupture};
 
     /// A sphere pulled off a plane mesh wall at x = 0 along +x: the fix's force on it is the
@@ -337,6 +340,59 @@ mod pull_wall {
         );
         let last = frames.values().last().unwrap();
         super::pull::as_if_ruptured_predicts_the_split(script, first, last, &[1]);
+    }
+
+    /// `transfer young-laplace`: a POM-like sphere (40 deg) leaving a steel-like plane (45 deg)
+    /// keeps what the exact bridge holds on its side of the neck at rupture (the fix's table of
+    /// 41 points to rounding; the solver itself within the table's interpolation), not the
+    /// parabola's much larger share.
+    #[test]
+    fn the_exact_split_leaves_the_wall_its_share_beyond_the_neck() {
+        let dir = tempfile::tempdir().unwrap();
+        let dump = dir.path().join("pull.dump");
+        let (r, volume): (f64, f64) = (25e-6, 1e-16);
+        let vars = [
+            ("out", dump.display().to_string()),
+            ("r1", r.to_string()),
+            ("volume", volume.to_string()),
+            ("theta", "40".to_string()),
+            ("wall_theta", "45".to_string()),
+            ("sigma", "0.07275".to_string()),
+            ("speed", "1e-3".to_string()),
+            ("transfer", "young-laplace".to_string()),
+        ];
+        run_ok(dir.path(), "pull_wall.in", 1, &vars);
+        let frames = by_step(read_dump(&dump));
+        let (first, last) = (
+            frames.values().next().unwrap(),
+            frames.values().last().unwrap(),
+        );
+        let held = first.value(1, "f_wet[4]");
+        assert_eq!(last.value(1, "f_wet[3]"), 0.0, "the bridge ruptured");
+        let share = (last.value(1, "f_wet[1]") - first.value(1, "f_wet[1]")) / held;
+        let shape = TransferShape {
+            partner: TransferPartner::LargeWall,
+            ratio: 1.0,
+            theta_i: 40f64.to_radians(),
+            theta_j: 45f64.to_radians(),
+        };
+        let v_star = held / r.powi(3);
+        let table = TransferTable::build_exact(shape, 41)
+            .unwrap()
+            .lookup(v_star);
+        let (exact, parabola) = (
+            exact_split(&shape, v_star).unwrap(),
+            transfer_ratio(&shape, v_star).unwrap(),
+        );
+        assert!(
+            (share - table).abs() < 1e-6,
+            "{share} against the table's {table}"
+        );
+        assert!(
+            (share - exact).abs() < 5e-3,
+            "{share} against the solver's {exact}"
+        );
+        assert!(parabola - exact > 0.1, "{parabola} against {exact}");
     }
 
     #[test]

@@ -230,6 +230,10 @@ mod scene {
                 "keyword 'rupture': unknown rupture criterion `never`",
             ),
             (
+                format!("{ok} transfer neck"),
+                "keyword 'transfer': unknown transfer law `neck` (expected parabola or young-laplace)",
+            ),
+            (
                 format!("{ok} viscosity -1"),
                 "keyword 'viscosity': the viscosity (Pa s) must be >= 0",
             ),

@@ -12,7 +12,7 @@ mod atoms;
 
 pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
-use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
+use crate::bridge::transfer::{TransferLaw, TransferTables, TABLE_V_STAR_MAX};
 use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
 use crate::dem::contact::{DeepestOverlap, OVERLAP_LIMIT};
 use crate::hashing::KeyMap;
@@ -271,6 +271,10 @@ impl WetdemFix {
             "formation" => {
                 self.laws.formation = value.parse().map_err(|e: UnknownName| e.to_string())?
             }
+            "transfer" => {
+                let law: TransferLaw = value.parse()?;
+                self.transfer = std::mem::take(&mut self.transfer).with_law(law);
+            }
             _ => return Err(format!("`{key}` is not a word setting")),
         }
         Ok(())
@@ -322,7 +326,9 @@ impl WetdemFix {
                 if !(value >= 2.0 && value.fract() == 0.0 && value <= 100_000.0) {
                     return Err(format!("the transfer table needs a whole number of at least 2 points (got {value})"));
                 }
-                self.transfer = TransferTables::new(value as usize).map_err(|e| e.to_string())?;
+                self.transfer = TransferTables::new(value as usize)
+                    .map_err(|e| e.to_string())?
+                    .with_law(self.transfer.law());
             }
             _ => return Err(format!("`{key}` is not a number setting")),
         }

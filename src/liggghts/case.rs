@@ -174,15 +174,6 @@ fn check(scene: &Scene) -> Result<(), CaseError> {
             ),
         ));
     }
-    if s.liquid
-        .as_ref()
-        .is_some_and(|l| l.transfer != TransferLaw::Parabola.name())
-    {
-        return Err(refuse(
-            "liquid.transfer",
-            "the fix splits ruptured bridges by the parabola only; the exact split runs natively",
-        ));
-    }
     if s.particles.class.iter().any(|c| c.material.is_some()) {
         return Err(refuse(
             "particles.class.material",
@@ -370,11 +361,14 @@ impl Case {
             line!("# every particle, dry walls; bridges with the closest element of every part (the screen's");
             line!("# elements are wires of radius {:e} m); reach = the largest rupture gap over the smallest radius.", 0.5 * geometry.wire_diameter);
             // The exact law tabulates the bridges of the particles' radii.
-            let tables = if l.capillary == CapillaryModel::YoungLaplace.name() {
+            let mut tables = if l.capillary == CapillaryModel::YoungLaplace.name() {
                 format!(" &\n    radii {}", list(types.iter().map(|t| t.radius)))
             } else {
                 String::new()
             };
+            if l.transfer != TransferLaw::Parabola.name() {
+                tables += &format!(" &\n    transfer {}", l.transfer);
+            }
             line!(
                 "fix {FIX_ID} all liquidbridge capillary {} viscous {} {} viscosity {:e} min_gap_factor 0.001 &\n    \
                  surface_tension {:e} contact_angle {} rupture {} dynamic_rupture {} formation {} &\n    \
