@@ -53,6 +53,32 @@ pub fn cache_dir() -> Option<PathBuf> {
         .or_else(|| var("HOME").map(|d| d.join(".cache").join("wetdem")))
 }
 
+/// The table kept in `file` when it reads back and `fits`, else `build`'s, left in `file` (a
+/// cache that cannot be written only costs the next run a build; a damaged or foreign file is
+/// rebuilt).
+pub(crate) fn through_cache<T, E>(
+    file: Option<PathBuf>,
+    fits: impl Fn(&T) -> bool,
+    build: impl FnOnce() -> Result<T, E>,
+) -> Result<T, E>
+where
+    T: serde::Serialize + serde::de::DeserializeOwned,
+{
+    let kept = file
+        .as_deref()
+        .and_then(|f| std::fs::read(f).ok())
+        .and_then(|bytes| postcard::from_bytes::<T>(&bytes).ok())
+        .filter(|t| fits(t));
+    if let Some(table) = kept {
+        return Ok(table);
+    }
+    let table = build()?;
+    if let (Some(file), Ok(bytes)) = (file, postcard::to_stdvec(&table)) {
+        let _ = crate::output::write_atomic(&file, |w| std::io::Write::write_all(w, &bytes));
+    }
+    Ok(table)
+}
+
 /// The smallest V* tabulated: below the films' formation volumes of DEM scenes.
 pub const V_STAR_MIN: f64 = 1e-7;
 /// The largest V* sought: past it pendular bridges between spheres turn funicular.
@@ -253,22 +279,13 @@ impl ForceTable {
     }
 
     /// The family's table from `cache` when it holds one of this version, else built and left
-    /// there (a cache that cannot be written only costs the next run a build).
+    /// there.
     pub fn cached(family: Family, cache: Option<&Path>) -> Result<ForceTable, TableError> {
-        let file = cache.map(|dir| dir.join(family.cache_name()));
-        let kept = file
-            .as_deref()
-            .and_then(|f| std::fs::read(f).ok())
-            .and_then(|bytes| postcard::from_bytes::<ForceTable>(&bytes).ok())
-            .filter(|t| t.family == family);
-        if let Some(table) = kept {
-            return Ok(table);
-        }
-        let table = ForceTable::build(family)?;
-        if let (Some(file), Ok(bytes)) = (file, postcard::to_stdvec(&table)) {
-            let _ = crate::output::write_atomic(&file, |w| std::io::Write::write_all(w, &bytes));
-        }
-        Ok(table)
+        through_cache(
+            cache.map(|dir| dir.join(family.cache_name())),
+            |t: &ForceTable| t.family == family,
+            || ForceTable::build(family),
+        )
     }
 
     /// Whether the table is within [`TARGET_ERROR`]. One that is not is still used (its

@@ -21,10 +21,12 @@
 //! each side of the neck of the Young-Laplace bridge at its own rupture gap ([`exact_split`]).
 
 use super::numeric::brent_root;
+use super::tables::{cache_dir, through_cache, TABLE_VERSION};
 use super::young_laplace::Branch;
 use super::{Pair, Rupture};
 use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -317,7 +319,7 @@ fn node_v_star(k: usize, points: usize) -> f64 {
 }
 
 /// T_i against V* over [0, 0.5], interpolated linearly in V* between its nodes.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TransferTable {
     shape: TransferShape,
     values: Vec<f64>,
@@ -401,6 +403,28 @@ impl TransferTable {
             values,
             smallest_solved: node(first),
         })
+    }
+
+    /// [`TransferTable::build_exact`]'s table from `cache` when it holds one of this version
+    /// (one Young-Laplace branch per node is worth keeping between runs), else built and left
+    /// there.
+    pub fn cached_exact(
+        shape: TransferShape,
+        points: usize,
+        cache: Option<&Path>,
+    ) -> Result<Self, TransferError> {
+        let name = format!(
+            "exact-split-v{TABLE_VERSION}-{:?}-{:016x}-{:016x}-{:016x}-{points}.bin",
+            shape.partner,
+            shape.ratio.to_bits(),
+            shape.theta_i.to_bits(),
+            shape.theta_j.to_bits()
+        );
+        through_cache(
+            cache.map(|dir| dir.join(name)),
+            |t: &TransferTable| t.shape == shape && t.values.len() == points,
+            || TransferTable::build_exact(shape, points),
+        )
     }
 
     /// The smallest V* at which the table's construction has a solution; below it the table
@@ -520,7 +544,9 @@ impl TransferTables {
                 let shape = TransferShape { ratio, ..*shape };
                 match self.law {
                     TransferLaw::Parabola => TransferTable::build(shape, self.points),
-                    TransferLaw::YoungLaplace => TransferTable::build_exact(shape, self.points),
+                    TransferLaw::YoungLaplace => {
+                        TransferTable::cached_exact(shape, self.points, cache_dir().as_deref())
+                    }
                 }
                 .ok()
             });
@@ -702,6 +728,15 @@ mod tests {
             .parse::<TransferLaw>()
             .unwrap_err()
             .contains("young-laplace"));
+        let dir = std::env::temp_dir().join(format!("wetdem-split-{}", std::process::id()));
+        let kept = TransferTable::cached_exact(shape, 11, Some(&dir)).unwrap();
+        assert_eq!(kept, table);
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        assert_eq!(
+            TransferTable::cached_exact(shape, 11, Some(&dir)).unwrap(),
+            table
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
