@@ -7,19 +7,19 @@
 #
 # Usage: [CASE=N] [DURATION=S] [MOISTURES="5"] [SEEDS="1 2 3"] \
 #        [REFERENCE="steps_per_contact=40"] [VARIANTS="steps_per_contact=10 skin=0.002 ..."] \
-#        [THREADS=1] [PARALLEL=1] validation/knobs.sh [WORK_DIR]
+#        [THREADS=1] [PARALLEL=1] [NAME=...] validation/knobs.sh [WORK_DIR]
 #   CASE: a Table 4 case with its full charge (default: the built-in scene);
 #   DURATION: the run's end [s] (default the scene's own);
 #   a setting is key=value for a line `key = value` of the scene, several joined by '+'
 #   (string values quoted: capillary='"willett"').
-# Writes validation/knobs-NAME.md (NAME: caseN or builtin) followed by validation/knobs-NAME.findings.md
+# Writes validation/knobs-NAME.md (NAME: caseN or builtin unless set) followed by validation/knobs-NAME.findings.md
 # when it exists. Resumable: a run whose summary.txt exists is kept, and a run stopped midway
 # goes on from its last checkpoint (every 10 minutes of run time). PARALLEL runs at a time
 # (of THREADS threads each); the run times compare only when the runs have the machine to
 # themselves: one at a time, alone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-name=$([ -n "${CASE:-}" ] && echo "case${CASE}" || echo builtin)
+name=${NAME:-$([ -n "${CASE:-}" ] && echo "case${CASE}" || echo builtin)}
 work=${1:-target/knobs-$name}
 wetdem=${WETDEM:-target/release/wetdem}
 seeds=${SEEDS:-"1 2 3"}
