@@ -216,12 +216,9 @@ void FixLiquidBridge::parse(int narg, char **arg) {
       }
     }
     if (!is_keyword(key)) {
-      snprintf(msg, sizeof(msg),
-               "Illegal fix liquidbridge command: unknown keyword '%s' (keywords: capillary viscous viscosity "
-               "surface_tension contact_angle rupture dynamic_rupture formation min_gap_factor film_thickness "
-               "liquid_content liquid_content_per_particle liquid_volume liquid_density walls wall_contact_angle wall_film wire_radius transfer transfer_points reach radii)",
-               key);
-      error->all(FLERR, msg);
+      std::string message = std::string("Illegal fix liquidbridge command: unknown keyword '") + key + "' (keywords:";
+      for (size_t k = 0; k < sizeof(KEYWORDS) / sizeof(KEYWORDS[0]); k++) message += std::string(" ") + KEYWORDS[k];
+      error->all(FLERR, (message + ")").c_str());
     }
     if (iarg + values >= narg) {
       snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword '%s' needs %d value%s", key, values,

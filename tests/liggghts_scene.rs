@@ -250,7 +250,13 @@ mod scene {
                 format!("{ok} wire_radius 0.001"),
                 "keyword 'wire_radius' comes after 'walls'",
             ),
-            (format!("{ok} colour blue"), "unknown keyword 'colour'"),
+            (
+                format!("{ok} colour blue"),
+                "unknown keyword 'colour' (keywords: capillary viscous viscosity surface_tension \
+                 contact_angle rupture dynamic_rupture formation min_gap_factor film_thickness \
+                 liquid_content liquid_content_per_particle liquid_volume liquid_density walls \
+                 wall_contact_angle wall_film wire_radius transfer transfer_points reach radii)",
+            ),
             (
                 format!("{ok} capillary young-laplace"),
                 "capillary young-laplace needs keyword 'radii'",
