@@ -862,16 +862,10 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
         .iter()
         .filter(|r| !r.id.starts_with("fig5b"))
         .collect();
-    let table = YoungLaplace::build(&[Family::of(&pair).0]);
-    if let Some((_, e)) = table.failures().first() {
-        return Err(e.clone().into());
-    }
+    let table = YoungLaplace::build_every(&[Family::of(&pair).0])?;
     let mut rows = Vec::new();
     // In the order of each case's laws (CurveModel::all).
-    let laws = CapillaryModel::CLOSED_FORMS
-        .into_iter()
-        .chain([CapillaryModel::YoungLaplace]);
-    for (k, law) in laws.enumerate() {
+    for (k, law) in CapillaryModel::ALL.into_iter().enumerate() {
         let seconds = TimeLaw(&pair, volume, s_rup).of(law, &table);
         let model = CurveModel::Law(law);
         let mean_rms =
@@ -976,14 +970,8 @@ fn pareto_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
         .iter()
         .flat_map(|(_, pairs)| pairs.iter().map(|p| Family::of(p).0))
         .collect();
-    let tables = YoungLaplace::build(&families);
-    if let Some((_, e)) = tables.failures().first() {
-        return Err(e.clone().into());
-    }
-    let laws: Vec<CapillaryModel> = CapillaryModel::CLOSED_FORMS
-        .into_iter()
-        .chain([CapillaryModel::YoungLaplace])
-        .collect();
+    let tables = YoungLaplace::build_every(&families)?;
+    let laws = CapillaryModel::ALL;
     // (ns per call, RMS error) per law, per kind.
     let mut front = vec![Vec::new(); laws.len()];
     for (_, pairs) in &kinds {

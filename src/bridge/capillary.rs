@@ -331,6 +331,16 @@ pub trait CapillaryVisitor {
 }
 
 impl CapillaryModel {
+    /// Every law: the closed forms, then the tabulated exact one.
+    pub const ALL: [CapillaryModel; 6] = [
+        CapillaryModel::Rabinovich,
+        CapillaryModel::RabinovichSmallGap,
+        CapillaryModel::Willett,
+        CapillaryModel::WillettSimple,
+        CapillaryModel::Weigert,
+        CapillaryModel::YoungLaplace,
+    ];
+
     /// The laws that need no tables.
     pub const CLOSED_FORMS: [CapillaryModel; 5] = [
         CapillaryModel::Rabinovich,
@@ -396,15 +406,14 @@ impl fmt::Display for CapillaryModel {
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown capillary model `{0}` (expected one of: rabinovich, rabinovich-small-gap, willett, willett-simple, weigert, young-laplace)")]
+#[error("unknown capillary model `{0}` (expected one of: {names})", names = CapillaryModel::ALL.map(CapillaryModel::name).join(", "))]
 pub struct UnknownCapillaryModel(pub String);
 
 impl FromStr for CapillaryModel {
     type Err = UnknownCapillaryModel;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        CapillaryModel::CLOSED_FORMS
+        CapillaryModel::ALL
             .into_iter()
-            .chain([CapillaryModel::YoungLaplace])
             .find(|m| m.name() == s)
             .ok_or_else(|| UnknownCapillaryModel(s.to_string()))
     }

@@ -19,9 +19,8 @@ pub enum CurveModel {
 impl CurveModel {
     /// Every model, laws first, in the order of the curve columns.
     pub fn all() -> Vec<CurveModel> {
-        CapillaryModel::CLOSED_FORMS
+        CapillaryModel::ALL
             .into_iter()
-            .chain([CapillaryModel::YoungLaplace])
             .map(CurveModel::Law)
             .chain([CurveModel::YoungLaplace])
             .collect()
@@ -94,12 +93,9 @@ impl PullOff {
         Ok(match model {
             CurveModel::Law(CapillaryModel::YoungLaplace) => {
                 let (family, r_1) = Family::of(&self.pair);
-                let law = YoungLaplace::build(&[family]);
-                if let Some((_, e)) = law.failures().first() {
-                    return Err(YoungLaplaceError::NoConvergence(format!(
-                        "young-laplace table: {e}"
-                    )));
-                }
+                let law = YoungLaplace::build_every(&[family]).map_err(|e| {
+                    YoungLaplaceError::NoConvergence(format!("young-laplace table: {e}"))
+                })?;
                 let end = law.tables()[0].rupture_gap(self.volume / r_1.powi(3));
                 ModelCurve {
                     model,

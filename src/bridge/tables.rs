@@ -508,6 +508,16 @@ impl YoungLaplace {
         }
     }
 
+    /// [`YoungLaplace::build`] for callers that need every family: the first that the solver
+    /// cannot tabulate is the error.
+    pub fn build_every(families: &[Family]) -> Result<YoungLaplace, TableError> {
+        let law = YoungLaplace::build(families);
+        match law.failed.first() {
+            Some((_, e)) => Err(e.clone()),
+            None => Ok(law),
+        }
+    }
+
     /// The families the solver could not tabulate, and why.
     pub fn failures(&self) -> &[(Family, TableError)] {
         &self.failed

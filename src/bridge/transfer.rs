@@ -311,6 +311,16 @@ pub fn transfer_ratio(shape: &TransferShape, v_star: f64) -> Result<f64, Transfe
     Ok(v_i / (v_i + v_j))
 }
 
+/// A table needs both ends of its V* range.
+fn check_points(points: usize) -> Result<(), TransferError> {
+    if points < 2 {
+        return Err(TransferError::InvalidInput(format!(
+            "a transfer table needs at least 2 points, got {points}"
+        )));
+    }
+    Ok(())
+}
+
 /// Node k of `points` over [0, 0.5]: equally spaced in (V*/0.5)^(1/4), because T_i rises
 /// steeply from its small-volume limit (about as V*^(1/4)), so that linear interpolation errs
 /// about equally everywhere.
@@ -330,11 +340,7 @@ impl TransferTable {
     /// Solves T_i at `points` (>= 2) equally spaced V* in [0, 0.5]; the node at 0 holds the
     /// small-volume limit.
     pub fn build(shape: TransferShape, points: usize) -> Result<Self, TransferError> {
-        if points < 2 {
-            return Err(TransferError::InvalidInput(format!(
-                "a transfer table needs at least 2 points, got {points}"
-            )));
-        }
+        check_points(points)?;
         let node = |k: usize| node_v_star(k, points).max(V_STAR_LIMIT);
         let solved: Vec<Result<f64, TransferError>> = (0..points)
             .map(|k| transfer_ratio(&shape, node(k)))
@@ -377,11 +383,7 @@ impl TransferTable {
     /// (beyond its range) holds the value of the nearest node it resolved, so a table never
     /// mixes the two constructions; none resolved is an error.
     pub fn build_exact(shape: TransferShape, points: usize) -> Result<Self, TransferError> {
-        if points < 2 {
-            return Err(TransferError::InvalidInput(format!(
-                "a transfer table needs at least 2 points, got {points}"
-            )));
-        }
+        check_points(points)?;
         let node = |k: usize| node_v_star(k, points).max(V_STAR_LIMIT);
         let solved: Vec<Result<f64, TransferError>> =
             (0..points).map(|k| exact_split(&shape, node(k))).collect();
@@ -499,11 +501,7 @@ impl Clone for TransferTables {
 impl TransferTables {
     /// Tables of `points` (>= 2) nodes in V*, none built yet.
     pub fn new(points: usize) -> Result<Self, TransferError> {
-        if points < 2 {
-            return Err(TransferError::InvalidInput(format!(
-                "a transfer table needs at least 2 points, got {points}"
-            )));
-        }
+        check_points(points)?;
         Ok(TransferTables {
             points,
             ..TransferTables::default()

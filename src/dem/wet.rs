@@ -50,9 +50,12 @@ pub fn laws_from_names(
     sigma: f64,
     eta: f64,
 ) -> Result<Laws, (&'static str, String)> {
-    let capillary: CapillaryModel = capillary.parse().map_err(|_| {
-        ("capillary", format!("unknown capillary law `{capillary}` (rabinovich, rabinovich-small-gap, willett, willett-simple, weigert, young-laplace)"))
-    })?;
+    let capillary: CapillaryModel =
+        capillary
+            .parse()
+            .map_err(|e: crate::bridge::capillary::UnknownCapillaryModel| {
+                ("capillary", e.to_string())
+            })?;
     let named = |field: &'static str| move |e: UnknownName| (field, e.to_string());
     let normal = viscous_normal.parse().map_err(named("viscous_normal"))?;
     let tangential = viscous_tangential

@@ -245,10 +245,9 @@ impl WetdemFix {
     fn set_word(&mut self, key: &str, value: &str) -> Result<(), String> {
         match key {
             "capillary" => {
-                let law: crate::bridge::CapillaryModel = value
+                self.laws.capillary = value
                     .parse()
                     .map_err(|e: crate::bridge::capillary::UnknownCapillaryModel| e.to_string())?;
-                self.laws.capillary = law;
             }
             "viscous_normal" => {
                 self.laws.viscous.normal = value.parse().map_err(|e: UnknownName| e.to_string())?
@@ -347,12 +346,12 @@ impl WetdemFix {
             if self.radii.is_empty() {
                 return Err("capillary young-laplace needs keyword 'radii' with the particles' radii (m): its tables are built for those".into());
             }
-            let mut kinds = Vec::new();
-            for (k, &theta) in self.theta.iter().enumerate() {
-                if !self.theta[..k].contains(&theta) {
-                    kinds.extend(self.radii.iter().map(|&r| (r, theta)));
-                }
-            }
+            // Repeated angles repeat families, which the build tabulates once.
+            let kinds: Vec<(f64, f64)> = self
+                .theta
+                .iter()
+                .flat_map(|&theta| self.radii.iter().map(move |&r| (r, theta)))
+                .collect();
             let families = crate::bridge::tables::families(&kinds, &[self.theta_wall]);
             self.laws.tables = crate::bridge::tables::YoungLaplace::build(&families);
         }
