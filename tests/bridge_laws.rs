@@ -711,7 +711,7 @@ fn law_names_parse_and_unknown_names_list_the_known_ones() {
     let e = "never".parse::<RuptureCriterion>().unwrap_err().to_string();
     assert_eq!(
         e,
-        "unknown rupture criterion `never` (expected lian, willett, willett-unequal, auto)"
+        "unknown rupture criterion `never` (expected lian, willett, willett-unequal, auto, young-laplace)"
     );
     let e = "stokes"
         .parse::<TangentialViscous>()

@@ -9,7 +9,7 @@ use wetdem::bridge::transfer::{
     exact_split, transfer_ratio, TransferLaw, TransferPartner, TransferShape, TransferTables,
 };
 use wetdem::bridge::young_laplace::Branch;
-use wetdem::bridge::{CapillaryModel, Pair};
+use wetdem::bridge::{CapillaryModel, Pair, Rupture};
 use wetdem::dem::contact::RollingModel;
 use wetdem::dem::engine::{Engine, Particles, Settings};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
@@ -26,15 +26,16 @@ const MASS: f64 = 10.0;
 const SIGMA: f64 = 0.07275;
 
 fn engine_with(particles: Particles, walls: Walls, capillary: &str, liquid: Vec<f64>) -> Engine {
-    engine_of_types(&[R], particles, walls, capillary, liquid)
+    engine_of_types(&[R], particles, walls, (capillary, "auto"), liquid)
 }
 
-/// Particle types of these radii (POM, 40 deg), on steel walls (45 deg).
+/// Particle types of these radii (POM, 40 deg), on steel walls (45 deg), with these capillary
+/// law and rupture criterion.
 fn engine_of_types(
     radii: &[f64],
     particles: Particles,
     walls: Walls,
-    capillary: &str,
+    (capillary, rupture): (&str, &str),
     liquid: Vec<f64>,
 ) -> Engine {
     let theta = 40f64.to_radians();
@@ -60,13 +61,13 @@ fn engine_of_types(
     };
     let table = ContactTable::build(&types, 2, &[1], &settings, |_, _| it);
     let mut laws =
-        laws_from_names(capillary, "off", "off", "auto", false, "film", SIGMA, 0.0).unwrap();
+        laws_from_names(capillary, "off", "off", rupture, false, "film", SIGMA, 0.0).unwrap();
     let wall_sites: Vec<_> = walls
         .walls
         .iter()
         .map(|w| (45f64.to_radians(), site_size(w.size)))
         .collect();
-    if laws.capillary == CapillaryModel::YoungLaplace {
+    if laws.needs_tables() {
         let kinds: Vec<(f64, f64)> = radii.iter().map(|&r| (r, theta)).collect();
         laws.tables = YoungLaplace::build_in(&families(&kinds, &[45f64.to_radians()]), None);
     }
@@ -253,69 +254,86 @@ fn a_ruptured_wall_bridge_splits_as_the_exact_meniscus_at_its_neck() {
     assert!((total - l).abs() <= 1e-15 * l);
 }
 
-/// The `young-laplace` law in the engine against the solver itself: unequal spheres pulled
-/// apart, and a sphere leaving a plane with other angles on the sphere (40 deg) and the plane
-/// (45 deg); every step's force within 0.5 % of the exact bridge up to 0.8 of its rupture gap.
-#[test]
-fn pulled_bridges_follow_the_exact_young_laplace_force() {
-    let (r_1, r_2) = (R, 1.4 * R);
+/// The two pulls of the exact law's tests: unequal spheres (r and 1.4 r, 40 deg) pulled apart,
+/// and a sphere (40 deg) leaving a plane (45 deg), each at 10 mm/s per moving body, with
+/// films of 20 um; with the bridge's pair. Particle types of radii [r, 1.4 r].
+struct ExactPull {
+    walls: Walls,
+    pair: Pair,
+    /// (type, position, velocity) of each sphere.
+    bodies: Vec<(u16, Vec3, Vec3)>,
+}
+
+const R_2: f64 = 1.4 * R;
+
+fn exact_pulls() -> [ExactPull; 2] {
     let theta = 40f64.to_radians();
-    let film = 2e-5;
-    let pulls = [
-        (
-            Walls::default(),
-            Pair::spheres(r_1, r_2, theta, theta),
-            [
+    [
+        ExactPull {
+            walls: Walls::default(),
+            pair: Pair::spheres(R, R_2, theta, theta),
+            bodies: vec![
                 (
                     0,
-                    Vec3::new(-r_1 - 5e-6, 0.0, 0.0),
+                    Vec3::new(-R - 5e-6, 0.0, 0.0),
                     Vec3::new(-0.01, 0.0, 0.0),
                 ),
                 (
                     1,
-                    Vec3::new(r_2 + 5e-6, 0.0, 0.0),
+                    Vec3::new(R_2 + 5e-6, 0.0, 0.0),
                     Vec3::new(0.01, 0.0, 0.0),
                 ),
-            ]
-            .to_vec(),
-        ),
-        (
-            one_wall(
+            ],
+        },
+        ExactPull {
+            walls: one_wall(
                 vec![Shape::Disc {
                     centre: Vec3::zeros(),
                     radius: 0.05,
                 }],
                 None,
             ),
-            Pair::wall(r_1, theta, 45f64.to_radians()),
-            [(
-                0,
-                Vec3::new(0.0, 0.0, r_1 + 5e-6),
-                Vec3::new(0.0, 0.0, 0.01),
-            )]
-            .to_vec(),
-        ),
-    ];
-    for (walls, pair, bodies) in pulls {
+            pair: Pair::wall(R, theta, 45f64.to_radians()),
+            bodies: vec![(0, Vec3::new(0.0, 0.0, R + 5e-6), Vec3::new(0.0, 0.0, 0.01))],
+        },
+    ]
+}
+
+impl ExactPull {
+    /// The pull's engine with the `young-laplace` force and this rupture criterion.
+    fn engine(&self, rupture: &str) -> Engine {
         let mut p = Particles::default();
         let mut liquid = Vec::new();
-        for (n, &(kind, x, v)) in bodies.iter().enumerate() {
-            let radius = [r_1, r_2][kind as usize];
+        for (n, &(kind, x, v)) in self.bodies.iter().enumerate() {
+            let radius = [R, R_2][kind as usize];
             p.push(n as u32 + 1, kind, radius, MASS, x, v);
-            liquid.push(wetdem::bridge::film::liquid_for_thickness(radius, film));
+            liquid.push(wetdem::bridge::film::liquid_for_thickness(radius, 2e-5));
         }
-        let wall = bodies.len() == 1;
-        let mut engine = engine_of_types(&[r_1, r_2], p, walls, "young-laplace", liquid);
+        let walls = self.walls.clone();
+        engine_of_types(&[R, R_2], p, walls, ("young-laplace", rupture), liquid)
+    }
+
+    /// The bridge's gap in `engine`.
+    fn gap(&self, engine: &Engine) -> f64 {
+        let x = &engine.particles.x;
+        match self.bodies.len() {
+            1 => x[0].z - R,
+            _ => (x[1] - x[0]).norm() - R - R_2,
+        }
+    }
+}
+
+/// The `young-laplace` law in the engine against the solver itself, on both [`exact_pulls`]:
+/// every step's force within 0.5 % of the exact bridge up to 0.8 of its rupture gap.
+#[test]
+fn pulled_bridges_follow_the_exact_young_laplace_force() {
+    for pull in exact_pulls() {
+        let mut engine = pull.engine("auto");
         let (mut checked, mut branch) = (0, None);
         while_bridged(&mut engine, |engine, volume| {
             let branch: &Branch =
-                branch.get_or_insert_with(|| Branch::solve(&pair, volume).unwrap());
-            let x = &engine.particles.x;
-            let gap = if wall {
-                x[0].z - r_1
-            } else {
-                (x[1] - x[0]).norm() - r_1 - r_2
-            };
+                branch.get_or_insert_with(|| Branch::solve(&pull.pair, volume).unwrap());
+            let gap = pull.gap(engine);
             if gap > 0.8 * branch.rupture_gap() {
                 return;
             }
@@ -325,11 +343,47 @@ fn pulled_bridges_follow_the_exact_young_laplace_force() {
             );
             assert!(
                 ((f - exact) / exact).abs() < 5e-3,
-                "{pair:?} at gap {gap:e}: {f} against {exact}"
+                "{:?} at gap {gap:e}: {f} against {exact}",
+                pull.pair
             );
             checked += 1;
         });
-        assert!(checked > 100, "{pair:?}: {checked} steps on the curve");
+        assert!(
+            checked > 100,
+            "{:?}: {checked} steps on the curve",
+            pull.pair
+        );
+    }
+}
+
+/// With `rupture = "young-laplace"` the bridges of [`exact_pulls`] hold to the exact bridge's
+/// fold and rupture there, within 0.5 % (the default criterion is off by more than that on
+/// both, so the test tells them apart).
+#[test]
+fn a_bridge_ruptures_at_the_fold_of_the_exact_bridge() {
+    for pull in exact_pulls() {
+        let mut engine = pull.engine("young-laplace");
+        let (mut last_gap, mut volume) = (0.0, 0.0);
+        let held = while_bridged(&mut engine, |engine, v| {
+            last_gap = pull.gap(engine);
+            volume = v;
+        });
+        assert!(held > 100, "{:?}: held {held} steps", pull.pair);
+        let exact = Branch::solve(&pull.pair, volume).unwrap().rupture_gap();
+        let closed_form = Rupture::default().gap(&pull.pair, volume, 0.0);
+        assert!(
+            (closed_form / exact - 1.0).abs() > 1e-2,
+            "{:?}: auto {closed_form:e} against the exact {exact:e}",
+            pull.pair
+        );
+        // The last gap held is within a step (2e-7 m at most) below the table's gap.
+        assert!(
+            (last_gap / exact - 1.0).abs() < 5e-3,
+            "{:?}: held to {last_gap:e}, the exact fold {exact:e}",
+            pull.pair
+        );
+        let wet = engine.wet.as_ref().unwrap();
+        assert!(wet.liquid.bridges.is_empty() && !wet.out_of_fit_range);
     }
 }
 

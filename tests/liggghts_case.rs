@@ -199,12 +199,10 @@ mod in_liggghts {
         );
     }
 
-    /// The short scene on one and on two MPI ranks: the same samples while no sphere has three
-    /// contacts (LIGGGHTS sums its own contact forces in neighbour-list order, which differs
-    /// between rank counts), the ledger balanced on both.
-    /// `capillary = "young-laplace"` in both engines on the screening scene: the case's fix
-    /// line names the classes' radii, LIGGGHTS builds its tables from them and its ledger
-    /// balances, and no bridge in either engine falls outside the tables.
+    /// `capillary = "young-laplace"` and `rupture = "young-laplace"` in both engines on the
+    /// screening scene: the case's fix line names the classes' radii, LIGGGHTS builds its
+    /// tables from them and its ledger balances, and no bridge in either engine falls outside
+    /// the tables.
     #[test]
     fn the_exact_law_runs_in_both_engines_on_the_screening_case() {
         let dir = tempfile::tempdir().unwrap();
@@ -215,8 +213,12 @@ mod in_liggghts {
                 "capillary = \"rabinovich\"",
                 "capillary = \"young-laplace\"",
             )
+            .replace("rupture = \"auto\"", "rupture = \"young-laplace\"")
             .replace("duration = 0.03", "duration = 0.015");
-        assert!(text.contains("young-laplace"));
+        assert!(
+            text.contains("capillary = \"young-laplace\"")
+                && text.contains("rupture = \"young-laplace\"")
+        );
         std::fs::write(&scene, text).unwrap();
         let scene = scene.to_str().unwrap();
         let native = wetdem(dir.path(), &["screen", scene, "--out", "native"]);
@@ -226,7 +228,9 @@ mod in_liggghts {
         );
         let input = std::fs::read_to_string(dir.path().join("liggghts/case/in.screen")).unwrap();
         assert!(
-            input.contains("capillary young-laplace") && input.contains("radii 2.5e-3 3.5e-3 5e-3"),
+            input.contains("capillary young-laplace")
+                && input.contains("rupture young-laplace")
+                && input.contains("radii 2.5e-3 3.5e-3 5e-3"),
             "{input}"
         );
         for log in [&native, &liggghts] {
@@ -239,6 +243,9 @@ mod in_liggghts {
         }
     }
 
+    /// The short scene on one and on two MPI ranks: the same samples while no sphere has three
+    /// contacts (LIGGGHTS sums its own contact forces in neighbour-list order, which differs
+    /// between rank counts), the ledger balanced on both.
     #[test]
     fn one_and_two_ranks_run_the_screening_case_alike() {
         let dir = tempfile::tempdir().unwrap();

@@ -395,6 +395,80 @@ mod pull_wall {
         assert!(parabola - exact > 0.1, "{parabola} against {exact}");
     }
 
+    /// `rupture young-laplace` in LIGGGHTS with the exact force: unequal spheres (Fig. 4b's
+    /// radii and volume, 40 deg) and a sphere (40 deg) leaving a plane (45 deg) hold their bridge to the exact bridge's
+    /// fold and lose it there, within 0.5 % (4000 steps a pull: a step moves the gap by 0.05 %
+    /// of it); the default criterion misses the fold by more than 1 % on both.
+    #[test]
+    fn rupture_young_laplace_ends_the_bridge_at_the_exact_fold() {
+        use wetdem::bridge::young_laplace::Branch;
+        let wall = [
+            ("r1", "25e-6"),
+            ("volume", "1e-16"),
+            ("theta", "40"),
+            ("wall_theta", "45"),
+            ("sigma", "0.07275"),
+            ("speed", "1e-3"),
+        ];
+        let spheres = [("theta", "40"), ("sigma", "0.07275")];
+        for (script, set) in [("fig4b.in", &spheres[..]), ("pull_wall.in", &wall[..])] {
+            let dir = tempfile::tempdir().unwrap();
+            let dump = dir.path().join("pull.dump");
+            let mut vars = vec![
+                ("out", dump.display().to_string()),
+                ("law", "young-laplace".to_string()),
+                ("rupture", "young-laplace".to_string()),
+                ("samples", "4000".to_string()),
+            ];
+            vars.extend(set.iter().map(|&(k, v)| (k, v.to_string())));
+            run_ok(dir.path(), script, 1, &vars);
+            let frames = by_step(read_dump(&dump));
+            let first = frames.values().next().unwrap();
+            let (r1, theta) = (first.value(1, "radius"), 40f64.to_radians());
+            // The pulled atom, the bridge's volume and pair, and the gap of a frame.
+            let (atom, volume, pair) = if script == "fig4b.in" {
+                let r2 = first.value(2, "radius");
+                (
+                    2,
+                    2.0 * first.value(2, "f_wet[4]"),
+                    Pair::spheres(r1, r2, theta, theta),
+                )
+            } else {
+                (
+                    1,
+                    first.value(1, "f_wet[4]"),
+                    Pair::wall(r1, theta, 45f64.to_radians()),
+                )
+            };
+            let gap = |f: &super::liggghts_support::Frame| match atom {
+                2 => (f.value(2, "x") - f.value(1, "x")).abs() - r1 - f.value(2, "radius"),
+                _ => f.value(1, "x") - r1,
+            };
+            let held: Vec<f64> = frames
+                .values()
+                .filter(|f| f.value(atom, "f_wet[3]") == 1.0)
+                .map(gap)
+                .collect();
+            let last_held = held.iter().copied().fold(0.0, f64::max);
+            assert!(
+                frames
+                    .values()
+                    .any(|f| f.value(atom, "f_wet[3]") == 0.0 && gap(f) > last_held),
+                "{script}: the bridge never ruptured"
+            );
+            let exact = Branch::solve(&pair, volume).unwrap().rupture_gap();
+            let closed_form = Rupture::default().gap(&pair, volume, 0.0);
+            assert!(
+                (closed_form / exact - 1.0).abs() > 1e-2,
+                "{script}: auto {closed_form:e} against the exact {exact:e}"
+            );
+            assert!(
+                (last_held / exact - 1.0).abs() < 5e-3,
+                "{script}: held to {last_held:e}, the exact fold {exact:e}"
+            );
+        }
+    }
+
     #[test]
     fn fig5a_sphere_wall_both_configurations() {
         check("fig5a_conf1.in", 7e-19, 0.0, 0.026, 0.0);

@@ -527,6 +527,34 @@ impl YoungLaplace {
         &self.tables
     }
 
+    /// The static rupture gap of `pair`'s bridge of `volume` [m] from its family's table,
+    /// `None` without one or beyond its volumes.
+    pub fn rupture_gap(&self, pair: &Pair, volume: f64) -> Option<f64> {
+        let (table, r_1) = self.table_of(pair);
+        table?
+            .rupture_gap(volume / (r_1 * r_1 * r_1))
+            .map(|s_star| s_star * r_1)
+    }
+
+    /// A bound on [`YoungLaplace::rupture_gap`] of any bridge of `volume` or less in these
+    /// tables, whatever the radii (S_rup / V^(1/3) does not depend on them): its largest value
+    /// at the tables' volume nodes, raised by a tenth for the cubics between nodes.
+    pub fn rupture_gap_bound(&self, volume: f64) -> f64 {
+        let per_cbrt_volume = self
+            .tables
+            .iter()
+            .map(|t| {
+                let nodes = &t.rupture[1..=t.volumes];
+                nodes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| s / (t.ln_v_first + i as f64 / t.per_ln_v).exp().cbrt())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        1.1 * per_cbrt_volume * volume.max(0.0).cbrt()
+    }
+
     /// The table of `pair`'s family, with r_1.
     #[inline]
     fn table_of(&self, pair: &Pair) -> (Option<&ForceTable>, f64) {

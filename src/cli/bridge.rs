@@ -224,7 +224,12 @@ fn gap_list(s: &str) -> Result<GapList, String> {
 }
 
 fn rupture_criterion(s: &str) -> Result<RuptureCriterion, String> {
-    s.parse().map_err(|e: UnknownName| e.to_string())
+    match s.parse().map_err(|e: UnknownName| e.to_string())? {
+        RuptureCriterion::YoungLaplace => Err(
+            "young-laplace is not a closed-form law: the exact rupture gap ends the young-laplace curves, and `wetdem bridge rupture` prints it".into(),
+        ),
+        closed => Ok(closed),
+    }
 }
 
 pub fn run(args: Args) -> CliResult {

@@ -13,7 +13,6 @@ use crate::apparatus::{Apparatus, Build};
 use crate::bridge::film::liquid_for_thickness;
 use crate::bridge::tables::{families, YoungLaplace};
 use crate::bridge::transfer::{TransferLaw, TransferTables};
-use crate::bridge::CapillaryModel;
 use crate::liquid::{Laws, Liquid, WallSize};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -1030,7 +1029,7 @@ impl Scene {
             .iter()
             .map(|w| (materials[w.material].contact_angle, site_size(w.size)))
             .collect();
-        if laws.capillary == CapillaryModel::YoungLaplace {
+        if laws.needs_tables() {
             let kinds: Vec<(f64, f64)> = types
                 .iter()
                 .zip(&theta_type)

@@ -4,7 +4,7 @@
 
 use super::wall::{WallSize as GeometrySize, Walls};
 use crate::bridge::transfer::TransferTables;
-use crate::bridge::{CapillaryModel, Pair, Rupture, UnknownName, Viscous};
+use crate::bridge::{CapillaryModel, Rupture, UnknownName, Viscous};
 use crate::liquid::{Laws, Liquid, WallSize};
 
 /// The liquid state of a moist run.
@@ -145,13 +145,7 @@ impl Wet {
         let wall_film = self.thickest_wall_film();
         let wall_share = wall_film * std::f64::consts::PI * r_max * r_max;
         let volume = (2.0 * (l_max + wall_share)).max(bridge_max);
-        let rupture = [
-            Pair::spheres(r_max, r_max, theta, theta),
-            Pair::wall(r_max, theta, theta),
-        ]
-        .iter()
-        .map(|p| self.laws.rupture.gap(p, volume, 0.0))
-        .fold(0.0, f64::max);
+        let rupture = self.laws.rupture_gap_bound(r_max, theta, volume);
         let film = crate::bridge::film::thickness(r_max, 2.0 * l_max);
         let dynamic = if self.laws.rupture.dynamic { 2.0 } else { 1.0 };
         (dynamic * rupture).max(2.0 * film + wall_film)

@@ -342,9 +342,9 @@ impl WetdemFix {
             return Err(format!("keyword 'contact_angle' is required, with one angle (degrees) per atom type ({ntypes})"));
         }
         self.laws.sigma = sigma;
-        if self.laws.capillary == crate::bridge::CapillaryModel::YoungLaplace {
+        if self.laws.needs_tables() {
             if self.radii.is_empty() {
-                return Err("capillary young-laplace needs keyword 'radii' with the particles' radii (m): its tables are built for those".into());
+                return Err("capillary or rupture young-laplace needs keyword 'radii' with the particles' radii (m): its tables are built for those".into());
             }
             // Repeated angles repeat families, which the build tabulates once.
             let kinds: Vec<(f64, f64)> = self

@@ -360,8 +360,9 @@ impl Case {
             line!("# Liquid bridges (wetdem's fix): {} % of the particles' mass as water, one film thickness on", scene.moisture_percent());
             line!("# every particle, dry walls; bridges with the closest element of every part (the screen's");
             line!("# elements are wires of radius {:e} m); reach = the largest rupture gap over the smallest radius.", 0.5 * geometry.wire_diameter);
-            // The exact law tabulates the bridges of the particles' radii.
-            let mut tables = if l.capillary == CapillaryModel::YoungLaplace.name() {
+            // The exact law and the exact rupture tabulate the bridges of the particles' radii.
+            let young_laplace = CapillaryModel::YoungLaplace.name();
+            let mut tables = if l.capillary == young_laplace || l.rupture == young_laplace {
                 format!(" &\n    radii {}", list(types.iter().map(|t| t.radius)))
             } else {
                 String::new()

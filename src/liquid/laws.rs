@@ -9,14 +9,15 @@ use crate::bridge::tables::YoungLaplace;
 use crate::bridge::transfer::{TransferPartner, TransferShape};
 use crate::bridge::{
     film, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, PairConstants,
-    Relative, Rupture, Vec3, Viscous,
+    Relative, Rupture, RuptureCriterion, Vec3, Viscous,
 };
 
 /// The laws of one scene, as read from a scene file or a LIGGGHTS fix line.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Laws {
     pub capillary: CapillaryModel,
-    /// The tables of `young-laplace` (empty for the other laws).
+    /// The tables of the capillary law and of the rupture criterion `young-laplace` (empty
+    /// when neither is).
     pub tables: YoungLaplace,
     pub viscous: Viscous,
     pub rupture: Rupture,
@@ -27,11 +28,13 @@ pub struct Laws {
 
 /// [`Laws`] with the capillary law fixed at compile time and viscous terms dropped when they
 /// cannot act (eta = 0, or both off).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct LawSet<C: CapillaryLaw> {
     pub capillary: C,
     viscous: Option<Viscous>,
     pub rupture: Rupture,
+    /// What the rupture criterion `young-laplace` reads (empty for the others).
+    rupture_tables: YoungLaplace,
     pub formation: FormationCriterion,
     pub sigma: f64,
     eta: f64,
@@ -45,6 +48,31 @@ pub trait LawSetVisitor {
 }
 
 impl Laws {
+    /// Whether the capillary law or the rupture criterion reads Young-Laplace tables.
+    pub fn needs_tables(&self) -> bool {
+        self.capillary == CapillaryModel::YoungLaplace
+            || self.rupture.criterion == RuptureCriterion::YoungLaplace
+    }
+
+    /// A bound on the static rupture gap of any bridge of at most `volume` between spheres of
+    /// radius at most `r_max` and contact angles at most `theta_max`, or such a sphere and a
+    /// wall (the closed-form gaps grow with the radius and the angles; the tables' bound
+    /// holds whatever the radii).
+    pub fn rupture_gap_bound(&self, r_max: f64, theta_max: f64, volume: f64) -> f64 {
+        let closed = [
+            Pair::spheres(r_max, r_max, theta_max, theta_max),
+            Pair::wall(r_max, theta_max, theta_max),
+        ]
+        .iter()
+        .map(|p| self.rupture.gap(p, volume, 0.0))
+        .fold(0.0, f64::max);
+        if self.rupture.criterion == RuptureCriterion::YoungLaplace {
+            closed.max(self.tables.rupture_gap_bound(volume))
+        } else {
+            closed
+        }
+    }
+
     pub fn dispatch<V: LawSetVisitor>(&self, visitor: V) -> V::Out {
         struct Adapter<V>(V, Laws);
         impl<V: LawSetVisitor> CapillaryVisitor for Adapter<V> {
@@ -159,6 +187,11 @@ impl<C: CapillaryLaw> LawSet<C> {
             capillary,
             viscous: laws.viscous.is_active().then_some(laws.viscous),
             rupture: laws.rupture,
+            rupture_tables: if laws.rupture.criterion == RuptureCriterion::YoungLaplace {
+                laws.tables.clone()
+            } else {
+                YoungLaplace::default()
+            },
             formation: laws.formation,
             sigma: laws.sigma,
             eta: laws.viscous.eta.max(0.0),
@@ -178,7 +211,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         } else {
             0.0
         };
-        self.rupture.gap(pair, volume, ca)
+        self.rupture.gap_in(&self.rupture_tables, pair, volume, ca)
     }
 
     /// The forces of a bridge that holds.
@@ -419,7 +452,10 @@ impl<C: CapillaryLaw> LawSet<C> {
             .bridges
             .present(key, hint, liquid.presenting_stamp(), |b| BridgeConstants {
                 pair: pair.constants(),
-                static_gap: (!self.rupture.dynamic).then(|| self.rupture.gap(pair, b.volume, 0.0)),
+                static_gap: (!self.rupture.dynamic).then(|| {
+                    self.rupture
+                        .gap_in(&self.rupture_tables, pair, b.volume, 0.0)
+                }),
             })
     }
 
@@ -476,7 +512,9 @@ impl<C: CapillaryLaw> LawSet<C> {
         if volume.is_nan() || volume <= 0.0 || gap >= self.rupture_gap(pair, volume, rel) {
             return false;
         }
-        if !self.capillary.in_fit_range(pair, volume) {
+        if !(self.capillary.in_fit_range(pair, volume)
+            && self.rupture.covers(&self.rupture_tables, pair, volume))
+        {
             events.out_of_fit_range = true;
         }
         events.formed.push(Formation {
