@@ -6,7 +6,9 @@
 use crate::bridge::capillary::CapillaryLaw;
 use crate::bridge::curve::{CurveModel, ModelCurve, PullOff};
 use crate::bridge::tables::{Family, YoungLaplace};
-use crate::bridge::transfer::{transfer_ratio, TransferPartner, TransferShape, TransferTable};
+use crate::bridge::transfer::{
+    exact_split, transfer_ratio, TransferPartner, TransferShape, TransferTable,
+};
 use crate::bridge::young_laplace::{Branch, YoungLaplaceError};
 use crate::bridge::{
     CapillaryModel, CapillaryVisitor, Pair, Partner, Rabinovich, Rupture, RuptureCriterion,
@@ -664,12 +666,6 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
         theta_i: deg(th),
         theta_j: deg(th),
     };
-    let wall = |th_i: f64, th_w: f64| TransferShape {
-        partner: TransferPartner::LargeWall,
-        ratio: 1.0,
-        theta_i: deg(th_i),
-        theta_j: deg(th_w),
-    };
     let _ = writeln!(
         w,
         "| shape | V* = 0.05 | 0.1 | 0.2 | 0.3 | 0.4 | 0.5 |\n|---|---|---|---|---|---|---|"
@@ -680,10 +676,10 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
         ("spheres r_i/r_j = 4, 10/10 deg", sphere(4.0, 10.0)),
         ("spheres r_i/r_j = 2, 40/40 deg", sphere(2.0, 40.0)),
         ("spheres r_i/r_j = 4, 40/40 deg", sphere(4.0, 40.0)),
-        ("wall, theta_i 10, theta_w 0", wall(10.0, 0.0)),
-        ("wall, theta_i 10, theta_w 50", wall(10.0, 50.0)),
-        ("wall, theta_i 40, theta_w 0", wall(40.0, 0.0)),
-        ("wall, theta_i 40, theta_w 50", wall(40.0, 50.0)),
+        ("wall, theta_i 10, theta_w 0", wall_shape(10.0, 0.0)),
+        ("wall, theta_i 10, theta_w 50", wall_shape(10.0, 50.0)),
+        ("wall, theta_i 40, theta_w 0", wall_shape(40.0, 0.0)),
+        ("wall, theta_i 40, theta_w 50", wall_shape(40.0, 50.0)),
     ];
     for (name, shape) in shapes {
         let cells: Vec<String> = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5]
@@ -715,16 +711,8 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
         (4.0, 40.0, 0.2),
         (1.0, 10.0, 0.1),
     ] {
-        let pair = Pair::spheres(1e-3, 1e-3 / q, deg(th), deg(th));
-        let volume = v * pair.r_h().powi(3);
-        let exact = Branch::solve(&pair, volume)
-            .and_then(|b| b.meniscus_at(b.rupture_gap(), 1.0))
-            .map(|m| {
-                format!(
-                    "{:.4}",
-                    m.volume_side_1 / (m.volume_side_1 + m.volume_side_2)
-                )
-            })
+        let exact = exact_split(&sphere(q, th), v)
+            .map(|t| format!("{t:.4}"))
             .unwrap_or_else(|e| format!("({e})"));
         let _ = writeln!(
             w,
@@ -734,6 +722,16 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
     }
     wall_split_rows(w);
     Ok(())
+}
+
+/// A sphere on a large wall, angles in degrees.
+fn wall_shape(th_i: f64, th_w: f64) -> TransferShape {
+    TransferShape {
+        partner: TransferPartner::LargeWall,
+        ratio: 1.0,
+        theta_i: deg(th_i),
+        theta_j: deg(th_w),
+    }
 }
 
 /// The exact split of sphere-wall bridges at their folds beside the parabola's, over V*, and
@@ -769,22 +767,11 @@ fn wall_split_rows(w: &mut String) {
         (40.0, 0.0),
         (10.0, 0.0),
     ] {
-        let pair = Pair::wall(1e-3, deg(th_i), deg(th_w));
+        let shape = wall_shape(th_i, th_w);
         let exact: Vec<Option<f64>> = v_stars
             .iter()
-            .map(|&v| {
-                Branch::solve(&pair, v * 1e-9)
-                    .and_then(|b| b.meniscus_at(b.rupture_gap(), 1.0))
-                    .ok()
-                    .map(|m| m.volume_side_1 / (m.volume_side_1 + m.volume_side_2))
-            })
+            .map(|&v| exact_split(&shape, v).ok())
             .collect();
-        let shape = TransferShape {
-            partner: TransferPartner::LargeWall,
-            ratio: 1.0,
-            theta_i: deg(th_i),
-            theta_j: deg(th_w),
-        };
         let approximate: Vec<Option<f64>> = v_stars
             .iter()
             .map(|&v| transfer_ratio(&shape, v).ok())
