@@ -11,7 +11,7 @@ use crate::bridge::transfer::{
 };
 use crate::bridge::young_laplace::{Branch, YoungLaplaceError};
 use crate::bridge::{
-    CapillaryModel, CapillaryVisitor, Pair, Partner, Rabinovich, Rupture, RuptureCriterion,
+    CapillaryModel, CapillaryVisitor, Named, Pair, Partner, Rabinovich, Rupture, RuptureCriterion,
     Viscous, WeigertRipperger,
 };
 use crate::output::write_atomic;
@@ -852,7 +852,7 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
     let table = YoungLaplace::build_every(&[Family::of(&pair).0])?;
     let mut rows = Vec::new();
     // In the order of each case's laws (CurveModel::all).
-    for (k, law) in CapillaryModel::ALL.into_iter().enumerate() {
+    for (k, law) in CapillaryModel::all().enumerate() {
         let seconds = TimeLaw(&pair, volume, s_rup).of(law, &table);
         let model = CurveModel::Law(law);
         let mean_rms =
@@ -958,7 +958,7 @@ fn pareto_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
         .flat_map(|(_, pairs)| pairs.iter().map(|p| Family::of(p).0))
         .collect();
     let tables = YoungLaplace::build_every(&families)?;
-    let laws = CapillaryModel::ALL;
+    let laws: Vec<CapillaryModel> = CapillaryModel::all().collect();
     // (ns per call, RMS error) per law, per kind.
     let mut front = vec![Vec::new(); laws.len()];
     for (_, pairs) in &kinds {

@@ -310,11 +310,7 @@ fn validate_reports_every_law_s_cost_and_error_on_table_4_bridges() {
         .nth(1)
         .expect("the cost-error section");
     for law in CapillaryModel::CLOSED_FORMS {
-        assert!(
-            section.contains(&format!("| {} |", law.name())),
-            "{}",
-            law.name()
-        );
+        assert!(section.contains(&format!("| {} |", law)), "{}", law);
     }
     let row = section
         .lines()

@@ -24,15 +24,16 @@ mod cross {
     use super::liggghts_support::{run_ok, thermo};
     use std::path::Path;
     use wetdem::bridge::transfer::TransferTables;
+    use wetdem::bridge::Viscous;
     use wetdem::dem::contact::{contact_time, RollingModel};
     use wetdem::dem::engine::{Engine, Particles, Settings};
     use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
     use wetdem::dem::mesh::Mesh;
     use wetdem::dem::stl;
     use wetdem::dem::wall::Walls;
-    use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
+    use wetdem::dem::wet::{register_walls, site_size, Wet};
     use wetdem::dem::Vec3;
-    use wetdem::liquid::Liquid;
+    use wetdem::liquid::{Laws, Liquid};
     use wetdem::post::Snapshot;
 
     const KN: f64 = 1.0e5;
@@ -331,17 +332,15 @@ mod cross {
     ) -> Engine {
         let theta = THETA_DEG.to_radians();
         let table = table(&types);
-        let laws = laws_from_names(
-            "rabinovich",
-            "pitois",
-            "goldman",
-            "auto",
-            false,
-            "film",
-            SIGMA,
-            ETA,
-        )
-        .unwrap();
+        // Every law the scenes default to, as in the LIGGGHTS fix's defaults.
+        let laws = Laws {
+            viscous: Viscous {
+                eta: ETA,
+                ..Viscous::default()
+            },
+            sigma: SIGMA,
+            ..Laws::default()
+        };
         let wall_sites: Vec<_> = walls
             .walls
             .iter()

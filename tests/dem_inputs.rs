@@ -76,7 +76,7 @@ fn scene_errors_name_file_line_and_field() {
     let e = error_of(&bad);
     assert!(
         e.starts_with(&format!(
-            "s.toml:{}: field `kn`: invalid type",
+            "s.toml:{}: field `contact.kn`: invalid type",
             line_of(&bad, "kn = \"stiff\"")
         )),
         "{e}"
@@ -87,7 +87,7 @@ fn scene_errors_name_file_line_and_field() {
     let e = error_of(&bad);
     assert!(
         e.starts_with(&format!(
-            "s.toml:{}: field `skim`: unknown field",
+            "s.toml:{}: field `run.skim`: unknown field",
             line_of(&bad, "skim")
         )),
         "{e}"
@@ -110,7 +110,7 @@ fn scene_errors_name_file_line_and_field() {
     assert_eq!(
         e,
         format!(
-            "s.toml:{}: field `liquid.transfer`: unknown transfer law `neck` (expected parabola or young-laplace)",
+            "s.toml:{}: field `liquid.transfer`: unknown transfer law `neck` (expected parabola, young-laplace)",
             line_of(&bad, "transfer = \"neck\"")
         )
     );

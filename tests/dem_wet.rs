@@ -9,16 +9,16 @@ use wetdem::bridge::transfer::{
     exact_split, transfer_ratio, TransferLaw, TransferPartner, TransferShape, TransferTables,
 };
 use wetdem::bridge::young_laplace::Branch;
-use wetdem::bridge::{CapillaryModel, Pair, Rupture};
+use wetdem::bridge::{CapillaryModel, NormalViscous, Pair, Rupture, TangentialViscous, Viscous};
 use wetdem::dem::contact::RollingModel;
 use wetdem::dem::engine::{Engine, Particles, Settings};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::screening::{run, Options};
 use wetdem::dem::wall::{Shape, Walls};
-use wetdem::dem::wet::{laws_from_names, register_walls, site_size, Wet};
+use wetdem::dem::wet::{register_walls, site_size, Wet};
 use wetdem::dem::Vec3;
-use wetdem::liquid::Liquid;
+use wetdem::liquid::{Laws, Liquid};
 
 const R: f64 = 0.0025;
 /// Heavy, so that the bridge barely changes the pulling speed.
@@ -60,8 +60,20 @@ fn engine_of_types(
         restitution: 0.8,
     };
     let table = ContactTable::build(&types, 2, &[1], &settings, |_, _| it);
-    let mut laws =
-        laws_from_names(capillary, "off", "off", rupture, false, "film", SIGMA, 0.0).unwrap();
+    let mut laws = Laws {
+        capillary: capillary.parse().unwrap(),
+        viscous: Viscous {
+            normal: NormalViscous::Off,
+            tangential: TangentialViscous::Off,
+            ..Viscous::default()
+        },
+        rupture: Rupture {
+            criterion: rupture.parse().unwrap(),
+            dynamic: false,
+        },
+        sigma: SIGMA,
+        ..Laws::default()
+    };
     let wall_sites: Vec<_> = walls
         .walls
         .iter()

@@ -59,7 +59,7 @@ mod pull {
             1,
             &[
                 ("out", dump.display().to_string()),
-                ("law", law.name().to_string()),
+                ("law", law.to_string()),
             ],
         );
         let frames = by_step(read_dump(&dump));

@@ -219,7 +219,7 @@ mod scene {
         let cases = [
             (
                 format!("{ok} capillary laplace"),
-                "keyword 'capillary': unknown capillary model `laplace`",
+                "keyword 'capillary': unknown capillary law `laplace`",
             ),
             (
                 format!("{ok} viscous pitois stokes"),
@@ -231,7 +231,7 @@ mod scene {
             ),
             (
                 format!("{ok} transfer neck"),
-                "keyword 'transfer': unknown transfer law `neck` (expected parabola or young-laplace)",
+                "keyword 'transfer': unknown transfer law `neck` (expected parabola, young-laplace)",
             ),
             (
                 format!("{ok} viscosity -1"),
@@ -259,7 +259,7 @@ mod scene {
             ),
             (
                 format!("{ok} capillary young-laplace"),
-                "capillary young-laplace needs keyword 'radii'",
+                "capillary or rupture young-laplace needs keyword 'radii'",
             ),
             (
                 format!("{ok} radii 0.001 -0.002"),

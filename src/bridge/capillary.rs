@@ -5,8 +5,6 @@
 
 use super::{Pair, PairConstants, Partner};
 use std::f64::consts::PI;
-use std::fmt;
-use std::str::FromStr;
 
 /// One capillary law. Engines are generic over it so the law is chosen once per scene.
 pub trait CapillaryLaw: Clone + Send + Sync + 'static {
@@ -310,9 +308,10 @@ impl CapillaryLaw for WeigertRipperger {
     }
 }
 
-/// The capillary laws by name, for scene files, the CLI and tools.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The capillary laws by name, for scene files, the CLI and tools; the paper's is the default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum CapillaryModel {
+    #[default]
     Rabinovich,
     RabinovichSmallGap,
     Willett,
@@ -331,16 +330,6 @@ pub trait CapillaryVisitor {
 }
 
 impl CapillaryModel {
-    /// Every law: the closed forms, then the tabulated exact one.
-    pub const ALL: [CapillaryModel; 6] = [
-        CapillaryModel::Rabinovich,
-        CapillaryModel::RabinovichSmallGap,
-        CapillaryModel::Willett,
-        CapillaryModel::WillettSimple,
-        CapillaryModel::Weigert,
-        CapillaryModel::YoungLaplace,
-    ];
-
     /// The laws that need no tables.
     pub const CLOSED_FORMS: [CapillaryModel; 5] = [
         CapillaryModel::Rabinovich,
@@ -349,17 +338,6 @@ impl CapillaryModel {
         CapillaryModel::WillettSimple,
         CapillaryModel::Weigert,
     ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            CapillaryModel::Rabinovich => "rabinovich",
-            CapillaryModel::RabinovichSmallGap => "rabinovich-small-gap",
-            CapillaryModel::Willett => "willett",
-            CapillaryModel::WillettSimple => "willett-simple",
-            CapillaryModel::Weigert => "weigert",
-            CapillaryModel::YoungLaplace => "young-laplace",
-        }
-    }
 
     /// The concrete law. `young-laplace` comes without tables here, so every bridge gets its
     /// fallback and is reported outside the fit: engines dispatch it with their tables
@@ -399,25 +377,19 @@ impl CapillaryModel {
     }
 }
 
-impl fmt::Display for CapillaryModel {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown capillary model `{0}` (expected one of: {names})", names = CapillaryModel::ALL.map(CapillaryModel::name).join(", "))]
-pub struct UnknownCapillaryModel(pub String);
-
-impl FromStr for CapillaryModel {
-    type Err = UnknownCapillaryModel;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        CapillaryModel::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| UnknownCapillaryModel(s.to_string()))
-    }
-}
+// The closed forms, then the tabulated exact one.
+super::named!(
+    CapillaryModel,
+    "capillary law",
+    [
+        ("rabinovich", CapillaryModel::Rabinovich),
+        ("rabinovich-small-gap", CapillaryModel::RabinovichSmallGap),
+        ("willett", CapillaryModel::Willett),
+        ("willett-simple", CapillaryModel::WillettSimple),
+        ("weigert", CapillaryModel::Weigert),
+        ("young-laplace", CapillaryModel::YoungLaplace),
+    ]
+);
 
 #[cfg(test)]
 mod tests {

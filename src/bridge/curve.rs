@@ -4,7 +4,7 @@
 use super::capillary::CapillaryLaw;
 use super::tables::{Family, YoungLaplace};
 use super::young_laplace::{Branch, YoungLaplaceError};
-use super::{CapillaryModel, Pair, Relative, Rupture, Vec3, Viscous};
+use super::{CapillaryModel, Named, Pair, Relative, Rupture, Vec3, Viscous};
 use std::fmt;
 use std::str::FromStr;
 
@@ -19,8 +19,7 @@ pub enum CurveModel {
 impl CurveModel {
     /// Every model, laws first, in the order of the curve columns.
     pub fn all() -> Vec<CurveModel> {
-        CapillaryModel::ALL
-            .into_iter()
+        CapillaryModel::all()
             .map(CurveModel::Law)
             .chain([CurveModel::YoungLaplace])
             .collect()

@@ -2,25 +2,23 @@
 //! `l_*` is the total liquid a particle holds, `wall_film` the wall's film thickness W_lf.
 //! Negative holdings count as none.
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum FormationCriterion {
     /// The liquid films touch: `S <= h_i + h_j`.
+    #[default]
     Film,
     /// The solids touch: `S <= 0` (LIGGGHTS, YADE, MercuryDPM).
     Contact,
 }
 
-impl std::str::FromStr for FormationCriterion {
-    type Err = super::UnknownName;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        use FormationCriterion::*;
-        super::parse_name(
-            "formation criterion",
-            &[("film", Film), ("contact", Contact)],
-            s,
-        )
-    }
-}
+super::named!(
+    FormationCriterion,
+    "formation criterion",
+    [
+        ("film", FormationCriterion::Film),
+        ("contact", FormationCriterion::Contact),
+    ]
+);
 
 impl FormationCriterion {
     /// Whether partners at `gap` with film thicknesses `h_i`, `h_j` are close enough to bridge

@@ -16,6 +16,87 @@
 //! bug but give zero forces and a zero rupture gap ([`Pair::is_valid`]). Each law documents
 //! its own clamps.
 
+/// A model name that is none of the known ones; its message lists those.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {kind} `{name}` (expected {expected})")]
+pub struct UnknownName {
+    pub kind: &'static str,
+    pub name: String,
+    pub expected: String,
+}
+
+/// A law chosen by name. Scenes (through serde), the LIGGGHTS fix's keywords and the command
+/// line all read and write a law through its [`Named::NAMES`], so each law has one spelling.
+pub trait Named: Copy + PartialEq + Sized + 'static {
+    /// What the names name, for messages ("rupture criterion").
+    const KIND: &'static str;
+    /// Every law of the kind with its name.
+    const NAMES: &'static [(&'static str, Self)];
+
+    /// Every law of the kind, in the order of [`Named::NAMES`].
+    fn all() -> impl Iterator<Item = Self> {
+        Self::NAMES.iter().map(|&(_, v)| v)
+    }
+
+    fn name(self) -> &'static str {
+        Self::NAMES
+            .iter()
+            .find(|(_, v)| *v == self)
+            .map(|(n, _)| *n)
+            .expect("every law of a kind is in its NAMES")
+    }
+
+    /// The law spelled `name`.
+    fn from_name(name: &str) -> Result<Self, UnknownName> {
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(_, v)| v)
+            .ok_or_else(|| UnknownName {
+                kind: Self::KIND,
+                name: name.to_string(),
+                expected: Self::NAMES
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+}
+
+/// [`Named`] for a law enum, with `FromStr`, `Display` and serde as its name.
+macro_rules! named {
+    ($t:ty, $kind:literal, [$(($name:literal, $law:expr)),+ $(,)?]) => {
+        impl $crate::bridge::Named for $t {
+            const KIND: &'static str = $kind;
+            const NAMES: &'static [(&'static str, $t)] = &[$(($name, $law)),+];
+        }
+        impl std::str::FromStr for $t {
+            type Err = $crate::bridge::UnknownName;
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                <$t as $crate::bridge::Named>::from_name(s)
+            }
+        }
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str($crate::bridge::Named::name(*self))
+            }
+        }
+        impl serde::Serialize for $t {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str($crate::bridge::Named::name(*self))
+            }
+        }
+        impl<'de> serde::Deserialize<'de> for $t {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let name = <String as serde::Deserialize>::deserialize(d)?;
+                <$t as $crate::bridge::Named>::from_name(&name).map_err(serde::de::Error::custom)
+            }
+        }
+    };
+}
+pub(crate) use named;
+
 pub mod capillary;
 pub mod curve;
 pub mod film;
@@ -26,33 +107,6 @@ pub mod tables;
 pub mod transfer;
 pub mod viscous;
 pub mod young_laplace;
-
-/// A model name that is none of the known ones; its message lists those.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown {kind} `{name}` (expected {expected})")]
-pub struct UnknownName {
-    pub kind: &'static str,
-    pub name: String,
-    pub expected: String,
-}
-
-/// The entry of `names` spelled `name`: the one way every interface (scenes, the LIGGGHTS
-/// fix, the command line) reads a law's name.
-fn parse_name<T: Copy>(
-    kind: &'static str,
-    names: &[(&str, T)],
-    name: &str,
-) -> Result<T, UnknownName> {
-    names
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|&(_, v)| v)
-        .ok_or_else(|| UnknownName {
-            kind,
-            name: name.to_string(),
-            expected: names.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
-        })
-}
 
 /// A contact angle in degrees as radians, if the bridge laws hold for it: every capillary law
 /// here is a fit or a solution for wetting liquids, 0 <= theta < 90 degrees (at 90 and above the

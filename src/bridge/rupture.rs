@@ -4,7 +4,7 @@
 use super::tables::YoungLaplace;
 use super::{Pair, Partner};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RuptureCriterion {
     /// Lian et al. (1993): `(1 + theta/2) V^(1/3)`.
     Lian,
@@ -13,6 +13,7 @@ pub enum RuptureCriterion {
     /// Willett et al. (2000), unequal spheres (the paper's eq. 32, larger radius r_a).
     WillettUnequal,
     /// `Willett` for equal radii, `WillettUnequal` otherwise (a wall counts as unequal).
+    #[default]
     Auto,
     /// The fold of the Young-Laplace solution: the tables of the capillary law
     /// `young-laplace` ([`Rupture::gap_in`]). A bridge they do not cover (another family, a
@@ -20,35 +21,23 @@ pub enum RuptureCriterion {
     YoungLaplace,
 }
 
-impl std::str::FromStr for RuptureCriterion {
-    type Err = super::UnknownName;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        use RuptureCriterion::*;
-        let names = [
-            ("lian", Lian),
-            ("willett", Willett),
-            ("willett-unequal", WillettUnequal),
-            ("auto", Auto),
-            ("young-laplace", YoungLaplace),
-        ];
-        super::parse_name("rupture criterion", &names, s)
-    }
-}
+super::named!(
+    RuptureCriterion,
+    "rupture criterion",
+    [
+        ("lian", RuptureCriterion::Lian),
+        ("willett", RuptureCriterion::Willett),
+        ("willett-unequal", RuptureCriterion::WillettUnequal),
+        ("auto", RuptureCriterion::Auto),
+        ("young-laplace", RuptureCriterion::YoungLaplace),
+    ]
+);
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Rupture {
     pub criterion: RuptureCriterion,
     /// Pitois' dynamic lengthening `S_rup (1 + sqrt(Ca))`.
     pub dynamic: bool,
-}
-
-impl Default for Rupture {
-    fn default() -> Self {
-        Rupture {
-            criterion: RuptureCriterion::Auto,
-            dynamic: false,
-        }
-    }
 }
 
 /// `Ca = eta |v_i - v_j| / sigma`, for [`Rupture::gap`]; 0 when sigma is not positive.

@@ -66,28 +66,14 @@ pub enum TransferLaw {
     YoungLaplace,
 }
 
-impl TransferLaw {
-    pub const ALL: [TransferLaw; 2] = [TransferLaw::Parabola, TransferLaw::YoungLaplace];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            TransferLaw::Parabola => "parabola",
-            TransferLaw::YoungLaplace => "young-laplace",
-        }
-    }
-}
-
-impl std::str::FromStr for TransferLaw {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        TransferLaw::ALL
-            .into_iter()
-            .find(|l| l.name() == s)
-            .ok_or_else(|| {
-                format!("unknown transfer law `{s}` (expected parabola or young-laplace)")
-            })
-    }
-}
+super::named!(
+    TransferLaw,
+    "transfer law",
+    [
+        ("parabola", TransferLaw::Parabola),
+        ("young-laplace", TransferLaw::YoungLaplace),
+    ]
+);
 
 /// T_i of the exact bridge of `v_star` at its rupture gap: the liquid between i and the neck
 /// plane over the whole (a wire is a sphere of its radius, as in the parabola's construction).
@@ -725,6 +711,7 @@ mod tests {
         assert!("neck"
             .parse::<TransferLaw>()
             .unwrap_err()
+            .to_string()
             .contains("young-laplace"));
         let dir = std::env::temp_dir().join(format!("wetdem-split-{}", std::process::id()));
         let kept = TransferTable::cached_exact(shape, 11, Some(&dir)).unwrap();

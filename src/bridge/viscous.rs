@@ -5,45 +5,45 @@
 use super::{Pair, PairConstants, Partner, Vec3};
 use std::f64::consts::PI;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum NormalViscous {
     Off,
     /// Pitois et al. (2000): Reynolds lubrication reduced by the finite bridge volume.
+    #[default]
     Pitois,
     /// Adams and Perchard (1985): Reynolds lubrication (Pitois with X = 1).
     AdamsPerchard,
 }
 
-impl std::str::FromStr for NormalViscous {
-    type Err = super::UnknownName;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        use NormalViscous::*;
-        let names = [
-            ("off", Off),
-            ("pitois", Pitois),
-            ("adams-perchard", AdamsPerchard),
-        ];
-        super::parse_name("normal viscous law", &names, s)
-    }
-}
+super::named!(
+    NormalViscous,
+    "normal viscous law",
+    [
+        ("off", NormalViscous::Off),
+        ("pitois", NormalViscous::Pitois),
+        ("adams-perchard", NormalViscous::AdamsPerchard),
+    ]
+);
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum TangentialViscous {
     Off,
     /// Goldman, Cox and Brenner (1967), with the near and far gap regimes.
+    #[default]
     Goldman,
     /// The paper's eq. 27: one coefficient for sliding and rolling together.
     Simple,
 }
 
-impl std::str::FromStr for TangentialViscous {
-    type Err = super::UnknownName;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        use TangentialViscous::*;
-        let names = [("off", Off), ("goldman", Goldman), ("simple", Simple)];
-        super::parse_name("tangential viscous law", &names, s)
-    }
-}
+super::named!(
+    TangentialViscous,
+    "tangential viscous law",
+    [
+        ("off", TangentialViscous::Off),
+        ("goldman", TangentialViscous::Goldman),
+        ("simple", TangentialViscous::Simple),
+    ]
+);
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Viscous {
@@ -87,8 +87,8 @@ impl Default for Viscous {
     fn default() -> Self {
         Viscous {
             eta: 0.0,
-            normal: NormalViscous::Pitois,
-            tangential: TangentialViscous::Goldman,
+            normal: NormalViscous::default(),
+            tangential: TangentialViscous::default(),
             s_min_factor: 0.001,
         }
     }

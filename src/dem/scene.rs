@@ -7,12 +7,16 @@ use super::engine::{Engine, EngineError, Particles, Settings};
 use super::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
 use super::start::{self, StartError};
 use super::wall::{Motion, Walls};
-use super::wet::{laws_from_names, register_walls, site_size, uniform_film, Wet};
+use super::wet::{register_walls, site_size, uniform_film, Wet};
 use super::Vec3;
 use crate::apparatus::{Apparatus, Build};
 use crate::bridge::film::liquid_for_thickness;
 use crate::bridge::tables::{families, YoungLaplace};
 use crate::bridge::transfer::{TransferLaw, TransferTables};
+use crate::bridge::{
+    CapillaryModel, FormationCriterion, NormalViscous, Rupture, RuptureCriterion,
+    TangentialViscous, Viscous,
+};
 use crate::liquid::{Laws, Liquid, WallSize};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -60,6 +64,7 @@ struct Table4Run {
     release: f64,
     duration: f64,
     feed_bin_height: f64,
+    steps_per_contact: f64,
     dump_interval: f64,
     sample_interval: f64,
 }
@@ -174,7 +179,8 @@ pub struct MoistureSpec {
     pub percent: f64,
 }
 
-/// Liquid properties and bridge models (names as in `crate::bridge`).
+/// Liquid properties and bridge laws (named as [`crate::bridge::Named`] spells them; an absent
+/// law is its kind's default).
 #[derive(Clone, Debug, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LiquidSpec {
@@ -182,46 +188,50 @@ pub struct LiquidSpec {
     pub viscosity: f64,
     #[serde(default = "water_density")]
     pub density: f64,
-    #[serde(default = "rabinovich")]
-    pub capillary: String,
-    #[serde(default = "pitois")]
-    pub viscous_normal: String,
-    #[serde(default = "goldman")]
-    pub viscous_tangential: String,
-    #[serde(default = "auto")]
-    pub rupture: String,
+    #[serde(default)]
+    pub capillary: CapillaryModel,
+    #[serde(default)]
+    pub viscous_normal: NormalViscous,
+    #[serde(default)]
+    pub viscous_tangential: TangentialViscous,
+    #[serde(default)]
+    pub rupture: RuptureCriterion,
     #[serde(default)]
     pub dynamic_rupture: bool,
-    #[serde(default = "film")]
-    pub formation: String,
+    #[serde(default)]
+    pub formation: FormationCriterion,
     /// Points of each transfer-ratio table over V*.
     #[serde(default = "table_points")]
     pub transfer_points: usize,
-    /// How a rupturing bridge's liquid is split: `parabola` (the paper's) or `young-laplace`.
-    #[serde(default = "parabola")]
-    pub transfer: String,
+    /// How a rupturing bridge's liquid is split.
+    #[serde(default)]
+    pub transfer: TransferLaw,
+}
+
+impl LiquidSpec {
+    /// The bridge laws (tables not built yet).
+    pub fn laws(&self) -> Laws {
+        Laws {
+            capillary: self.capillary,
+            tables: Default::default(),
+            viscous: Viscous {
+                eta: self.viscosity,
+                normal: self.viscous_normal,
+                tangential: self.viscous_tangential,
+                ..Viscous::default()
+            },
+            rupture: Rupture {
+                criterion: self.rupture,
+                dynamic: self.dynamic_rupture,
+            },
+            formation: self.formation,
+            sigma: self.surface_tension,
+        }
+    }
 }
 
 fn water_density() -> f64 {
     998.2
-}
-fn rabinovich() -> String {
-    "rabinovich".into()
-}
-fn pitois() -> String {
-    "pitois".into()
-}
-fn goldman() -> String {
-    "goldman".into()
-}
-fn auto() -> String {
-    "auto".into()
-}
-fn film() -> String {
-    "film".into()
-}
-fn parabola() -> String {
-    TransferLaw::Parabola.name().into()
 }
 fn table_points() -> usize {
     201
@@ -421,11 +431,19 @@ impl Scene {
                 };
             }
             let mut line = e.span().map(|s| line_of(text, s.start));
-            // The key on that line, when it has one, is the field at fault.
-            let mut field = line
-                .and_then(|l| text.lines().nth(l - 1))
-                .and_then(|l| l.split_once('=').map(|(k, _)| k.trim().to_string()))
-                .filter(|k| !k.is_empty() && !k.starts_with('['))
+            // The field at fault is the key whose value holds the error; in a file that is not
+            // TOML at all, the key on the error's line.
+            let mut field = e
+                .span()
+                .and_then(|s| {
+                    let doc = toml_edit::ImDocument::parse(text).ok()?;
+                    key_path_at(doc.as_table(), s.start)
+                })
+                .or_else(|| {
+                    line.and_then(|l| text.lines().nth(l - 1))
+                        .and_then(|l| l.split_once('=').map(|(k, _)| k.trim().to_string()))
+                        .filter(|k| !k.is_empty() && !k.starts_with('['))
+                })
                 .unwrap_or_default();
             if field.is_empty() {
                 if let Some(key) = apparatus_offender(text) {
@@ -656,11 +674,6 @@ impl Scene {
             }
         }
         if let Some(l) = &s.liquid {
-            self.laws()
-                .map_err(|(field, m)| fault(vec![Key("liquid"), Name(field.into())], m))?;
-            l.transfer
-                .parse::<TransferLaw>()
-                .map_err(|m| fault(vec![Key("liquid"), Key("transfer")], m))?;
             if l.transfer_points < 2 {
                 return Err(fault(
                     vec![Key("liquid"), Key("transfer_points")],
@@ -777,6 +790,7 @@ impl Scene {
         f.run.duration = table.run.duration;
         f.run.release = table.run.release;
         f.apparatus.geometry.feed_bin_height = table.run.feed_bin_height;
+        f.run.steps_per_contact = table.run.steps_per_contact;
         f.output.dump_interval = table.run.dump_interval;
         f.output.sample_interval = table.run.sample_interval;
         scene.name = format!("<Table 4 case {n}>");
@@ -977,25 +991,6 @@ impl Scene {
         particles
     }
 
-    /// The bridge laws of a scene with a [liquid] table.
-    fn laws(&self) -> Result<Laws, (&'static str, String)> {
-        let l = self
-            .file
-            .liquid
-            .as_ref()
-            .ok_or(("liquid", "missing".to_string()))?;
-        laws_from_names(
-            &l.capillary,
-            &l.viscous_normal,
-            &l.viscous_tangential,
-            &l.rupture,
-            l.dynamic_rupture,
-            &l.formation,
-            l.surface_tension,
-            l.viscosity,
-        )
-    }
-
     /// Whether the scene has liquid (moisture above zero).
     pub fn is_moist(&self) -> bool {
         self.moisture_percent() > 0.0
@@ -1009,7 +1004,7 @@ impl Scene {
             .liquid
             .as_ref()
             .expect("checked: a moist scene has [liquid]");
-        let mut laws = self.laws().expect("checked");
+        let mut laws = l.laws();
         let total_mass: f64 = particles.mass.iter().sum();
         let volume = self.moisture_percent() / 100.0 * total_mass / l.density;
         let h = uniform_film(&particles.radius, volume);
@@ -1038,13 +1033,9 @@ impl Scene {
             let wall_angles: Vec<f64> = wall_sites.iter().map(|&(theta, _)| theta).collect();
             laws.tables = YoungLaplace::build(&families(&kinds, &wall_angles));
         }
-        let law = l
-            .transfer
-            .parse::<TransferLaw>()
-            .map_err(EngineError::Transfer)?;
         let transfer = TransferTables::new(l.transfer_points)
             .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?
-            .with_law(law);
+            .with_law(l.transfer);
         let mut liquid = Liquid::new();
         register_walls(&mut liquid, walls);
         Ok(Wet {
@@ -1094,6 +1085,34 @@ impl Scene {
             wet,
         )
     }
+}
+
+/// The dotted path of the innermost key that spans byte `offset`, itself or with its value
+/// (`liquid.transfer`, `interaction[1].restitution`).
+fn key_path_at(table: &dyn toml_edit::TableLike, offset: usize) -> Option<String> {
+    let holds = |span: Option<std::ops::Range<usize>>| span.is_some_and(|s| s.contains(&offset));
+    table.iter().find_map(|(key, item)| {
+        let inner = match item {
+            toml_edit::Item::Table(t) => key_path_at(t, offset).map(|p| format!(".{p}")),
+            toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => {
+                key_path_at(t, offset).map(|p| format!(".{p}"))
+            }
+            toml_edit::Item::ArrayOfTables(a) => a
+                .iter()
+                .enumerate()
+                .find_map(|(i, t)| key_path_at(t, offset).map(|p| format!("[{i}].{p}"))),
+            _ => None,
+        };
+        match inner {
+            Some(p) => Some(format!("{key}{p}")),
+            None if holds(table.get_key_value(key).and_then(|(k, _)| k.span()))
+                || matches!(item, toml_edit::Item::Value(_)) && holds(item.span()) =>
+            {
+                Some(key.to_string())
+            }
+            None => None,
+        }
+    })
 }
 
 /// Finds the byte offset of the item at `path` (for error lines).

@@ -4,7 +4,6 @@
 
 use super::wall::{WallSize as GeometrySize, Walls};
 use crate::bridge::transfer::TransferTables;
-use crate::bridge::{CapillaryModel, Rupture, UnknownName, Viscous};
 use crate::liquid::{Laws, Liquid, WallSize};
 
 /// The liquid state of a moist run.
@@ -36,46 +35,6 @@ pub struct WetState {
     particle_liquid: Vec<f64>,
     transfer_faults: usize,
     out_of_fit_range: bool,
-}
-
-/// Parses the scene's model names (as `crate::bridge` spells them).
-#[allow(clippy::too_many_arguments)]
-pub fn laws_from_names(
-    capillary: &str,
-    viscous_normal: &str,
-    viscous_tangential: &str,
-    rupture: &str,
-    dynamic: bool,
-    formation: &str,
-    sigma: f64,
-    eta: f64,
-) -> Result<Laws, (&'static str, String)> {
-    let capillary: CapillaryModel =
-        capillary
-            .parse()
-            .map_err(|e: crate::bridge::capillary::UnknownCapillaryModel| {
-                ("capillary", e.to_string())
-            })?;
-    let named = |field: &'static str| move |e: UnknownName| (field, e.to_string());
-    let normal = viscous_normal.parse().map_err(named("viscous_normal"))?;
-    let tangential = viscous_tangential
-        .parse()
-        .map_err(named("viscous_tangential"))?;
-    let criterion = rupture.parse().map_err(named("rupture"))?;
-    let formation = formation.parse().map_err(named("formation"))?;
-    Ok(Laws {
-        capillary,
-        tables: Default::default(),
-        viscous: Viscous {
-            eta,
-            normal,
-            tangential,
-            s_min_factor: 0.001,
-        },
-        rupture: Rupture { criterion, dynamic },
-        formation,
-        sigma,
-    })
 }
 
 /// The film thickness that puts `total` liquid volume on particles of these radii (one

@@ -13,7 +13,7 @@ mod atoms;
 pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
 use crate::bridge::transfer::{TransferLaw, TransferTables, TABLE_V_STAR_MAX};
-use crate::bridge::{film, CapillaryLaw, FormationCriterion, Relative, UnknownName, Vec3};
+use crate::bridge::{film, CapillaryLaw, Relative, UnknownName, Vec3};
 use crate::dem::contact::{DeepestOverlap, OVERLAP_LIMIT};
 use crate::hashing::KeyMap;
 use crate::liquid::{
@@ -208,14 +208,7 @@ struct BridgeList {
 
 impl Default for WetdemFix {
     fn default() -> Self {
-        let laws = Laws {
-            capillary: crate::bridge::CapillaryModel::Rabinovich,
-            tables: Default::default(),
-            viscous: Default::default(),
-            rupture: Default::default(),
-            formation: FormationCriterion::Film,
-            sigma: 0.0,
-        };
+        let laws = Laws::default();
         WetdemFix {
             kernel: laws.dispatch(Build),
             laws,
@@ -245,9 +238,7 @@ impl WetdemFix {
     fn set_word(&mut self, key: &str, value: &str) -> Result<(), String> {
         match key {
             "capillary" => {
-                self.laws.capillary = value
-                    .parse()
-                    .map_err(|e: crate::bridge::capillary::UnknownCapillaryModel| e.to_string())?;
+                self.laws.capillary = value.parse().map_err(|e: UnknownName| e.to_string())?;
             }
             "viscous_normal" => {
                 self.laws.viscous.normal = value.parse().map_err(|e: UnknownName| e.to_string())?
@@ -271,7 +262,7 @@ impl WetdemFix {
                 self.laws.formation = value.parse().map_err(|e: UnknownName| e.to_string())?
             }
             "transfer" => {
-                let law: TransferLaw = value.parse()?;
+                let law: TransferLaw = value.parse().map_err(|e: UnknownName| e.to_string())?;
                 self.transfer = std::mem::take(&mut self.transfer).with_law(law);
             }
             _ => return Err(format!("`{key}` is not a word setting")),

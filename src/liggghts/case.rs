@@ -10,7 +10,7 @@
 
 use crate::apparatus::{Apparatus, Build, Part};
 use crate::bridge::transfer::TransferLaw;
-use crate::bridge::CapillaryModel;
+use crate::bridge::{CapillaryModel, RuptureCriterion};
 use crate::dem::contact::RollingModel;
 use crate::dem::engine::Particles;
 use crate::dem::scene::Scene;
@@ -361,13 +361,14 @@ impl Case {
             line!("# every particle, dry walls; bridges with the closest element of every part (the screen's");
             line!("# elements are wires of radius {:e} m); reach = the largest rupture gap over the smallest radius.", 0.5 * geometry.wire_diameter);
             // The exact law and the exact rupture tabulate the bridges of the particles' radii.
-            let young_laplace = CapillaryModel::YoungLaplace.name();
-            let mut tables = if l.capillary == young_laplace || l.rupture == young_laplace {
+            let exact = l.capillary == CapillaryModel::YoungLaplace
+                || l.rupture == RuptureCriterion::YoungLaplace;
+            let mut tables = if exact {
                 format!(" &\n    radii {}", list(types.iter().map(|t| t.radius)))
             } else {
                 String::new()
             };
-            if l.transfer != TransferLaw::Parabola.name() {
+            if l.transfer != TransferLaw::Parabola {
                 tables += &format!(" &\n    transfer {}", l.transfer);
             }
             line!(

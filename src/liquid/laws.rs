@@ -12,8 +12,9 @@ use crate::bridge::{
     Relative, Rupture, RuptureCriterion, Vec3, Viscous,
 };
 
-/// The laws of one scene, as read from a scene file or a LIGGGHTS fix line.
-#[derive(Clone, Debug, PartialEq)]
+/// The laws of one scene, as read from a scene file or a LIGGGHTS fix line; the default is
+/// each kind's default law, the same in both engines.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Laws {
     pub capillary: CapillaryModel,
     /// The tables of the capillary law and of the rupture criterion `young-laplace` (empty
