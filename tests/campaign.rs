@@ -48,6 +48,66 @@ fn summary(out: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
         .collect()
 }
 
+/// The summary's liquid groups against the engine's own tally of them at the end
+/// (`liquid_groups.csv`, the collected spheres' liquid included): the dumps miss only the walls'
+/// shares of wall bridges, so the two differ by less than the liquid in bridges. The engine's
+/// fraction collected.
+fn groups_match_the_engine(run: &Path, groups: &[f64]) -> f64 {
+    let text = std::fs::read_to_string(run.join("liquid_groups.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let value = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
+    let total = value("total");
+    let engine = [
+        "feed_side_outlet",
+        "screen_and_material",
+        "collected_and_bin",
+    ]
+    .map(|g| value(g) / total);
+    let bound = value("bridges") / total + 1e-12;
+    for (g, e) in groups.iter().zip(engine) {
+        assert!((g - e).abs() <= bound, "{groups:?} against {engine:?}");
+    }
+    engine[2]
+}
+
+/// Fig. 14's third group holds the liquid the spheres carried into the collecting bin, though
+/// the engines take those spheres out of the run: the moist case 0.6 s after the release.
+#[test]
+fn the_liquid_of_the_collected_spheres_counts_with_the_fines() {
+    let out = tempfile::tempdir().unwrap();
+    let args = [
+        "--cases",
+        "2",
+        "--seeds",
+        "1",
+        "--duration",
+        "0.6",
+        "--scale",
+        "0.02",
+    ];
+    let mut c = Command::new(env!("CARGO_BIN_EXE_wetdem"));
+    c.arg("campaign").args(args).arg("--out").arg(out.path());
+    ok(c.output().unwrap());
+    let row = &summary(out.path())[0];
+    let groups: Vec<f64> = [
+        "liquid_feed_side_outlet",
+        "liquid_screen_and_coarse",
+        "liquid_fines_and_bin",
+    ]
+    .iter()
+    .map(|c| row[*c].parse().unwrap())
+    .collect();
+    let collected = groups_match_the_engine(&out.path().join("native/case02-s1"), &groups);
+    assert!(collected > 0.01, "some liquid collected: {groups:?}");
+}
+
 #[test]
 fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
     let work = tempfile::tempdir().unwrap();
@@ -78,6 +138,7 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
         if moist {
             assert_eq!(groups.len(), 3);
             assert!((groups.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{row:?}");
+            groups_match_the_engine(&whole.join("native/case02-s1"), &groups);
         } else {
             assert!(groups.is_empty(), "a dry case has no liquid: {row:?}");
         }

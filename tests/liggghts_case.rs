@@ -84,7 +84,8 @@ mod liggghts_support;
 
 #[cfg(wetdem_liggghts)]
 mod in_liggghts {
-    use super::liggghts_support::{read_dump, thermo};
+    use super::liggghts_support::{read_dump, read_dumps, thermo};
+    use std::path::Path;
     use std::process::Command;
     use wetdem::dem::scene::{Scene, BUILTIN};
 
@@ -139,11 +140,10 @@ mod in_liggghts {
             &dir.path()
                 .join(format!("native/dump/particles_{sample}.liggghts")),
         )[0];
-        let lig = read_dump(&dir.path().join("lig/case/post/samples.liggghts"));
-        let lig = lig
-            .iter()
-            .find(|f| f.step == sample)
-            .expect("LIGGGHTS sampled that step");
+        let lig = &read_dump(
+            &dir.path()
+                .join(format!("lig/case/post/samples/samples_{sample}.liggghts")),
+        )[0];
         assert_eq!(native.rows.len(), 404);
         assert_eq!(lig.rows.len(), 404);
         // Spheres more than a diameter above the plate at the start fall freely for these 5 ms:
@@ -260,8 +260,7 @@ mod in_liggghts {
                 ],
             ));
         }
-        let samples =
-            |out: &str| read_dump(&dir.path().join(out).join("case/post/samples.liggghts"));
+        let samples = |out: &str| read_dumps(&dir.path().join(out).join("case/post/samples"));
         let (one, two) = (samples("np1"), samples("np2"));
         assert_eq!(one.len(), two.len());
         let first = (&one[1], &two[1]);
@@ -275,6 +274,117 @@ mod in_liggghts {
             assert!(rows.len() > 5);
             for row in rows {
                 assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
+            }
+        }
+    }
+
+    /// A wet screening case stopped after one of its restart files continues from it with
+    /// `--resume`. LIGGGHTS gives back the moving meshes where the stroke had taken them, the
+    /// wall contacts, the bridges and every liquid: the sample of the restart step is written
+    /// again bit for bit, the bridge counts and the ledger match the run never stopped, and the
+    /// spheres stay within rounding grown over one sample interval (after a restart LIGGGHTS
+    /// sums the forces in another order, so the two runs then part as any two runs that differ
+    /// in the last bit).
+    #[test]
+    fn a_stopped_case_resumes_from_its_restart_file_in_mid_screening() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = BUILTIN
+            .replace("duration = 1.2", "duration = 0.12")
+            .replace(
+                "dump_interval = 0.05",
+                "dump_interval = 0.02\nrestart_interval = 0.02",
+            )
+            .replace("vtk = true", "vtk = false")
+            .replace("natural_geometry = true", "natural_geometry = false");
+        std::fs::write(dir.path().join("s.toml"), text).unwrap();
+        let screen = ["screen", "s.toml", "--engine", "liggghts", "--out"];
+        let whole = wetdem(dir.path(), &[&screen[..], &["whole"]].concat());
+
+        // Stopped at its last restart: the later restart, samples and dumps never written.
+        let case = dir.path().join("whole/case");
+        let step_of = |path: &Path| -> u64 {
+            let name = path.file_name().unwrap().to_str().unwrap();
+            name.trim_start_matches(|c: char| !c.is_ascii_digit())
+                .split(|c: char| !c.is_ascii_digit())
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        let restarts: Vec<u64> = std::fs::read_dir(case.join("restart"))
+            .unwrap()
+            .map(|e| step_of(&e.unwrap().path()))
+            .collect();
+        let stop = *restarts.iter().max().unwrap();
+        let release = 23499;
+        assert!(
+            restarts.len() >= 2 && restarts.iter().all(|&s| s > release),
+            "{restarts:?}"
+        );
+        let stopped = dir.path().join("stopped/case");
+        copy_before(&case, &stopped, stop, false, &step_of);
+        let resumed = wetdem(
+            dir.path(),
+            &[&screen[..], &["stopped", "--resume"]].concat(),
+        );
+        assert!(resumed.contains(&format!("from step {stop}")), "{resumed}");
+
+        let samples = |root: &Path| read_dumps(&root.join("post/samples"));
+        let (a, b) = (samples(&case), samples(&stopped));
+        assert_eq!(a.len(), b.len());
+        let at = |frames: &[super::liggghts_support::Frame], step: u64| {
+            frames.iter().find(|f| f.step == step).unwrap().rows.clone()
+        };
+        assert_eq!(at(&a, stop), at(&b, stop), "the restart's sample, again");
+        let next = stop + 1469;
+        let (x, y) = (at(&a, next), at(&b, next));
+        assert_eq!(x.len(), y.len());
+        let apart = x
+            .iter()
+            .zip(&y)
+            .flat_map(|(p, q)| (2..5).map(move |k| (p[k] - q[k]).abs()))
+            .fold(0.0, f64::max);
+        // A thousandth of the skin: the runs have not parted yet.
+        assert!(apart < 1e-6, "{apart} m apart one sample after the restart");
+
+        // step atoms ke f_wet[1..7]: bridges (particles, walls), and the ledger (f_wet[6]
+        // against f_wet[7]) as the run never stopped wrote them.
+        let rows = |log: &str| -> Vec<Vec<f64>> {
+            thermo(log, "Step")
+                .into_iter()
+                .filter(|r| r[0] as u64 > stop)
+                .collect()
+        };
+        let (w, r) = (rows(&whole), rows(&resumed));
+        assert!(!r.is_empty() && r[0][0] as u64 == next, "{resumed}");
+        let same = w.iter().find(|row| row[0] == r[0][0]).unwrap();
+        assert_eq!((same[1], same[3], same[4]), (r[0][1], r[0][3], r[0][4]));
+        for row in &r {
+            let reference = w.iter().find(|x| x[0] == row[0]).unwrap();
+            assert_eq!(row[8], reference[8], "liquid removed at step {}", row[0]);
+            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
+        }
+    }
+
+    /// `from` copied into `to` as a run stopped at `stop` leaves it: no output or restart file
+    /// of a later step.
+    fn copy_before(
+        from: &Path,
+        to: &Path,
+        stop: u64,
+        stepped: bool,
+        step_of: &dyn Fn(&Path) -> u64,
+    ) {
+        std::fs::create_dir_all(to).unwrap();
+        for entry in std::fs::read_dir(from).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap();
+            let target = to.join(name);
+            if path.is_dir() {
+                let stepped = stepped || ["post", "dump", "restart"].iter().any(|d| name == *d);
+                copy_before(&path, &target, stop, stepped, step_of);
+            } else if !stepped || step_of(&path) <= stop {
+                std::fs::copy(&path, &target).unwrap();
             }
         }
     }

@@ -17,8 +17,9 @@
 //! nodes, so every evaluation reads a fixed 4 x 4 block without branches.
 //!
 //! Error bound. After a table is built, the solver is evaluated at the centre of every cell
-//! (where a cubic's error peaks) and the largest relative deviation, of the force and of the
-//! rupture gap, is kept with the table ([`ForceTable::error`]). A table whose bound exceeds
+//! (where a cubic's error peaks; the rupture gap also at the quarters of the volume cells) and
+//! the largest relative deviation, of the force and of the rupture gap, is kept with the table
+//! ([`ForceTable::error`]). A table whose bound exceeds
 //! [`TARGET_ERROR`] is rebuilt with twice the nodes along both axes.
 //!
 //! Cache. A built table is kept in [`cache_dir`] under a name made of its family's exact bits
@@ -38,7 +39,7 @@ use std::sync::Arc;
 
 /// Changes whenever the solver's results or a table's construction change, so that tables
 /// cached by another version are not read.
-pub const TABLE_VERSION: u32 = 1;
+pub const TABLE_VERSION: u32 = 2;
 
 /// Where tables are kept between runs: `$WETDEM_CACHE`, else `$XDG_CACHE_HOME/wetdem`, else
 /// `$HOME/.cache/wetdem`.
@@ -252,6 +253,8 @@ pub struct ForceTable {
     error: f64,
     /// (V*, S*) where the error was found.
     worst: (f64, f64),
+    /// Per volume cell: whether a check in it missed [`TARGET_ERROR`].
+    off_target: Vec<bool>,
 }
 
 impl ForceTable {
@@ -292,6 +295,18 @@ impl ForceTable {
     /// error is stated), but the law reports its bridges as outside its fit.
     pub fn meets_target(&self) -> bool {
         self.error <= TARGET_ERROR
+    }
+
+    /// Whether the volume cell of `v_star` met [`TARGET_ERROR`] at every check in it (false
+    /// outside the table).
+    pub fn meets_target_at(&self, v_star: f64) -> bool {
+        self.volume_cell(v_star).is_some() && !self.off_target[self.cell_of(v_star)]
+    }
+
+    /// The volume cell holding `v_star`, clamped to the table's.
+    fn cell_of(&self, v_star: f64) -> usize {
+        let u = (v_star.ln() - self.ln_v_first) * self.per_ln_v;
+        (u.max(0.0) as usize).min(self.volumes - 2)
     }
 
     /// Where [`ForceTable::error`] was found: (V*, S / r_1).
@@ -379,20 +394,41 @@ impl ForceTable {
             v_star_max,
             error: 0.0,
             worst: (0.0, 0.0),
+            off_target: vec![false; volumes - 1],
         };
         // The bound: every cell's centre, against the solver.
         let centres = (0..volumes - 1)
             .into_par_iter()
             .map(|i| column(i as f64 + 0.5, 0.5))
             .collect::<Result<Vec<_>, _>>()?;
+        // The rupture gap also at the quarters: where the solver's fold jumps (a POM sphere on
+        // steel near V* = 1.5e-3) the worst of a cell lies off its centre. A quarter the solver
+        // does not resolve has no reference to compare with and is left out.
+        let quarters: Vec<(f64, f64)> = (0..2 * (volumes - 1))
+            .into_par_iter()
+            .filter_map(|q| {
+                let u = (q / 2) as f64 + if q % 2 == 0 { 0.25 } else { 0.75 };
+                let v_star = v_at(u);
+                Branch::solve(&pair, v_star)
+                    .ok()
+                    .map(|b| (v_star, b.rupture_gap()))
+            })
+            .collect();
         // A point the table cannot evaluate counts as an infinite error.
         let relative = |a: Option<f64>, b: f64| a.map_or(f64::INFINITY, |a| ((a - b) / b).abs());
         let mut worst = (0.0, f64::NAN, f64::NAN);
+        let mut off_target = vec![false; volumes - 1];
         let mut see = |e: f64, v_star: f64, s_star: f64| {
+            if !(e <= TARGET_ERROR) {
+                off_target[table.cell_of(v_star)] = true;
+            }
             if e > worst.0 || e.is_nan() {
                 worst = (if e.is_nan() { f64::INFINITY } else { e }, v_star, s_star);
             }
         };
+        for &(v_star, s_rup) in &quarters {
+            see(relative(table.rupture_gap(v_star), s_rup), v_star, s_rup);
+        }
         for (i, (s_rup, forces)) in centres.iter().enumerate() {
             let v_star = v_at(i as f64 + 0.5);
             see(relative(table.rupture_gap(v_star), *s_rup), v_star, *s_rup);
@@ -402,6 +438,7 @@ impl ForceTable {
             }
         }
         (table.error, table.worst) = (worst.0, (worst.1, worst.2));
+        table.off_target = off_target;
         Ok(table)
     }
 
@@ -581,12 +618,10 @@ impl CapillaryLaw for YoungLaplace {
         }
     }
 
-    /// False outside the tables, and for a family whose table misses [`TARGET_ERROR`].
+    /// False outside the tables, and in a volume cell where the table misses [`TARGET_ERROR`].
     fn in_fit_range(&self, pair: &Pair, volume: f64) -> bool {
         let (table, r_1) = self.table_of(pair);
-        table.is_some_and(|t| {
-            t.meets_target() && t.rupture_gap(volume / (r_1 * r_1 * r_1)).is_some()
-        })
+        table.is_some_and(|t| t.meets_target_at(volume / (r_1 * r_1 * r_1)))
     }
 }
 

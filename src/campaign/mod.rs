@@ -267,7 +267,12 @@ pub const LIQUID_GROUPS: [&str; 3] = [
 ];
 
 /// The last row of the `liquid.csv` in run directory `dir` in the paper's three groups
-/// ([`LIQUID_GROUPS`]), as fractions of the liquid there; `None` for a dry run.
+/// ([`LIQUID_GROUPS`]), as fractions of the liquid at the start; `None` for a dry run.
+///
+/// Both engines take the spheres that reach the collecting bin out of the run, and their liquid
+/// with them, so the dumps see little of the third group: it is the liquid at the start less
+/// what the first two hold, which the engines' ledgers (balanced to 1e-10 or better) make
+/// exact.
 pub(crate) fn liquid_groups(dir: &Path) -> Result<Option<[f64; 3]>, CampaignError> {
     let path = dir.join("liquid.csv");
     let Ok(text) = std::fs::read_to_string(&path) else {
@@ -279,27 +284,36 @@ pub(crate) fn liquid_groups(dir: &Path) -> Result<Option<[f64; 3]>, CampaignErro
     };
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let last: Vec<f64> = lines
-        .last()
-        .ok_or_else(|| broken("no rows".into()))?
-        .split(',')
-        .map(|v| v.parse::<f64>().map_err(|e| broken(format!("`{v}`: {e}"))))
-        .collect::<Result<_, _>>()?;
-    let mut groups = [0.0; 3];
-    for (name, value) in header.iter().zip(&last) {
-        let group = match *name {
-            "time" | "step" => continue,
-            "particles above bin" | "wall screen" => 1,
-            "particles in bin" | "wall collecting_bin" => 2,
-            _ => 0,
-        };
-        groups[group] += value;
-    }
-    let total: f64 = groups.iter().sum();
-    if total <= 0.0 {
+    let row = |line: &str| -> Result<Vec<f64>, CampaignError> {
+        line.split(',')
+            .map(|v| v.parse::<f64>().map_err(|e| broken(format!("`{v}`: {e}"))))
+            .collect()
+    };
+    let rows: Vec<&str> = lines.collect();
+    let (Some(first), Some(last)) = (rows.first(), rows.last()) else {
+        return Err(broken("no rows".into()));
+    };
+    let held = |values: &[f64]| {
+        let mut groups = [0.0; 2];
+        let mut total = 0.0;
+        for (name, value) in header.iter().zip(values) {
+            match *name {
+                "time" | "step" => continue,
+                "particles above bin" | "wall screen" => groups[1] += value,
+                "particles in bin" | "wall collecting_bin" => {}
+                _ => groups[0] += value,
+            }
+            total += value;
+        }
+        (groups, total)
+    };
+    let (_, initial) = held(&row(first)?);
+    if initial <= 0.0 {
         return Ok(None);
     }
-    Ok(Some(groups.map(|g| g / total)))
+    let ([apparatus, screen], _) = held(&row(last)?);
+    let passed = initial - apparatus - screen;
+    Ok(Some([apparatus, screen, passed].map(|g| g / initial)))
 }
 
 #[cfg(test)]

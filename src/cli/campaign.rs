@@ -104,7 +104,7 @@ pub fn run(args: Args) -> CliResult {
                 })
             }
             Engine::Liggghts => {
-                run_liggghts(&spec.scene, &spec.dir, args.np as usize)?;
+                run_liggghts(&spec.scene, &spec.dir, args.np as usize, true)?;
                 serde_json::json!({ "run_seconds": started.elapsed().as_secs_f64() })
             }
         };

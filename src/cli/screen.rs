@@ -4,7 +4,7 @@ use super::CliResult;
 use std::path::{Path, PathBuf};
 use wetdem::dem::scene::Scene;
 use wetdem::dem::screening::{post_settings, run as run_scene, Options, Progress};
-use wetdem::liggghts::case::{Case, SAMPLES, SCRIPT, WALL_DUMPS};
+use wetdem::liggghts::case::{Case, RESUME_SCRIPT, SAMPLES, SCRIPT, WALL_DUMPS};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(super) enum Engine {
@@ -36,8 +36,9 @@ pub struct Args {
     /// MPI ranks of a LIGGGHTS run.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
     np: u32,
-    /// Resume from OUT's checkpoint (a native run stopped before its end), bit-identical to a
-    /// run that was never stopped; without a checkpoint, start from the beginning.
+    /// Resume from OUT's checkpoint (a native run stopped before its end, bit-identical to a
+    /// run that was never stopped) or from the latest restart file of OUT's LIGGGHTS case (the
+    /// same case); without one, start from the beginning.
     #[arg(long)]
     resume: bool,
     /// Seconds of run time between two checkpoints of a native run (0: none).
@@ -69,10 +70,7 @@ pub fn run(args: Args) -> CliResult {
         return Ok(());
     }
     if args.engine == Engine::Liggghts {
-        if args.resume {
-            return Err("--resume is for the native engine".into());
-        }
-        return run_liggghts(&scene, &args.out, args.np as usize);
+        return run_liggghts(&scene, &args.out, args.np as usize, args.resume);
     }
     if args.np != 1 {
         return Err("--np is for --engine liggghts (the native engine takes --threads)".into());
@@ -105,14 +103,28 @@ pub fn run(args: Args) -> CliResult {
 }
 
 /// Writes the case into OUT/case, runs it there in LIGGGHTS and post-processes its dumps into OUT,
-/// in the same files a native run writes.
-pub(super) fn run_liggghts(scene: &Scene, out: &Path, ranks: usize) -> CliResult {
+/// in the same files a native run writes. With `resume`, a case of the same scene already in
+/// OUT/case that wrote a restart file continues from its latest one.
+pub(super) fn run_liggghts(scene: &Scene, out: &Path, ranks: usize, resume: bool) -> CliResult {
     if !wetdem::liggghts::AVAILABLE {
         return Err(wetdem::liggghts::INSTALL_HINT.into());
     }
     let case = Case::of(scene)?;
     let dir = out.join("case");
-    case.write(&dir)?;
+    let restart = if resume { case.restart_in(&dir)? } else { None };
+    let script = match &restart {
+        Some(step) => {
+            eprintln!(
+                "screen: resuming the case in {} from step {step}",
+                dir.display()
+            );
+            RESUME_SCRIPT
+        }
+        None => {
+            case.write(&dir)?;
+            SCRIPT
+        }
+    };
     eprintln!(
         "screen: {} in LIGGGHTS on {ranks} rank(s): {} steps of {:.3e} s; case in {}",
         scene.file.title.as_deref().unwrap_or("untitled"),
@@ -124,7 +136,7 @@ pub(super) fn run_liggghts(scene: &Scene, out: &Path, ranks: usize) -> CliResult
     let here = std::env::current_dir()?;
     std::env::set_current_dir(&dir)?;
     let run = wetdem::liggghts::Run {
-        script: PathBuf::from(SCRIPT),
+        script: PathBuf::from(script),
         vars: Vec::new(),
         switches: Vec::new(),
     };

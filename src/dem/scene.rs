@@ -298,6 +298,9 @@ pub struct OutputSpec {
     pub dump_interval: f64,
     /// Interval between samples of the fraction retained and liquid distribution [s].
     pub sample_interval: f64,
+    /// LIGGGHTS cases: simulated time between two restart files after the release [s], rounded
+    /// to whole samples; 0 for none (native runs checkpoint by wall time, `--checkpoint-every`).
+    pub restart_interval: f64,
     /// Also write VTK files.
     pub vtk: bool,
 }
@@ -307,6 +310,7 @@ impl Default for OutputSpec {
         OutputSpec {
             dump_interval: 0.05,
             sample_interval: 0.005,
+            restart_interval: 1.0,
             vtk: true,
         }
     }
@@ -699,6 +703,12 @@ impl Scene {
             return Err(fault(
                 vec![Key("output"), Key("dump_interval")],
                 "must be >= 0 (0: no dumps)",
+            ));
+        }
+        if !(s.output.restart_interval >= 0.0) {
+            return Err(fault(
+                vec![Key("output"), Key("restart_interval")],
+                "must be >= 0 (0: no restart files)",
             ));
         }
         Ok(())

@@ -8,7 +8,7 @@
 //! `mpirun -np 2 wetdem liggghts in.screen`, and a dry case also in Debian's plain
 //! `liggghts -in in.screen`.
 
-use crate::apparatus::{Apparatus, Build, Part};
+use crate::apparatus::{Build, Part};
 use crate::bridge::transfer::TransferLaw;
 use crate::bridge::{CapillaryModel, RuptureCriterion};
 use crate::dem::contact::RollingModel;
@@ -25,8 +25,16 @@ use std::path::{Path, PathBuf};
 pub const SCRIPT: &str = "in.screen";
 /// The particles' start inside a case directory.
 pub const START: &str = "start.data";
-/// The dump of every sample (fraction retained, liquid on particles), one file of snapshots.
-pub const SAMPLES: &str = "post/samples.liggghts";
+/// The dumps of the samples (fraction retained, liquid on particles), one file per sample:
+/// `post/samples/samples_STEP.liggghts`.
+pub const SAMPLES: &str = "post/samples";
+/// The script that continues a stopped case from its latest restart file.
+pub const RESUME_SCRIPT: &str = "in.resume";
+/// Where the restart files go.
+pub const RESTART_DIR: &str = "restart";
+/// The restart files, one per restart step; LIGGGHTS's `read_restart` of the pattern reads the
+/// latest.
+pub const RESTARTS: &str = "restart/screen.*.restart";
 /// Mesh dumps (wall liquid), one series per part: `post/walls/PART_STEP.vtk`.
 pub const WALL_DUMPS: &str = "post/walls";
 /// The fix ID of the liquid bridges; its per-atom columns `f_wet[1]` (liquid) and `f_wet[5]`
@@ -68,19 +76,27 @@ pub struct Schedule {
     pub release_step: u64,
     pub sample_every: u64,
     pub dump_every: Option<u64>,
+    /// LIGGGHTS cases: the steps between two restart files after the release, a whole number
+    /// of samples.
+    pub restart_every: Option<u64>,
 }
 
 impl Schedule {
     pub fn of(scene: &Scene) -> Schedule {
         let s = &scene.file;
         let dt = scene.time_step();
+        let sample_every = ((s.output.sample_interval / dt).round() as u64).max(1);
         Schedule {
             dt,
             total_steps: (s.run.duration / dt).ceil() as u64,
             release_step: (s.run.release / dt).ceil() as u64,
-            sample_every: ((s.output.sample_interval / dt).round() as u64).max(1),
+            sample_every,
             dump_every: (s.output.dump_interval > 0.0)
                 .then(|| ((s.output.dump_interval / dt).round() as u64).max(1)),
+            restart_every: (s.output.restart_interval > 0.0).then(|| {
+                let samples = (s.output.restart_interval / s.output.sample_interval).round();
+                sample_every * (samples as u64).max(1)
+            }),
         }
     }
 }
@@ -88,6 +104,8 @@ impl Schedule {
 /// The case of `scene`, ready to be written.
 pub struct Case {
     pub script: String,
+    /// [`RESUME_SCRIPT`], when the case writes restart files.
+    pub resume: Option<String>,
     pub schedule: Schedule,
     scene: Scene,
     start: Particles,
@@ -183,66 +201,184 @@ fn check(scene: &Scene) -> Result<(), CaseError> {
     Ok(())
 }
 
-impl Case {
-    pub fn of(scene: &Scene) -> Result<Case, CaseError> {
-        check(scene)?;
-        let start = scene
-            .start_particles()
-            .map_err(|e| refuse("particles.start", e.to_string()))?;
-        let bounds = domain(scene, &start);
-        let s = &scene.file;
-        let schedule = Schedule::of(scene);
-        let Schedule {
-            dt,
-            total_steps,
-            release_step,
-            sample_every,
-            dump_every,
-        } = schedule;
-        let types = scene.particle_types();
-        let n = types.len();
-        let wall_type = n + 1;
-        let table = scene.contact_table();
-        let wall = scene.wall_material();
-        let materials = scene.material_list();
-        let geometry: &Apparatus = &s.apparatus.geometry;
-        let moist = scene.is_moist();
-        let mut o = String::new();
-        let title = s.title.as_deref().unwrap_or("untitled scene");
-        let names: Vec<&str> = types.iter().map(|t| t.name.as_str()).collect();
+/// Writing into a String cannot fail.
+macro_rules! line {
+    ($o:expr) => { writeln!($o).expect("writing to a String") };
+    ($o:expr, $($t:tt)*) => { writeln!($o, $($t)*).expect("writing to a String") };
+}
 
-        // Writing into a String cannot fail.
-        macro_rules! line { ($($t:tt)*) => { writeln!(o, $($t)*).expect("writing to a String") } }
-        line!("# Batch screening in LIGGGHTS: {title}");
+/// How a script gets its atoms: the charge at t = 0, or the latest restart file.
+#[derive(Clone, Copy, PartialEq)]
+enum Origin {
+    Start,
+    Restart,
+}
+
+/// The blocks of the two scripts, from one scene: `in.screen` runs the case from t = 0,
+/// `in.resume` continues it from its latest restart file, after the release (the only time
+/// restarts are written). What both declare, they declare with the same IDs, so that LIGGGHTS
+/// gives every fix its restart data back.
+struct Blocks<'a> {
+    scene: &'a Scene,
+    start: &'a Particles,
+    bounds: (Vec3, Vec3),
+    schedule: Schedule,
+    types: Vec<crate::dem::material::ParticleType>,
+    materials: Vec<crate::dem::material::Material>,
+    wall: usize,
+    /// The contact model, as both `pair_style gran` and `wall/gran` take it.
+    model: String,
+    damping: &'static str,
+}
+
+impl<'a> Blocks<'a> {
+    fn new(scene: &'a Scene, start: &'a Particles, bounds: (Vec3, Vec3)) -> Blocks<'a> {
+        let s = &scene.file;
+        let rolling = match scene.contact_table().rolling {
+            RollingModel::Off => "",
+            RollingModel::Cdt => " rolling_friction cdt",
+            RollingModel::Epsd2 => " rolling_friction epsd2",
+        };
+        Blocks {
+            scene,
+            start,
+            bounds,
+            schedule: Schedule::of(scene),
+            types: scene.particle_types(),
+            materials: scene.material_list(),
+            wall: scene.wall_material(),
+            model: format!("model hooke/stiffness tangential history{rolling}"),
+            damping: if s.contact.tangential_damping {
+                ""
+            } else {
+                " tangential_damping off"
+            },
+        }
+    }
+
+    /// The parts present before the release, or after it (without the feed bin's plate).
+    fn parts(origin: Origin) -> Vec<&'static str> {
+        Part::ALL
+            .iter()
+            .filter(|p| origin == Origin::Start || **p != Part::FeedPlate)
+            .map(|p| p.name())
+            .collect()
+    }
+
+    fn script(&self, origin: Origin) -> Result<String, CaseError> {
+        let mut o = String::new();
+        self.header(&mut o, origin);
+        self.atoms(&mut o, origin);
+        self.contacts(&mut o);
+        let parts = Blocks::parts(origin);
+        self.apparatus(&mut o, &parts);
+        self.stroke(&mut o, &parts);
+        self.forces(&mut o);
+        if self.scene.is_moist() {
+            self.liquid(&mut o)?;
+        }
+        if origin == Origin::Restart {
+            let plate = Part::FeedPlate.name();
+            line!(o, "# The fix numbers its walls' liquid as listed, the plate's too; once it has found them,");
+            line!(o, "# the plate goes again, as at the release.");
+            line!(o, "unfix {plate}");
+        }
+        self.outputs(&mut o, &parts);
+        if origin == Origin::Start {
+            self.release(&mut o);
+        }
+        self.screening(&mut o, origin);
+        Ok(o)
+    }
+
+    fn header(&self, o: &mut String, origin: Origin) {
+        let s = &self.scene.file;
+        let title = s.title.as_deref().unwrap_or("untitled scene");
+        let n = self.types.len();
+        let names: Vec<&str> = self.types.iter().map(|t| t.name.as_str()).collect();
+        let moist = self.scene.is_moist();
+        line!(o, "# Batch screening in LIGGGHTS: {title}");
         line!(
+            o,
             "# Written by wetdem from {} (wetdem screen --engine liggghts --write-case DIR).",
-            scene.name
+            self.scene.name
         );
-        line!("# Run it from this directory: wetdem liggghts {SCRIPT}  (or mpirun -np 2 wetdem liggghts {SCRIPT}){}",
-            if moist { "" } else { ";\n# a dry case also runs in Debian's plain LIGGGHTS: liggghts -in in.screen" });
-        line!("# SI units. Atom types 1-{n} are the size classes ({}), type {wall_type} the walls ({}).", names.join(", "), materials[wall].name);
-        line!("# Outputs: {SAMPLES} every sample (wetdem post reads it), dump/ every dump interval, {WALL_DUMPS}/ the walls.");
-        line!();
-        line!("shell mkdir dump post {WALL_DUMPS}");
-        line!("units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes");
-        line!();
-        line!("# The charge at t = 0 (positions and velocities; masses as density x volume).");
-        line!("read_data {START}");
+        match origin {
+            Origin::Start => {
+                line!(o, "# Run it from this directory: wetdem liggghts {SCRIPT}  (or mpirun -np 2 wetdem liggghts {SCRIPT}){}",
+                    if moist { "" } else { ";\n# a dry case also runs in Debian's plain LIGGGHTS: liggghts -in in.screen" });
+                if self.schedule.restart_every.is_some() {
+                    line!(o, "# After the release it writes a restart file every {} s; {RESUME_SCRIPT} continues a", s.output.restart_interval);
+                    line!(o, "# stopped run from the latest one.");
+                }
+            }
+            Origin::Restart => {
+                line!(o, "# Continues {SCRIPT} from its latest restart file ({RESTARTS}, written after the release):");
+                line!(o, "# wetdem liggghts {RESUME_SCRIPT}  (or under mpirun, on any number of ranks). The outputs of the");
+                line!(
+                    o,
+                    "# steps it runs again replace the stopped run's, file by file."
+                );
+            }
+        }
+        line!(
+            o,
+            "# SI units. Atom types 1-{n} are the size classes ({}), type {} the walls ({}).",
+            names.join(", "),
+            n + 1,
+            self.materials[self.wall].name
+        );
+        line!(o, "# Outputs: {SAMPLES}/ every sample (wetdem post reads it), dump/ every dump interval, {WALL_DUMPS}/ the walls.");
+        line!(o);
+    }
+
+    fn atoms(&self, o: &mut String, origin: Origin) {
+        line!(
+            o,
+            "shell mkdir dump post {SAMPLES} {WALL_DUMPS} {RESTART_DIR}"
+        );
+        line!(
+            o,
+            "units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off"
+        );
+        line!(o);
+        match origin {
+            Origin::Start => {
+                line!(
+                    o,
+                    "# The charge at t = 0 (positions and velocities; masses as density x volume)."
+                );
+                line!(o, "read_data {START}");
+            }
+            Origin::Restart => {
+                line!(o, "# The latest restart: atoms with their contact histories and liquid, the meshes where the");
+                line!(o, "# stroke had moved them, the fixes' state (read back by the IDs declared below).");
+                line!(o, "read_restart {RESTARTS}");
+            }
+        }
+        line!(o, "communicate single vel yes");
         // LIGGGHTS bins the whole box at half the cutoff by default and clears every bin at each
         // build; the box is mostly empty room (ROOM), and bins one cutoff wide (2 r_max + skin)
         // made the built-in case 1.3x to 1.6x faster, dry and wet (validation/performance.md).
-        let r_max = start.radius.iter().copied().fold(0.0, f64::max);
+        let r_max = self.start.radius.iter().copied().fold(0.0, f64::max);
+        let skin = self.scene.file.run.skin;
         line!(
-            "neighbor {:e} bin\nneigh_modify delay 0 binsize {:e}",
-            s.run.skin,
-            2.0 * r_max + s.run.skin
+            o,
+            "neighbor {skin:e} bin\nneigh_modify delay 0 binsize {:e}",
+            2.0 * r_max + skin
         );
-        line!();
-        line!("# Contact coefficients per type pair (the paper's Table 3 through wetdem's translation:");
-        line!("# restitution e -> gamman_abs = sqrt(4 meff kn ln^2 e / (ln^2 e + pi^2)), rolling arm ->");
+        line!(o);
+    }
+
+    fn contacts(&self, o: &mut String) {
+        line!(o, "# Contact coefficients per type pair (the paper's Table 3 through wetdem's translation:");
+        line!(o, "# restitution e -> gamman_abs = sqrt(4 meff kn ln^2 e / (ln^2 e + pi^2)), rolling arm ->");
         line!(
+            o,
             "# coefficientRollingFriction = arm / R_eff); the wall type's own row is never used."
         );
+        let table = self.scene.contact_table();
+        let (n, wall) = (self.types.len(), self.wall);
         let pair = |i: usize, j: usize| match (i < n, j < n) {
             (true, true) => table.pair(i, j),
             (true, false) => table.wall(i, wall),
@@ -268,62 +404,92 @@ impl Case {
         ];
         for (k, (name, value)) in coefficients.iter().enumerate() {
             line!(
+                o,
                 "fix m{} all property/global {name} peratomtypepair {m} {}",
                 k + 1,
                 matrix(value)
             );
         }
-        let rolling = match table.rolling {
-            RollingModel::Off => String::new(),
-            RollingModel::Cdt => " rolling_friction cdt".into(),
-            RollingModel::Epsd2 => " rolling_friction epsd2".into(),
-        };
-        let damping = if s.contact.tangential_damping {
-            ""
-        } else {
-            " tangential_damping off"
-        };
-        let model = format!("model hooke/stiffness tangential history{rolling}");
-        line!();
-        line!("pair_style gran {model} absolute_damping on{damping}\npair_coeff * *");
-        line!("timestep {dt:e}");
-        line!();
-        line!("# The apparatus (200 mm sieve; wires as {}-sided prisms), one mesh per part; a wire's facets", geometry.wire_facets);
-        line!("# are long and thin, below LIGGGHTS's default angle check (curvature_tolerant).");
-        let parts: Vec<&str> = Part::ALL.iter().map(|p| p.name()).collect();
-        for part in &parts {
-            line!("fix {part} all mesh/surface file stl/{part}.stl type {wall_type} curvature_tolerant yes");
+        line!(o);
+        line!(
+            o,
+            "pair_style gran {} absolute_damping on{}\npair_coeff * *",
+            self.model,
+            self.damping
+        );
+        line!(o, "timestep {:e}", self.schedule.dt);
+        line!(o);
+    }
+
+    fn walls_fix(&self, parts: &[&str]) -> String {
+        format!(
+            "fix walls all wall/gran {} mesh n_meshes {} meshes {} absolute_damping on{}",
+            self.model,
+            parts.len(),
+            parts.join(" "),
+            self.damping
+        )
+    }
+
+    /// Every part's mesh (after a restart, where the stroke had moved it), and the wall contacts
+    /// of `parts`.
+    fn apparatus(&self, o: &mut String, parts: &[&str]) {
+        let geometry = &self.scene.file.apparatus.geometry;
+        line!(o, "# The apparatus (200 mm sieve; wires as {}-sided prisms), one mesh per part; a wire's facets", geometry.wire_facets);
+        line!(
+            o,
+            "# are long and thin, below LIGGGHTS's default angle check (curvature_tolerant)."
+        );
+        for part in Part::ALL.iter().map(|p| p.name()) {
+            line!(
+                o,
+                "fix {part} all mesh/surface file stl/{part}.stl type {} curvature_tolerant yes",
+                self.types.len() + 1
+            );
         }
-        let walls_fix = |parts: &[&str]| {
-            format!(
-                "fix walls all wall/gran {model} mesh n_meshes {} meshes {} absolute_damping on{damping}",
-                parts.len(),
-                parts.join(" ")
-            )
-        };
-        line!("{}", walls_fix(&parts));
-        line!();
-        let motion = scene.motion();
+        line!(o, "{}", self.walls_fix(parts));
+        line!(o);
+    }
+
+    /// The stroke's `fix move/mesh` of each moving part and axis, as (fix ID, part, axis index).
+    fn movers(&self, parts: &[&'static str]) -> Vec<(String, &'static str, usize)> {
+        let motion = self.scene.motion();
+        let collecting = Part::CollectingBin.name();
+        parts
+            .iter()
+            .filter(|p| **p != collecting)
+            .flat_map(|&part| {
+                (0..3)
+                    .filter(|&k| motion.amplitude[k] != 0.0)
+                    .map(move |k| (format!("move_{part}_{}", ["x", "y", "z"][k]), part, k))
+            })
+            .collect()
+    }
+
+    fn stroke(&self, o: &mut String, parts: &[&'static str]) {
+        let motion = self.scene.motion();
         let period = 1.0 / motion.frequency;
-        line!("# The stroke d_k(t) = A_k [sin(2 pi f t + phi_k) - sin phi_k] (f = {} Hz) of everything but the", motion.frequency);
-        line!("# collecting bin, one viblin per axis; viblin's velocity -A w sin(w t + p) is the stroke's with p = phi - pi/2.");
-        line!("# (LIGGGHTS 3.8 miscounts viblin's arguments and warns of excess ones: there are none.)");
-        for part in Part::ALL.iter().filter(|p| **p != Part::CollectingBin) {
-            for (k, axis) in ["1 0 0", "0 1 0", "0 0 1"].iter().enumerate() {
-                if motion.amplitude[k] != 0.0 {
-                    line!(
-                        "fix move_{}_{} all move/mesh mesh {} viblin axis {axis} order 1 amplitude {:e} phase {:e} period {period:e}",
-                        part.name(), ["x", "y", "z"][k], part.name(), motion.amplitude[k],
-                        motion.phase[k] - std::f64::consts::FRAC_PI_2
-                    );
-                }
-            }
+        line!(o, "# The stroke d_k(t) = A_k [sin(2 pi f t + phi_k) - sin phi_k] (f = {} Hz) of everything but the", motion.frequency);
+        line!(o, "# collecting bin, one viblin per axis; viblin's velocity -A w sin(w t + p) is the stroke's with p = phi - pi/2.");
+        line!(o, "# (LIGGGHTS 3.8 miscounts viblin's arguments and warns of excess ones: there are none.)");
+        for (id, part, k) in self.movers(parts) {
+            let axis = ["1 0 0", "0 1 0", "0 0 1"][k];
+            line!(
+                o,
+                "fix {id} all move/mesh mesh {part} viblin axis {axis} order 1 amplitude {:e} phase {:e} period {period:e}",
+                motion.amplitude[k],
+                motion.phase[k] - std::f64::consts::FRAC_PI_2
+            );
         }
-        line!();
-        let g = Vec3::from(s.run.gravity);
+        line!(o);
+    }
+
+    fn forces(&self, o: &mut String) {
+        let g = Vec3::from(self.scene.file.run.gravity);
         if g.norm() > 0.0 {
             let d = g / g.norm();
             line!(
+                o,
                 "fix gravity all gravity {:e} vector {:e} {:e} {:e}",
                 g.norm(),
                 d.x,
@@ -331,62 +497,87 @@ impl Case {
                 d.z
             );
         }
-        line!("fix integrate all nve/sphere");
+        line!(o, "fix integrate all nve/sphere");
+    }
+
+    fn liquid(&self, o: &mut String) -> Result<(), CaseError> {
+        let scene = self.scene;
+        let l = scene
+            .file
+            .liquid
+            .as_ref()
+            .expect("checked: a moist scene has [liquid]");
+        let geometry = &scene.file.apparatus.geometry;
+        let radii: Vec<f64> = Part::ALL
+            .iter()
+            .map(|&p| {
+                if p == Part::Screen {
+                    0.5 * geometry.wire_diameter
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let wall_angle = self.materials[self.wall].contact_angle.to_degrees();
+        let angles: Vec<f64> = self
+            .types
+            .iter()
+            .map(|t| self.materials[t.material].contact_angle.to_degrees())
+            .chain([wall_angle])
+            .collect();
+        line!(o);
+        line!(o, "# Liquid bridges (wetdem's fix): {} % of the particles' mass as water, one film thickness on", scene.moisture_percent());
+        line!(o, "# every particle, dry walls; bridges with the closest element of every part (the screen's");
+        line!(o, "# elements are wires of radius {:e} m); reach = the largest rupture gap over the smallest radius.", 0.5 * geometry.wire_diameter);
+        // The exact law and the exact rupture tabulate the bridges of the particles' radii.
+        let exact = l.capillary == CapillaryModel::YoungLaplace
+            || l.rupture == RuptureCriterion::YoungLaplace;
+        let mut tables = if exact {
+            format!(
+                " &\n    radii {}",
+                list(self.types.iter().map(|t| t.radius))
+            )
+        } else {
+            String::new()
+        };
+        if l.transfer != TransferLaw::Parabola {
+            tables += &format!(" &\n    transfer {}", l.transfer);
+        }
+        // Every part, the feed bin's plate too, in both scripts: the restart data numbers the
+        // walls' liquid in this order.
+        let all: Vec<&str> = Part::ALL.iter().map(|p| p.name()).collect();
+        line!(
+            o,
+            "fix {FIX_ID} all liquidbridge capillary {} viscous {} {} viscosity {:e} min_gap_factor 0.001 &\n    \
+             surface_tension {:e} contact_angle {} rupture {} dynamic_rupture {} formation {} &\n    \
+             liquid_content {:e} liquid_density {:e} transfer_points {} reach {} &\n    \
+             walls {} wall_contact_angle {wall_angle:e} wire_radius {}{tables}",
+            l.capillary, l.viscous_normal, l.viscous_tangential, l.viscosity, l.surface_tension,
+            list(angles.iter().copied()), l.rupture, if l.dynamic_rupture { "yes" } else { "no" }, l.formation,
+            scene.moisture_percent(), l.density, l.transfer_points, reach_factor(scene, self.start)?,
+            all.join(" "), list(radii)
+        );
+        Ok(())
+    }
+
+    fn outputs(&self, o: &mut String, parts: &[&str]) {
+        let Schedule {
+            sample_every,
+            dump_every,
+            ..
+        } = self.schedule;
+        let moist = self.scene.is_moist();
         let mut columns = vec![
             "id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass",
         ];
         let mut sample_columns = vec!["id", "type", "x", "y", "z", "radius", "mass"];
         if moist {
-            let l = s
-                .liquid
-                .as_ref()
-                .expect("checked: a moist scene has [liquid]");
-            let radii: Vec<f64> = Part::ALL
-                .iter()
-                .map(|&p| {
-                    if p == Part::Screen {
-                        0.5 * geometry.wire_diameter
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let angles: Vec<f64> = types
-                .iter()
-                .map(|t| materials[t.material].contact_angle.to_degrees())
-                .chain([materials[wall].contact_angle.to_degrees()])
-                .collect();
-            line!();
-            line!("# Liquid bridges (wetdem's fix): {} % of the particles' mass as water, one film thickness on", scene.moisture_percent());
-            line!("# every particle, dry walls; bridges with the closest element of every part (the screen's");
-            line!("# elements are wires of radius {:e} m); reach = the largest rupture gap over the smallest radius.", 0.5 * geometry.wire_diameter);
-            // The exact law and the exact rupture tabulate the bridges of the particles' radii.
-            let exact = l.capillary == CapillaryModel::YoungLaplace
-                || l.rupture == RuptureCriterion::YoungLaplace;
-            let mut tables = if exact {
-                format!(" &\n    radii {}", list(types.iter().map(|t| t.radius)))
-            } else {
-                String::new()
-            };
-            if l.transfer != TransferLaw::Parabola {
-                tables += &format!(" &\n    transfer {}", l.transfer);
-            }
-            line!(
-                "fix {FIX_ID} all liquidbridge capillary {} viscous {} {} viscosity {:e} min_gap_factor 0.001 &\n    \
-                 surface_tension {:e} contact_angle {} rupture {} dynamic_rupture {} formation {} &\n    \
-                 liquid_content {:e} liquid_density {:e} transfer_points {} reach {} &\n    \
-                 walls {} wall_contact_angle {:e} wire_radius {}{tables}",
-                l.capillary, l.viscous_normal, l.viscous_tangential, l.viscosity, l.surface_tension,
-                list(angles.iter().copied()), l.rupture, if l.dynamic_rupture { "yes" } else { "no" }, l.formation,
-                scene.moisture_percent(), l.density, l.transfer_points, reach_factor(scene, &start)?,
-                parts.join(" "), materials[wall].contact_angle.to_degrees(), list(radii)
-            );
             columns.extend(["f_wet[1]", "f_wet[5]"]);
             sample_columns.extend(["f_wet[1]", "f_wet[5]"]);
         }
         columns.extend(["omegax", "omegay", "omegaz"]);
-        line!();
-        line!("# Outputs: every sample (fraction retained, liquid), every dump interval (particles, walls).");
+        line!(o);
+        line!(o, "# Outputs: every sample (fraction retained, liquid), every dump interval (particles, walls).");
         let format = |cols: &[&str]| {
             cols.iter()
                 .map(|c| {
@@ -400,19 +591,23 @@ impl Case {
                 .join(" ")
         };
         line!(
-            "dump samples all custom {sample_every} {SAMPLES} {}",
+            o,
+            "dump samples all custom {sample_every} {SAMPLES}/samples_*.liggghts {}",
             sample_columns.join(" ")
         );
         line!(
+            o,
             "dump_modify samples sort id format \"{}\"",
             format(&sample_columns)
         );
         if let Some(every) = dump_every {
             line!(
+                o,
                 "dump particles all custom {every} dump/particles_*.liggghts {}",
                 columns.join(" ")
             );
             line!(
+                o,
                 "dump_modify particles sort id format \"{}\"",
                 format(&columns)
             );
@@ -421,78 +616,160 @@ impl Case {
             } else {
                 "id"
             };
-            for part in &parts {
+            for part in parts {
                 line!(
+                    o,
                     "dump wall_{part} all mesh/vtk {every} {WALL_DUMPS}/{part}_*.vtk {cell} {part}"
                 );
             }
         }
         if moist {
-            line!("thermo_style custom step atoms ke f_{FIX_ID}[1] f_{FIX_ID}[2] f_{FIX_ID}[3] f_{FIX_ID}[4] f_{FIX_ID}[5] f_{FIX_ID}[6] f_{FIX_ID}[7]");
-            line!("thermo_modify format float %.10g");
+            line!(o, "thermo_style custom step atoms ke f_{FIX_ID}[1] f_{FIX_ID}[2] f_{FIX_ID}[3] f_{FIX_ID}[4] f_{FIX_ID}[5] f_{FIX_ID}[6] f_{FIX_ID}[7]");
+            line!(o, "thermo_modify format float %.10g");
         } else {
-            line!("thermo_style custom step atoms ke");
+            line!(o, "thermo_style custom step atoms ke");
         }
-        line!("thermo {sample_every}");
-        line!();
-        line!("# The charge rests in the feed bin; its plate is pulled out at t = {} s (step {release_step}).", s.run.release);
-        line!("run {release_step}");
-        let remaining: Vec<&str> = parts
-            .iter()
-            .copied()
-            .filter(|p| *p != Part::FeedPlate.name())
-            .collect();
+        line!(o, "thermo {sample_every}");
+        line!(o);
+    }
+
+    fn release(&self, o: &mut String) {
+        let release_step = self.schedule.release_step;
+        line!(o, "# The charge rests in the feed bin; its plate is pulled out at t = {} s (step {release_step}).", self.scene.file.run.release);
+        line!(o, "run {release_step}");
         let plate = Part::FeedPlate.name();
-        line!("unfix walls");
-        if dump_every.is_some() {
-            line!("undump wall_{plate}");
+        line!(o, "unfix walls");
+        if self.schedule.dump_every.is_some() {
+            line!(o, "undump wall_{plate}");
         }
-        for k in ["z", "y", "x"] {
-            if motion.amplitude[["x", "y", "z"]
-                .iter()
-                .position(|a| *a == k)
-                .expect("an axis")]
-                != 0.0
-            {
-                line!("unfix move_{plate}_{k}");
-            }
+        // The plate's movers in the reverse order of their creation, as LIGGGHTS requires.
+        for (id, _, _) in self.movers(&[plate]).iter().rev() {
+            line!(o, "unfix {id}");
         }
-        line!("unfix {plate}");
-        line!("{}", walls_fix(&remaining));
-        line!();
+        line!(o, "unfix {plate}");
+        line!(o, "{}", self.walls_fix(&Blocks::parts(Origin::Restart)));
+        line!(o);
+    }
+
+    fn screening(&self, o: &mut String, origin: Origin) {
+        let geometry = &self.scene.file.apparatus.geometry;
+        let Schedule {
+            total_steps,
+            release_step,
+            sample_every,
+            restart_every,
+            ..
+        } = self.schedule;
         let bin = geometry.bin_top();
-        line!("# Screening: particles whose centre falls below the collecting bin's rim (z < {bin:e} m) have passed;");
-        line!("# they leave the run after every sample (native wetdem removes them at once; both count them from");
-        line!("# the moment they cross the rim).");
-        line!("region bin block INF INF INF INF INF {bin:e} units box");
-        let (lo, hi) = bounds;
+        line!(o, "# Screening: particles whose centre falls below the collecting bin's rim (z < {bin:e} m) have passed;");
+        line!(o, "# they leave the run after every sample (native wetdem removes them at once; both count them from");
+        line!(o, "# the moment they cross the rim).");
+        line!(o, "region bin block INF INF INF INF INF {bin:e} units box");
+        let (lo, hi) = self.bounds;
         let escape = (hi.x - lo.x).min(hi.y - lo.y) / 2.0 - ESCAPE_MARGIN;
-        line!("# Spheres thrown over the frame far beyond the apparatus leave too (r > {escape:e} m from the axis), before");
-        line!("# they reach the box's faces, where LIGGGHTS would drop them and their liquid with them (native");
-        line!("# wetdem counts them once they fall below the rim).");
-        line!("region escaped cylinder z 0 0 {escape:e} INF INF side out units box");
-        line!("region gone union 2 bin escaped");
-        let first = release_step / sample_every + 1;
+        line!(o, "# Spheres thrown over the frame far beyond the apparatus leave too (r > {escape:e} m from the axis), before");
+        line!(o, "# they reach the box's faces, where LIGGGHTS would drop them and their liquid with them (native");
+        line!(o, "# wetdem counts them once they fall below the rim).");
+        line!(
+            o,
+            "region escaped cylinder z 0 0 {escape:e} INF INF side out units box"
+        );
+        line!(o, "region gone union 2 bin escaped");
         let last = total_steps / sample_every;
-        if first <= last {
-            line!("variable sample loop {first} {last}");
-            line!("label screening");
-            line!("variable upto equal ${{sample}}*{sample_every}");
-            line!("run ${{upto}} upto");
-            line!("delete_atoms region gone compress no");
-            line!("next sample");
-            line!("jump SELF screening");
+        let first = match origin {
+            Origin::Start => {
+                if let Some(every) = restart_every {
+                    line!(
+                        o,
+                        "# A restart file every {every} steps (on a sample), for {RESUME_SCRIPT}."
+                    );
+                    line!(o, "restart {every} {RESTARTS}");
+                }
+                (release_step / sample_every + 1).to_string()
+            }
+            Origin::Restart => {
+                // Restarts fall on samples, written before that sample's passed spheres left;
+                // LIGGGHTS deletes atoms after a restart only once a run has set them up.
+                line!(o, "# The sample of the restart again (a run of no steps), then its passed spheres leave.");
+                line!(o, "run 0");
+                line!(o, "delete_atoms region gone compress no");
+                line!(o, "variable restarted equal step/{sample_every}+1");
+                "${restarted}".to_string()
+            }
+        };
+        if let Some(every) = restart_every.filter(|_| origin == Origin::Restart) {
+            line!(o, "restart {every} {RESTARTS}");
         }
-        if total_steps % sample_every != 0 || first > last {
-            line!("run {total_steps} upto");
+        if release_step / sample_every < last {
+            line!(o, "variable sample loop {first} {last}");
+            line!(o, "label screening");
+            line!(o, "variable upto equal ${{sample}}*{sample_every}");
+            line!(o, "run ${{upto}} upto");
+            line!(o, "delete_atoms region gone compress no");
+            line!(o, "next sample");
+            line!(o, "jump SELF screening");
         }
+        if total_steps % sample_every != 0 || release_step / sample_every >= last {
+            line!(o, "run {total_steps} upto");
+        }
+    }
+}
+
+impl Case {
+    pub fn of(scene: &Scene) -> Result<Case, CaseError> {
+        check(scene)?;
+        let start = scene
+            .start_particles()
+            .map_err(|e| refuse("particles.start", e.to_string()))?;
+        let bounds = domain(scene, &start);
+        let blocks = Blocks::new(scene, &start, bounds);
+        let script = blocks.script(Origin::Start)?;
+        let schedule = blocks.schedule;
+        let resume = match schedule.restart_every {
+            Some(_) => Some(blocks.script(Origin::Restart)?),
+            None => None,
+        };
         Ok(Case {
-            script: o,
+            script,
+            resume,
             schedule,
             scene: scene.clone(),
             start,
             bounds,
         })
+    }
+
+    /// The step of the latest restart file of this very case in `dir` (its scripts as this case
+    /// writes them), or none.
+    pub fn restart_in(&self, dir: &Path) -> std::io::Result<Option<u64>> {
+        let same = |name: &str, text: Option<&String>| {
+            text.is_some_and(|t| std::fs::read_to_string(dir.join(name)).is_ok_and(|f| f == *t))
+        };
+        if !same(SCRIPT, Some(&self.script)) || !same(RESUME_SCRIPT, self.resume.as_ref()) {
+            return Ok(None);
+        }
+        let (prefix, suffix) = RESTARTS
+            .rsplit_once('/')
+            .map_or(RESTARTS, |(_, file)| file)
+            .split_once('*')
+            .expect("a pattern");
+        let entries = match std::fs::read_dir(dir.join(RESTART_DIR)) {
+            Ok(entries) => entries,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(e),
+        };
+        let mut latest = None;
+        for entry in entries {
+            let name = entry?.file_name();
+            let step = name.to_str().and_then(|n| {
+                n.strip_prefix(prefix)?
+                    .strip_suffix(suffix)?
+                    .parse::<u64>()
+                    .ok()
+            });
+            latest = latest.max(step);
+        }
+        Ok(latest)
     }
 
     /// Writes the case into `dir` (created; an earlier case there is replaced). Everything goes
@@ -516,6 +793,9 @@ impl Case {
             let _ = std::fs::remove_dir_all(&tmp);
             std::fs::create_dir_all(&tmp)?;
             write_atomic(&tmp.join(SCRIPT), |w| w.write_all(self.script.as_bytes()))?;
+            if let Some(resume) = &self.resume {
+                write_atomic(&tmp.join(RESUME_SCRIPT), |w| w.write_all(resume.as_bytes()))?;
+            }
             self.scene
                 .file
                 .apparatus

@@ -124,6 +124,17 @@ pub fn read_dump(path: &Path) -> Vec<Frame> {
     frames
 }
 
+/// The frames of every dump file in `dir` (one snapshot per file, as a case writes its
+/// samples), in step order.
+pub fn read_dumps(dir: &Path) -> Vec<Frame> {
+    let mut frames: Vec<Frame> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .flat_map(|entry| read_dump(&entry.unwrap().path()))
+        .collect();
+    frames.sort_by_key(|f| f.step);
+    frames
+}
+
 /// Frames keyed by step (a run's setup frame repeats the previous run's last step: keep the last).
 pub fn by_step(frames: Vec<Frame>) -> BTreeMap<u64, Frame> {
     frames.into_iter().map(|f| (f.step, f)).collect()
