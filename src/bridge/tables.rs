@@ -300,13 +300,8 @@ impl ForceTable {
     /// Whether the volume cell of `v_star` met [`TARGET_ERROR`] at every check in it (false
     /// outside the table).
     pub fn meets_target_at(&self, v_star: f64) -> bool {
-        self.volume_cell(v_star).is_some() && !self.off_target[self.cell_of(v_star)]
-    }
-
-    /// The volume cell holding `v_star`, clamped to the table's.
-    fn cell_of(&self, v_star: f64) -> usize {
-        let u = (v_star.ln() - self.ln_v_first) * self.per_ln_v;
-        (u.max(0.0) as usize).min(self.volumes - 2)
+        self.volume_cell(v_star)
+            .is_some_and(|(cell, _)| !self.off_target[cell])
     }
 
     /// Where [`ForceTable::error`] was found: (V*, S / r_1).
@@ -394,7 +389,7 @@ impl ForceTable {
             v_star_max,
             error: 0.0,
             worst: (0.0, 0.0),
-            off_target: vec![false; volumes - 1],
+            off_target: Vec::new(),
         };
         // The bound: every cell's centre, against the solver.
         let centres = (0..volumes - 1)
@@ -404,37 +399,47 @@ impl ForceTable {
         // The rupture gap also at the quarters: where the solver's fold jumps (a POM sphere on
         // steel near V* = 1.5e-3) the worst of a cell lies off its centre. A quarter the solver
         // does not resolve has no reference to compare with and is left out.
-        let quarters: Vec<(f64, f64)> = (0..2 * (volumes - 1))
+        let quarters: Vec<(usize, f64, f64)> = (0..2 * (volumes - 1))
             .into_par_iter()
             .filter_map(|q| {
-                let u = (q / 2) as f64 + if q % 2 == 0 { 0.25 } else { 0.75 };
-                let v_star = v_at(u);
+                let cell = q / 2;
+                let v_star = v_at(cell as f64 + if q % 2 == 0 { 0.25 } else { 0.75 });
                 Branch::solve(&pair, v_star)
                     .ok()
-                    .map(|b| (v_star, b.rupture_gap()))
+                    .map(|b| (cell, v_star, b.rupture_gap()))
             })
             .collect();
         // A point the table cannot evaluate counts as an infinite error.
         let relative = |a: Option<f64>, b: f64| a.map_or(f64::INFINITY, |a| ((a - b) / b).abs());
         let mut worst = (0.0, f64::NAN, f64::NAN);
         let mut off_target = vec![false; volumes - 1];
-        let mut see = |e: f64, v_star: f64, s_star: f64| {
+        let mut see = |cell: usize, e: f64, v_star: f64, s_star: f64| {
             if !(e <= TARGET_ERROR) {
-                off_target[table.cell_of(v_star)] = true;
+                off_target[cell] = true;
             }
             if e > worst.0 || e.is_nan() {
                 worst = (if e.is_nan() { f64::INFINITY } else { e }, v_star, s_star);
             }
         };
-        for &(v_star, s_rup) in &quarters {
-            see(relative(table.rupture_gap(v_star), s_rup), v_star, s_rup);
+        for &(cell, v_star, s_rup) in &quarters {
+            see(
+                cell,
+                relative(table.rupture_gap(v_star), s_rup),
+                v_star,
+                s_rup,
+            );
         }
         for (i, (s_rup, forces)) in centres.iter().enumerate() {
             let v_star = v_at(i as f64 + 0.5);
-            see(relative(table.rupture_gap(v_star), *s_rup), v_star, *s_rup);
+            see(
+                i,
+                relative(table.rupture_gap(v_star), *s_rup),
+                v_star,
+                *s_rup,
+            );
             for (k, f) in forces.iter().enumerate() {
                 let s_star = gap_at(g_at(k as f64 + 0.5), *s_rup, depth(v_star));
-                see(relative(table.force(v_star, s_star), *f), v_star, s_star);
+                see(i, relative(table.force(v_star, s_star), *f), v_star, s_star);
             }
         }
         (table.error, table.worst) = (worst.0, (worst.1, worst.2));

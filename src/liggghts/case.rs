@@ -677,16 +677,7 @@ impl<'a> Blocks<'a> {
         line!(o, "region gone union 2 bin escaped");
         let last = total_steps / sample_every;
         let first = match origin {
-            Origin::Start => {
-                if let Some(every) = restart_every {
-                    line!(
-                        o,
-                        "# A restart file every {every} steps (on a sample), for {RESUME_SCRIPT}."
-                    );
-                    line!(o, "restart {every} {RESTARTS}");
-                }
-                (release_step / sample_every + 1).to_string()
-            }
+            Origin::Start => (release_step / sample_every + 1).to_string(),
             Origin::Restart => {
                 // Restarts fall on samples, written before that sample's passed spheres left;
                 // LIGGGHTS deletes atoms after a restart only once a run has set them up.
@@ -697,7 +688,11 @@ impl<'a> Blocks<'a> {
                 "${restarted}".to_string()
             }
         };
-        if let Some(every) = restart_every.filter(|_| origin == Origin::Restart) {
+        if let Some(every) = restart_every {
+            line!(
+                o,
+                "# A restart file every {every} steps (on a sample), for {RESUME_SCRIPT}."
+            );
             line!(o, "restart {every} {RESTARTS}");
         }
         if release_step / sample_every < last {
