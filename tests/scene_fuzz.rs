@@ -7,7 +7,7 @@ use fuzz_support::mutate;
 use proptest::prelude::*;
 use wetdem::dem::scene::Scene;
 
-const BUILTIN: &str = include_str!("../src/dem/scenes/default.toml");
+const BUILTIN: &str = include_str!("../src/dem/scene/scenes/default.toml");
 
 /// Values a user might mistype or a script might write.
 const VALUES: &[&str] = &[

@@ -414,7 +414,7 @@ impl ForceTable {
         let mut worst = (0.0, f64::NAN, f64::NAN);
         let mut off_target = vec![false; volumes - 1];
         let mut see = |cell: usize, e: f64, v_star: f64, s_star: f64| {
-            if !(e <= TARGET_ERROR) {
+            if e.is_nan() || e > TARGET_ERROR {
                 off_target[cell] = true;
             }
             if e > worst.0 || e.is_nan() {

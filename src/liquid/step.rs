@@ -294,12 +294,38 @@ impl Liquid {
         events.formed.dedup_by(|a, b| a.key == b.key);
         events.removed.sort_by_key(|a| a.0);
         events.removed.dedup_by(|a, b| a.0 == b.0);
-        let is_removed = |tag: Tag| events.removed.binary_search_by(|r| r.0.cmp(&tag)).is_ok();
 
         self.step += 1;
         for (key, element) in &events.held_on_walls {
             self.bridges.move_to_element(key, *element);
         }
+        let ruptures = self.ruptures(&mut events, unvisited);
+        let (returned, mut removed) =
+            self.rupture(&ruptures, &events.removed, shared_walls, &mut outcome);
+        if unvisited == Unvisited::Keep {
+            outcome.unvisited = self.bridges.unseen(self.step).count();
+        }
+        let formed = self.new_formations(&events);
+        let withdrawals = Withdrawals::new(&formed, global_scale);
+        self.form(
+            &formed,
+            &withdrawals.portions,
+            transfer,
+            shared_walls,
+            &mut outcome,
+        );
+        self.book(&withdrawals, returned, shared_walls, &mut outcome);
+        for &(_, liquid) in &events.removed {
+            removed += liquid.max(0.0);
+        }
+        self.removed += removed;
+        outcome.walls.sort_by_key(|c| (c.wall, c.tag));
+        outcome
+    }
+
+    /// The bridges that end this step, sorted, each once: those the kernel saw rupture, those
+    /// no pair call presented (per `unvisited`) and those of removed particles.
+    fn ruptures(&self, events: &mut StepEvents, unvisited: Unvisited) -> Vec<BridgeKey> {
         let mut ruptures = std::mem::take(&mut events.ruptured);
         if unvisited == Unvisited::Rupture {
             ruptures.extend(self.bridges.unseen(self.step));
@@ -309,10 +335,22 @@ impl Liquid {
         }
         ruptures.sort_unstable();
         ruptures.dedup();
+        ruptures
+    }
 
+    /// Removes the `ruptures` from the store: what each giver gets back, and the shares of
+    /// particles that leave (`removed`, sorted by tag). With `shared_walls`, walls get theirs
+    /// back through `outcome.walls` instead.
+    fn rupture(
+        &mut self,
+        ruptures: &[BridgeKey],
+        removed: &[(Tag, f64)],
+        shared_walls: bool,
+        outcome: &mut StepOutcome,
+    ) -> (BTreeMap<Giver, f64>, f64) {
         let mut returned: BTreeMap<Giver, f64> = BTreeMap::new();
-        let mut removed = 0.0;
-        for key in &ruptures {
+        let mut leaving = 0.0;
+        for key in ruptures {
             let Some(bridge) = self.bridges.remove(key) else {
                 continue;
             };
@@ -321,7 +359,7 @@ impl Liquid {
                 (second_holder(key), bridge.volume - bridge.first_share),
             ] {
                 match holder {
-                    Giver::Particle(tag) if is_removed(tag) => removed += share,
+                    Giver::Particle(tag) if is_removed(removed, tag) => leaving += share,
                     Giver::Wall(wall) if shared_walls => outcome.walls.push(WallChange {
                         wall,
                         tag: key.first(),
@@ -333,78 +371,36 @@ impl Liquid {
             }
             outcome.ruptured += 1;
         }
-        if unvisited == Unvisited::Keep {
-            outcome.unvisited = self.bridges.unseen(self.step).count();
-        }
+        (returned, leaving)
+    }
 
-        let formed: Vec<Formation> = events
+    /// The step's formations of bridges not in the store, between partners that stay.
+    fn new_formations(&self, events: &StepEvents) -> Vec<Formation> {
+        let removed = &events.removed;
+        events
             .formed
             .iter()
             .filter(|f| self.bridges.get(&f.key).is_none())
             .filter(|f| {
-                !is_removed(f.key.first())
-                    && !matches!(second_holder(&f.key), Giver::Particle(t) if is_removed(t))
+                !is_removed(removed, f.key.first())
+                    && !matches!(second_holder(&f.key), Giver::Particle(t) if is_removed(removed, t))
             })
             .copied()
-            .collect();
-        // requested and holding per giver, then the scale that keeps each holding >= 0
-        let mut givers: BTreeMap<Giver, (f64, f64)> = BTreeMap::new();
-        for f in &formed {
-            for (k, holder) in [Giver::Particle(f.key.first()), second_holder(&f.key)]
-                .into_iter()
-                .enumerate()
-            {
-                let entry = givers
-                    .entry(holder)
-                    .or_insert((0.0, f.holdings[k].max(0.0)));
-                entry.0 += f.given[k];
-            }
-        }
-        let scales: BTreeMap<Giver, Scale> = givers
-            .iter()
-            .map(|(holder, &(requested, holding))| {
-                let external = global_scale(*holder);
-                let scale = match external {
-                    Some(s) if s < 1.0 => Scale::External(s.max(0.0)),
-                    Some(_) => Scale::Full,
-                    None if requested > holding => {
-                        Scale::Local(formation_scale(requested, holding))
-                    }
-                    None => Scale::Full,
-                };
-                (*holder, scale)
-            })
-            .collect();
-        let mut portions: Vec<[f64; 2]> = Vec::with_capacity(formed.len());
-        // Per scaled giver: where its last portion sits, and the sum of its portions.
-        let mut last_of: BTreeMap<Giver, (usize, usize, f64)> = BTreeMap::new();
-        for (index, f) in formed.iter().enumerate() {
-            let mut p = [0.0; 2];
-            for (k, holder) in [Giver::Particle(f.key.first()), second_holder(&f.key)]
-                .into_iter()
-                .enumerate()
-            {
-                p[k] = match scales[&holder] {
-                    Scale::Full => f.given[k],
-                    Scale::Local(s) | Scale::External(s) => {
-                        let portion = f.given[k] * s;
-                        let e = last_of.entry(holder).or_insert((index, k, 0.0));
-                        *e = (index, k, e.2 + portion);
-                        portion
-                    }
-                };
-            }
-            portions.push(p);
-        }
-        // A locally scaled giver gives exactly what it held: its last portion takes the
-        // rounding residue.
-        for (holder, (index, k, sum)) in &last_of {
-            if let Scale::Local(_) = scales[holder] {
-                let others = sum - portions[*index][*k];
-                portions[*index][*k] = (givers[holder].1 - others).max(0.0);
-            }
-        }
-        for (f, p) in formed.iter().zip(&portions) {
+            .collect()
+    }
+
+    /// Stores the bridges `formed` with the liquid `portions` give them, split by the transfer
+    /// ratio of their shape; with `shared_walls`, what each takes from its wall goes to
+    /// `outcome.walls`.
+    fn form(
+        &mut self,
+        formed: &[Formation],
+        portions: &[[f64; 2]],
+        transfer: &impl TransferRatio,
+        shared_walls: bool,
+        outcome: &mut StepOutcome,
+    ) {
+        for (f, p) in formed.iter().zip(portions) {
             if let (true, BridgeKey::Wall(tag, wall)) = (shared_walls, f.key) {
                 outcome.walls.push(WallChange {
                     wall,
@@ -433,15 +429,20 @@ impl Liquid {
                 outcome.formed += 1;
             }
         }
+    }
 
+    /// Books each giver's withdrawal and return: particles into `outcome.particles` (by tag),
+    /// walls into the store unless they are shared.
+    fn book(
+        &mut self,
+        withdrawals: &Withdrawals,
+        returned: BTreeMap<Giver, f64>,
+        shared_walls: bool,
+        outcome: &mut StepOutcome,
+    ) {
         let mut changes: BTreeMap<Giver, (f64, f64)> = BTreeMap::new();
-        for (holder, (requested, holding)) in &givers {
-            let withdrawn = match scales[holder] {
-                Scale::Full => *requested,
-                Scale::Local(_) => *holding,
-                Scale::External(_) => last_of[holder].2,
-            };
-            changes.entry(*holder).or_insert((0.0, 0.0)).0 = withdrawn;
+        for holder in withdrawals.givers.keys() {
+            changes.entry(*holder).or_insert((0.0, 0.0)).0 = withdrawals.withdrawn(holder);
         }
         for (holder, amount) in returned {
             changes.entry(holder).or_insert((0.0, 0.0)).1 = amount;
@@ -460,11 +461,96 @@ impl Liquid {
                 }
             }
         }
-        for &(_, liquid) in &events.removed {
-            removed += liquid.max(0.0);
+    }
+}
+
+fn is_removed(removed: &[(Tag, f64)], tag: Tag) -> bool {
+    removed.binary_search_by(|r| r.0.cmp(&tag)).is_ok()
+}
+
+/// What the step's formations take from their givers: scaled down per giver so that no holding
+/// goes negative, or by the scale the giver's owner decided.
+struct Withdrawals {
+    /// Per giver: what the formations ask of it, and its holding at the start of the step.
+    givers: BTreeMap<Giver, (f64, f64)>,
+    scales: BTreeMap<Giver, Scale>,
+    /// What each formation gets from its two givers.
+    portions: Vec<[f64; 2]>,
+    /// Per scaled giver: where its last portion sits, and the sum of its portions.
+    last_of: BTreeMap<Giver, (usize, usize, f64)>,
+}
+
+impl Withdrawals {
+    fn new(formed: &[Formation], global_scale: impl Fn(Giver) -> Option<f64>) -> Withdrawals {
+        let mut givers: BTreeMap<Giver, (f64, f64)> = BTreeMap::new();
+        for f in formed {
+            for (k, holder) in [Giver::Particle(f.key.first()), second_holder(&f.key)]
+                .into_iter()
+                .enumerate()
+            {
+                let entry = givers
+                    .entry(holder)
+                    .or_insert((0.0, f.holdings[k].max(0.0)));
+                entry.0 += f.given[k];
+            }
         }
-        self.removed += removed;
-        outcome.walls.sort_by_key(|c| (c.wall, c.tag));
-        outcome
+        let scales: BTreeMap<Giver, Scale> = givers
+            .iter()
+            .map(|(holder, &(requested, holding))| {
+                let scale = match global_scale(*holder) {
+                    Some(s) if s < 1.0 => Scale::External(s.max(0.0)),
+                    Some(_) => Scale::Full,
+                    None if requested > holding => {
+                        Scale::Local(formation_scale(requested, holding))
+                    }
+                    None => Scale::Full,
+                };
+                (*holder, scale)
+            })
+            .collect();
+        let mut portions: Vec<[f64; 2]> = Vec::with_capacity(formed.len());
+        let mut last_of: BTreeMap<Giver, (usize, usize, f64)> = BTreeMap::new();
+        for (index, f) in formed.iter().enumerate() {
+            let mut p = [0.0; 2];
+            for (k, holder) in [Giver::Particle(f.key.first()), second_holder(&f.key)]
+                .into_iter()
+                .enumerate()
+            {
+                p[k] = match scales[&holder] {
+                    Scale::Full => f.given[k],
+                    Scale::Local(s) | Scale::External(s) => {
+                        let portion = f.given[k] * s;
+                        let e = last_of.entry(holder).or_insert((index, k, 0.0));
+                        *e = (index, k, e.2 + portion);
+                        portion
+                    }
+                };
+            }
+            portions.push(p);
+        }
+        // A locally scaled giver gives exactly what it held: its last portion takes the
+        // rounding residue.
+        for (holder, (index, k, sum)) in &last_of {
+            if let Scale::Local(_) = scales[holder] {
+                let others = sum - portions[*index][*k];
+                portions[*index][*k] = (givers[holder].1 - others).max(0.0);
+            }
+        }
+        Withdrawals {
+            givers,
+            scales,
+            portions,
+            last_of,
+        }
+    }
+
+    /// What `holder` gives in all this step.
+    fn withdrawn(&self, holder: &Giver) -> f64 {
+        let (requested, holding) = self.givers[holder];
+        match self.scales[holder] {
+            Scale::Full => requested,
+            Scale::Local(_) => holding,
+            Scale::External(_) => self.last_of[holder].2,
+        }
     }
 }
