@@ -257,6 +257,8 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
             .map(|mut r| {
                 r.remove("run_time_s");
                 r.remove("peak_memory_mib");
+                r.remove("memory_half_way_mib");
+                r.remove("memory_most_after_half_mib");
                 r
             })
             .collect()

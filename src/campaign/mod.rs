@@ -201,6 +201,8 @@ impl Plan {
             "liquid_fines_and_bin",
             "run_time_s",
             "peak_memory_mib",
+            "memory_half_way_mib",
+            "memory_most_after_half_mib",
         ];
         let mut rows = Vec::new();
         for run in runs.iter().filter(|r| r.is_finished()) {
@@ -249,11 +251,17 @@ impl Plan {
             None => row.extend([String::new(), String::new(), String::new()]),
         }
         row.push(number(&timing["run_seconds"]));
-        row.push(
-            timing["peak_memory_bytes"]
-                .as_f64()
-                .map_or(String::new(), |b| format!("{:.1}", b / (1u64 << 20) as f64)),
-        );
+        for key in [
+            "peak_memory_bytes",
+            "memory_half_way_bytes",
+            "memory_most_after_half_bytes",
+        ] {
+            row.push(
+                timing[key]
+                    .as_f64()
+                    .map_or(String::new(), |b| format!("{:.1}", b / (1u64 << 20) as f64)),
+            );
+        }
         Ok(row)
     }
 }

@@ -5,7 +5,7 @@ use super::CliResult;
 use std::io::Write;
 use std::time::{Duration, Instant};
 use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
-use wetdem::dem::screening::{run as run_native, Options, Outcome, Progress};
+use wetdem::dem::screening::{memory_growth, run as run_native, Options, Outcome, Progress};
 use wetdem::output::write_atomic;
 
 #[derive(clap::Args)]
@@ -98,9 +98,12 @@ pub fn run(args: Args) -> CliResult {
         let timing = match args.engine {
             Engine::Native => {
                 let outcome = run_one_native(spec, &args)?;
+                let growth = memory_growth(&outcome.memory);
                 serde_json::json!({
                     "run_seconds": outcome.wall_seconds,
                     "peak_memory_bytes": outcome.peak_memory,
+                    "memory_half_way_bytes": growth.map(|g| g.0),
+                    "memory_most_after_half_bytes": growth.map(|g| g.1),
                 })
             }
             Engine::Liggghts => {

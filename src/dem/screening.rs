@@ -112,17 +112,53 @@ pub struct Outcome {
     pub neighbour_builds: u64,
     /// The process's peak resident memory in this sitting [bytes], where the system tells it.
     pub peak_memory: Option<u64>,
+    /// The resident memory over the run: (simulated time [s], bytes), one sample per
+    /// [`MEMORY_INTERVAL`], where the system tells it (a resumed run's samples after the resume
+    /// are of its new process).
+    pub memory: Vec<(f64, u64)>,
     pub final_positions: Vec<(u32, Vec3)>,
     pub files: Vec<PathBuf>,
 }
 
 /// The peak resident memory of this process [bytes] (Linux: `VmHWM` of /proc/self/status).
 fn peak_memory() -> Option<u64> {
+    memory_status("VmHWM:")
+}
+
+/// The resident memory of this process now [bytes] (Linux: `VmRSS` of /proc/self/status).
+fn resident_memory() -> Option<u64> {
+    memory_status("VmRSS:")
+}
+
+fn memory_status(key: &str) -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(key))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024)
 }
+
+/// The resident memory over time, one row per sample.
+pub const MEMORY_FILE: &str = "memory.csv";
+
+/// The resident memory half-way through the run (start-up and the charge's bridges behind it)
+/// and the most it reached after: a run whose memory grows with its steps shows it as a second
+/// half above the first. `None` without samples.
+pub fn memory_growth(memory: &[(f64, u64)]) -> Option<(u64, u64)> {
+    let (start, end) = (memory.first()?.0, memory.last()?.0);
+    let half = 0.5 * (start + end);
+    let at_half = memory.iter().take_while(|(t, _)| *t <= half).last()?.1;
+    let after = memory
+        .iter()
+        .filter(|(t, _)| *t > half)
+        .map(|&(_, b)| b)
+        .max()
+        .unwrap_or(at_half);
+    Some((at_half, after))
+}
+
+/// Simulated time between two samples of the resident memory [s]: a run's memory changes
+/// slowly, and a long run should not carry thousands of samples of it.
+const MEMORY_INTERVAL: f64 = 0.1;
 
 /// Column names of a run's per-particle liquid, as the LIGGGHTS fix dumps them (`f_wet[1]`: the
 /// particle's own liquid, `f_wet[5]`: its shares of its bridges as if they ruptured now); the
@@ -283,6 +319,7 @@ struct Record {
     /// Run time of the sittings before this one [s].
     earlier_seconds: f64,
     output_seconds: f64,
+    memory: Vec<(f64, u64)>,
 }
 
 impl Record {
@@ -293,6 +330,15 @@ impl Record {
             let initial = self.liquid.first().map_or(l.total(), LiquidSample::total);
             self.ledger_drift = self.ledger_drift.max((l.total() - initial).abs() / initial);
             self.liquid.push(l);
+        }
+        let due = self
+            .memory
+            .last()
+            .is_none_or(|&(t, _)| engine.time >= t + MEMORY_INTERVAL);
+        if due {
+            if let Some(bytes) = resident_memory() {
+                self.memory.push((engine.time, bytes));
+            }
         }
         Ok(())
     }
@@ -399,6 +445,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         output_seconds: rec.output_seconds,
         neighbour_builds: engine.rebuilds,
         peak_memory: peak_memory(),
+        memory: rec.memory,
         final_positions,
         files: rec.files,
     };
@@ -408,7 +455,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         outcome.files.extend(
             report::FILES
                 .iter()
-                .chain(["summary.txt"].iter())
+                .chain(["summary.txt", MEMORY_FILE].iter())
                 .map(|f| out.join(f))
                 .filter(|p| p.exists()),
         );
@@ -689,6 +736,13 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
         };
         line_chart(&out.join("liquid_groups.png"), &chart, &series)?;
     }
+    if !o.memory.is_empty() {
+        let rows = o
+            .memory
+            .iter()
+            .map(|&(t, bytes)| vec![format!("{t}"), format!("{bytes}")]);
+        write_csv(&out.join(MEMORY_FILE), &["time_s", "resident_bytes"], rows)?;
+    }
     let last = o
         .samples
         .last()
@@ -746,6 +800,14 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
                 bytes as f64 / (1 << 20) as f64
             )?;
         }
+        if let Some(growth) = memory_growth(&o.memory) {
+            writeln!(
+                w,
+                "resident memory: {:.1} MiB half-way through the run, at most {:.1} MiB after ({MEMORY_FILE})",
+                growth.0 as f64 / (1 << 20) as f64,
+                growth.1 as f64 / (1 << 20) as f64,
+            )?;
+        }
         writeln!(w, "time by phase, s and ns per particle-step:")?;
         let phases = o.timings.phases();
         let accounted: f64 = phases.iter().map(|(_, t)| t).sum::<f64>() + o.output_seconds;
@@ -763,4 +825,21 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
         Ok(())
     })?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::memory_growth;
+
+    /// A run whose memory keeps growing shows a second half above its half-way value; one that
+    /// settled does not, whatever it did before.
+    #[test]
+    fn memory_growth_compares_the_second_half_with_the_half_way_value() {
+        let settled = [(0.0, 10), (1.0, 30), (2.0, 40), (3.0, 40), (4.0, 39)];
+        assert_eq!(memory_growth(&settled), Some((40, 40)));
+        let leaking: Vec<(f64, u64)> = (0..=10).map(|k| (k as f64, 100 + 5 * k)).collect();
+        assert_eq!(memory_growth(&leaking), Some((125, 150)));
+        assert_eq!(memory_growth(&[(0.5, 7)]), Some((7, 7)));
+        assert_eq!(memory_growth(&[]), None);
+    }
 }
