@@ -2,10 +2,9 @@
 //! engines find a particle's candidate wall elements with it (the native engine in each motion
 //! group's frame, the LIGGGHTS fix over the mesh elements of its rank).
 
+use crate::bridge::Vec3;
 use crate::hashing::KeyMap;
 use nalgebra::Vector3;
-
-type Vec3 = Vector3<f64>;
 
 /// An element spanning more cells than this is checked for every query instead (a tube, a
 /// floor): bucketing it would fill the grid with copies of it.

@@ -31,7 +31,7 @@ mod cross {
     use wetdem::dem::mesh::Mesh;
     use wetdem::dem::stl;
     use wetdem::dem::wall::Walls;
-    use wetdem::dem::wet::{register_walls, site_size, Wet};
+    use wetdem::dem::wet::{register_walls, Wet};
     use wetdem::dem::Vec3;
     use wetdem::liquid::{Laws, Liquid};
     use wetdem::post::Snapshot;
@@ -341,11 +341,7 @@ mod cross {
             sigma: SIGMA,
             ..Laws::default()
         };
-        let wall_sites: Vec<_> = walls
-            .walls
-            .iter()
-            .map(|w| (theta, site_size(w.size)))
-            .collect();
+        let wall_sites: Vec<_> = walls.walls.iter().map(|w| (theta, w.size)).collect();
         let transfer = TransferTables::new(TRANSFER_POINTS).unwrap();
         let mut store = Liquid::new();
         register_walls(&mut store, &walls);

@@ -16,7 +16,7 @@ use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, Particle
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::screening::{run, Options};
 use wetdem::dem::wall::{Shape, Walls};
-use wetdem::dem::wet::{register_walls, site_size, Wet};
+use wetdem::dem::wet::{register_walls, Wet};
 use wetdem::dem::Vec3;
 use wetdem::liquid::{Laws, Liquid};
 
@@ -77,7 +77,7 @@ fn engine_of_types(
     let wall_sites: Vec<_> = walls
         .walls
         .iter()
-        .map(|w| (45f64.to_radians(), site_size(w.size)))
+        .map(|w| (45f64.to_radians(), w.size))
         .collect();
     if laws.needs_tables() {
         let kinds: Vec<(f64, f64)> = radii.iter().map(|&r| (r, theta)).collect();

@@ -5,14 +5,14 @@ mod post_common;
 
 use post_common::{counts, dump_files, runs, EVERY, NSTEPS, TIMESTEP, ZBIN};
 use std::path::{Path, PathBuf};
-use wetdem::post::analysis::{analyse, Bin, ClassKey, Classes, Liquid, Mass, Run, Settings};
+use wetdem::post::analysis::{analyse, Bin, ClassKey, Classes, LiquidColumns, Mass, Run, Settings};
 use wetdem::post::source::{collect, DumpFile};
 
 fn settings(bin: Bin, mass: Mass) -> Settings {
     Settings {
         bin,
         mass,
-        liquid: Liquid {
+        liquid: LiquidColumns {
             columns: vec![
                 "f_liq".into(),
                 "f_lb[1]".into(),
@@ -135,7 +135,7 @@ fn check_against_liggghts(run_dir: &Path, inputs: &[PathBuf], printed: f64) {
         "LIGGGHTS printed every dump step but step 0"
     );
     let dry = Settings {
-        liquid: Liquid::default(),
+        liquid: LiquidColumns::default(),
         ..settings(flag(), Mass::Column("mass".into()))
     };
     let run = read(&dry, inputs);

@@ -312,7 +312,7 @@ impl Apparatus {
                 },
                 removed_at: (part == Part::FeedPlate).then_some(build.release_at),
                 size: if part == Part::Screen {
-                    WallSize::Small {
+                    WallSize::Wire {
                         radius: 0.5 * self.wire_diameter,
                     }
                 } else {

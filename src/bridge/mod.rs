@@ -129,6 +129,7 @@ pub use formation::FormationCriterion;
 pub use rupture::{Rupture, RuptureCriterion};
 pub use viscous::{NormalViscous, Relative, TangentialViscous, Viscous, ViscousForce};
 
+/// Vectors of positions, velocities and forces, in every part of wetdem.
 pub type Vec3 = nalgebra::Vector3<f64>;
 
 /// What particle i is bridged to.

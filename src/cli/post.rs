@@ -2,7 +2,7 @@
 
 use super::CliResult;
 use std::path::PathBuf;
-use wetdem::post::analysis::{self, Bin, Classes, Liquid, Mass, Settings};
+use wetdem::post::analysis::{self, Bin, Classes, LiquidColumns, Mass, Settings};
 use wetdem::post::{report, source};
 
 #[derive(clap::Args)]
@@ -131,7 +131,7 @@ pub fn settings(args: &Args) -> Result<Settings, String> {
         mass: args
             .density
             .map_or_else(|| Mass::Column(args.mass_column.clone()), Mass::Density),
-        liquid: Liquid {
+        liquid: LiquidColumns {
             columns: args.liquid.clone(),
             density: args.liquid_density,
         },

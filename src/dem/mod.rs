@@ -19,5 +19,5 @@ pub mod stl;
 pub mod wall;
 pub mod wet;
 
-/// Vectors in the engine (the same type as the bridge core's).
-pub type Vec3 = nalgebra::Vector3<f64>;
+/// Vectors in the engine: the bridge core's.
+pub use crate::bridge::Vec3;

@@ -9,9 +9,7 @@ use super::Vec3;
 use crate::liquid::BridgeKey;
 use crate::output::{remove_partials, write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};
-use crate::post::analysis::{
-    self, Bin, Classes, Liquid as PostLiquid, Mass, Run as PostRun, Settings,
-};
+use crate::post::analysis::{self, Bin, Classes, LiquidColumns, Mass, Run as PostRun, Settings};
 use crate::post::report;
 use crate::post::snapshot::{Snapshot, Table};
 use serde::{Deserialize, Serialize};
@@ -177,7 +175,7 @@ pub fn post_settings(scene: &Scene) -> Settings {
             level: s.apparatus.geometry.bin_top(),
         },
         mass: Mass::Column("mass".into()),
-        liquid: PostLiquid {
+        liquid: LiquidColumns {
             columns: if moist {
                 LIQUID_COLUMNS.map(String::from).to_vec()
             } else {

@@ -60,13 +60,9 @@ pub enum Shape {
     Disc { centre: Vec3, radius: f64 },
 }
 
-/// Whether a wall is a large wall or a small one (a wire thinner than the particles) for the
-/// bridge-volume laws.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum WallSize {
-    Large,
-    Small { radius: f64 },
-}
+/// Whether a wall is a large wall or a wire thinner than the particles: what its bridges'
+/// laws need of it.
+pub use crate::liquid::WallSize;
 
 #[derive(Clone, Debug)]
 pub struct Wall {

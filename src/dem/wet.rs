@@ -2,7 +2,7 @@
 //! [`crate::liquid`], the transfer-ratio tables of [`crate::bridge::transfer`], and the liquid
 //! distribution. Only a moist scene builds any of this.
 
-use super::wall::{WallSize as GeometrySize, Walls};
+use super::wall::Walls;
 use crate::bridge::transfer::TransferTables;
 use crate::liquid::{Laws, Liquid, WallSize};
 
@@ -141,14 +141,6 @@ impl Wet {
                 2.0 * crate::bridge::film::thickness(r_min, 2.0 * l_max)
             }
         }
-    }
-}
-
-/// The bridge size class of a wall.
-pub fn site_size(size: GeometrySize) -> WallSize {
-    match size {
-        GeometrySize::Large => WallSize::Large,
-        GeometrySize::Small { radius } => WallSize::Wire { radius },
     }
 }
 

@@ -33,7 +33,7 @@ pub enum Mass {
 
 /// The liquid carried by each particle.
 #[derive(Clone, Debug, PartialEq, Default)]
-pub struct Liquid {
+pub struct LiquidColumns {
     /// Columns holding the particle's liquid (its film, e.g. `f_liquid`), summed. Also the
     /// columns of liquid in the particle's bridges as if they ruptured now (each particle's
     /// share after the transfer ratio), when the dumps carry them.
@@ -57,7 +57,7 @@ pub enum Classes {
 pub struct Settings {
     pub bin: Bin,
     pub mass: Mass,
-    pub liquid: Liquid,
+    pub liquid: LiquidColumns,
     pub classes: Classes,
     /// Particles of diameter below this are the undersize (t50, t90); without it, all particles.
     pub aperture: Option<f64>,

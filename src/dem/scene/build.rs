@@ -11,7 +11,7 @@ use crate::dem::engine::{Engine, EngineError, Particles, Settings};
 use crate::dem::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
 use crate::dem::start::{self, StartError};
 use crate::dem::wall::{Motion, Walls};
-use crate::dem::wet::{register_walls, site_size, uniform_film, Wet};
+use crate::dem::wet::{register_walls, uniform_film, Wet};
 use crate::dem::Vec3;
 use crate::liquid::{Liquid, WallSize};
 use std::collections::BTreeMap;
@@ -234,7 +234,7 @@ impl Scene {
         let wall_sites: Vec<(f64, WallSize)> = walls
             .walls
             .iter()
-            .map(|w| (materials[w.material].contact_angle, site_size(w.size)))
+            .map(|w| (materials[w.material].contact_angle, w.size))
             .collect();
         if laws.needs_tables() {
             let kinds: Vec<(f64, f64)> = types
