@@ -9,7 +9,7 @@
 //! - `summary.json`: the settings, the classes with their initial mass and final Y, t50, t90,
 //!   final Y. [`crate::post::compare`] reads the CSV and this file back.
 
-use super::analysis::{Bin, Characteristics, Mass, Run, Settings};
+use super::analysis::{Bin, Characteristics, ClassKey, Curve, Mass, Run, Settings, Tally};
 use crate::output::{remove_partials, write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};
 use serde::Serialize;
@@ -66,40 +66,75 @@ fn other(e: impl std::fmt::Display) -> io::Error {
 pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Characteristics> {
     // What an earlier writer killed here left.
     remove_partials(dir)?;
-    let keys = run.class_keys();
-    let labels: Vec<String> = keys.iter().map(|k| k.label(&settings.classes)).collect();
-    let time_unit = if settings.timestep.is_some() {
-        "s"
-    } else {
-        "step"
-    };
-    let total = run.retained(settings);
-    let per_class: Vec<_> = keys
-        .iter()
-        .map(|&k| run.retained_class(settings, k))
-        .collect();
-    let under = run.retained_undersize(settings);
+    let curves = Curves::of(settings, run);
+    write_retained(dir, run, &curves)?;
+    write_counts(dir, run, &curves)?;
+    write_liquid(dir, settings, run)?;
+    plot_retained(dir, &curves)?;
+    if !settings.liquid.columns.is_empty() || !run.walls.is_empty() {
+        plot_liquid(dir, settings, run, curves.time_unit)?;
+    }
+    write_summary(dir, settings, run, &curves)
+}
 
+/// The run's fraction retained, in total, per class and of the undersize.
+struct Curves {
+    keys: Vec<ClassKey>,
+    labels: Vec<String>,
+    total: Curve,
+    per_class: Vec<Curve>,
+    undersize: Curve,
+    time_unit: &'static str,
+}
+
+impl Curves {
+    fn of(settings: &Settings, run: &Run) -> Curves {
+        let keys = run.class_keys();
+        Curves {
+            labels: keys.iter().map(|k| k.label(&settings.classes)).collect(),
+            total: run.retained(settings),
+            per_class: keys
+                .iter()
+                .map(|&k| run.retained_class(settings, k))
+                .collect(),
+            undersize: run.retained_undersize(settings),
+            time_unit: if settings.timestep.is_some() {
+                "s"
+            } else {
+                "step"
+            },
+            keys,
+        }
+    }
+}
+
+fn write_retained(dir: &Path, run: &Run, c: &Curves) -> io::Result<()> {
     let mut header = vec!["time".to_string(), "step".to_string(), "Y".to_string()];
-    header.extend(labels.iter().map(|l| format!("Y {l}")));
+    header.extend(c.labels.iter().map(|l| format!("Y {l}")));
     header.push("Y undersize".into());
     let rows = run.tallies.iter().enumerate().map(|(i, t)| {
-        let mut row = vec![number(total[i].0), t.step.to_string(), number(total[i].1)];
-        row.extend(per_class.iter().map(|c| number(c[i].1)));
-        row.push(number(under[i].1));
+        let mut row = vec![
+            number(c.total[i].0),
+            t.step.to_string(),
+            number(c.total[i].1),
+        ];
+        row.extend(c.per_class.iter().map(|curve| number(curve[i].1)));
+        row.push(number(c.undersize[i].1));
         row
     });
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    write_csv(&dir.join(RETAINED_CSV), &h, rows)?;
+    write_csv(&dir.join(RETAINED_CSV), &h, rows)
+}
 
+fn write_counts(dir: &Path, run: &Run, c: &Curves) -> io::Result<()> {
     let mut header = vec!["step".to_string()];
-    for l in &labels {
+    for l in &c.labels {
         header.push(format!("retained {l}"));
         header.push(format!("passed {l}"));
     }
     let rows = run.tallies.iter().map(|t| {
         let mut row = vec![t.step.to_string()];
-        for k in &keys {
+        for k in &c.keys {
             let s = t.classes.get(k).copied().unwrap_or_default();
             row.push(s.retained.count.to_string());
             row.push(s.passed.count.to_string());
@@ -107,8 +142,23 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
         row
     });
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    write_csv(&dir.join("counts.csv"), &h, rows)?;
+    write_csv(&dir.join("counts.csv"), &h, rows)
+}
 
+/// The liquid on particles above the bin and in it at a tally.
+fn particle_liquid(t: &Tally) -> (f64, f64) {
+    let above: f64 = t.classes.values().map(|s| s.retained.liquid).sum();
+    let below: f64 = t.classes.values().map(|s| s.passed.liquid).sum();
+    (above, below)
+}
+
+/// What turns the walls' dumped liquid into the particles' unit: their volumes are a mass
+/// already when a density is given (the tallies convert it).
+fn wall_factor(settings: &Settings) -> f64 {
+    settings.liquid.density.unwrap_or(1.0)
+}
+
+fn write_liquid(dir: &Path, settings: &Settings, run: &Run) -> io::Result<()> {
     let mut header = vec![
         "time".to_string(),
         "step".to_string(),
@@ -116,15 +166,8 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
         "particles in bin".to_string(),
     ];
     header.extend(run.walls.keys().map(|w| format!("wall {w}")));
-    // Particles' liquid is already a mass when a density is given (the tallies convert it).
-    let wall_factor = settings.liquid.density.unwrap_or(1.0);
-    let liquid_of = |t: &super::analysis::Tally| {
-        let above: f64 = t.classes.values().map(|s| s.retained.liquid).sum();
-        let below: f64 = t.classes.values().map(|s| s.passed.liquid).sum();
-        (above, below)
-    };
     let rows = run.tallies.iter().map(|t| {
-        let (above, below) = liquid_of(t);
+        let (above, below) = particle_liquid(t);
         let mut row = vec![
             number(run.time(settings, t.step)),
             t.step.to_string(),
@@ -133,68 +176,77 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
         ];
         row.extend(run.walls.values().map(|w| {
             w.get(&t.step)
-                .map_or(String::new(), |v| number(v * wall_factor))
+                .map_or(String::new(), |v| number(v * wall_factor(settings)))
         }));
         row
     });
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    write_csv(&dir.join("liquid.csv"), &h, rows)?;
+    write_csv(&dir.join("liquid.csv"), &h, rows)
+}
 
-    let x_label = format!("time [{time_unit}]");
-    let mut series = vec![Series::line("all", total.clone())];
-    if keys.len() > 1 {
+fn plot_retained(dir: &Path, c: &Curves) -> io::Result<()> {
+    let mut series = vec![Series::line("all", c.total.clone())];
+    if c.keys.len() > 1 {
         series.extend(
-            labels
+            c.labels
                 .iter()
-                .zip(&per_class)
-                .map(|(l, c)| Series::line(l.clone(), c.clone())),
+                .zip(&c.per_class)
+                .map(|(l, curve)| Series::line(l.clone(), curve.clone())),
         );
     }
     let chart = Chart {
         title: "Fraction retained".into(),
-        x_label: x_label.clone(),
+        x_label: format!("time [{}]", c.time_unit),
         y_label: "Y [-]".into(),
     };
-    line_chart(&dir.join("fraction_retained.png"), &chart, &series).map_err(other)?;
+    line_chart(&dir.join("fraction_retained.png"), &chart, &series).map_err(other)
+}
 
-    let has_liquid = !settings.liquid.columns.is_empty() || !run.walls.is_empty();
-    if has_liquid {
-        let time = |s: u64| run.time(settings, s);
-        let mut series = vec![
-            Series::line(
-                "particles above bin",
-                run.tallies
-                    .iter()
-                    .map(|t| (time(t.step), liquid_of(t).0))
-                    .collect(),
-            ),
-            Series::line(
-                "particles in bin",
-                run.tallies
-                    .iter()
-                    .map(|t| (time(t.step), liquid_of(t).1))
-                    .collect(),
-            ),
-        ];
-        series.extend(run.walls.iter().map(|(name, w)| {
-            Series::line(
-                format!("wall {name}"),
-                w.iter().map(|(s, v)| (time(*s), v * wall_factor)).collect(),
-            )
-        }));
-        let y_label = if settings.liquid.density.is_some() {
-            "liquid mass [kg]"
-        } else {
-            "liquid"
-        };
-        let chart = Chart {
-            title: "Liquid distribution".into(),
-            x_label,
-            y_label: y_label.into(),
-        };
-        line_chart(&dir.join("liquid.png"), &chart, &series).map_err(other)?;
-    }
+fn plot_liquid(dir: &Path, settings: &Settings, run: &Run, time_unit: &str) -> io::Result<()> {
+    let time = |s: u64| run.time(settings, s);
+    let mut series = vec![
+        Series::line(
+            "particles above bin",
+            run.tallies
+                .iter()
+                .map(|t| (time(t.step), particle_liquid(t).0))
+                .collect(),
+        ),
+        Series::line(
+            "particles in bin",
+            run.tallies
+                .iter()
+                .map(|t| (time(t.step), particle_liquid(t).1))
+                .collect(),
+        ),
+    ];
+    series.extend(run.walls.iter().map(|(name, w)| {
+        Series::line(
+            format!("wall {name}"),
+            w.iter()
+                .map(|(s, v)| (time(*s), v * wall_factor(settings)))
+                .collect(),
+        )
+    }));
+    let y_label = if settings.liquid.density.is_some() {
+        "liquid mass [kg]"
+    } else {
+        "liquid"
+    };
+    let chart = Chart {
+        title: "Liquid distribution".into(),
+        x_label: format!("time [{time_unit}]"),
+        y_label: y_label.into(),
+    };
+    line_chart(&dir.join("liquid.png"), &chart, &series).map_err(other)
+}
 
+fn write_summary(
+    dir: &Path,
+    settings: &Settings,
+    run: &Run,
+    c: &Curves,
+) -> io::Result<Characteristics> {
     let characteristics = run.characteristics(settings);
     let first = &run.tallies[0];
     let summary = Summary {
@@ -202,7 +254,7 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
         snapshots: run.tallies.len(),
         first_step: first.step,
         last_step: run.tallies.last().map_or(first.step, |t| t.step),
-        time_unit,
+        time_unit: c.time_unit,
         timestep: settings.timestep,
         bin: match &settings.bin {
             Bin::Below { axis, level } => format!("{} < {level}", ["x", "y", "z"][*axis]),
@@ -218,10 +270,11 @@ pub fn write(dir: &Path, settings: &Settings, run: &Run) -> io::Result<Character
             .aperture
             .map_or("all particles".into(), |a| format!("diameter < {a}")),
         characteristics: characteristics.clone(),
-        classes: keys
+        classes: c
+            .keys
             .iter()
-            .zip(&labels)
-            .zip(&per_class)
+            .zip(&c.labels)
+            .zip(&c.per_class)
             .map(|((k, label), curve)| {
                 let s = first.classes.get(k).copied().unwrap_or_default();
                 ClassSummary {
