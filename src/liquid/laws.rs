@@ -280,7 +280,7 @@ impl<C: CapillaryLaw> LawSet<C> {
     /// [`LawSet::particles_hinted`] up to the forces: the bridge when it holds, for
     /// [`LawSet::act`].
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub fn hold_particles(
         &self,
         liquid: &Liquid,
@@ -304,6 +304,7 @@ impl<C: CapillaryLaw> LawSet<C> {
 
     /// A particle pair known to have no bridge (arguments as in [`LawSet::particles`]): records
     /// a formation in `events` when the formation criterion is reached, and says whether it did.
+    #[inline(never)]
     pub fn form_particles(
         &self,
         a: &Body,
