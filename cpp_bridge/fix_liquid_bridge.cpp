@@ -52,17 +52,6 @@ const double FILM_GROWTH = 4.0;
 const char *ELEMENT_PROPERTIES[2] = {"liquid_film", "liquid_volume"};
 enum { COMM_LIQUID, COMM_SCALE };
 
-const char *const KEYWORDS[] = {"capillary", "viscous", "viscosity", "surface_tension", "contact_angle",
-                                "rupture", "dynamic_rupture", "formation", "min_gap_factor",
-                                "film_thickness", "liquid_content", "liquid_content_per_particle", "liquid_volume", "liquid_density", "walls",
-                                "wall_contact_angle", "wall_film", "wire_radius", "transfer", "transfer_points", "reach", "radii"};
-
-bool is_keyword(const char *word) {
-  for (size_t k = 0; k < sizeof(KEYWORDS) / sizeof(KEYWORDS[0]); k++)
-    if (strcmp(word, KEYWORDS[k]) == 0) return true;
-  return false;
-}
-
 int tag_is_local(void *ctx, int tag) {
   Atom *atom = static_cast<Atom *>(ctx);
   int i = atom->map(tag);
@@ -98,7 +87,7 @@ double scale_of_tag(void *ctx, int tag) {
 FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg),
       core(wetdem_fix_new()),
-      reach(2.0),
+      reach(0.0),
       comm_mode(COMM_LIQUID),
       list(NULL),
       liquid_added(0.0),
@@ -172,100 +161,13 @@ FixLiquidBridge::~FixLiquidBridge() {
   wetdem_fix_free(core);
 }
 
-void FixLiquidBridge::check_core(int status, const char *keyword) {
-  if (status == 0) return;
-  char text[700];
-  snprintf(text, sizeof(text), "Illegal fix liquidbridge command: keyword '%s': %s", keyword, message);
-  error->all(FLERR, text);
-}
-
-double FixLiquidBridge::parse_number(const char *keyword, const char *text) {
-  char *end = NULL;
-  double value = strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(value)) {
-    char msg[300];
-    snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword '%s' expects a number, got '%s'", keyword,
-             text);
-    error->all(FLERR, msg);
-  }
-  return value;
-}
-
+// The arguments after the style name are the core's to parse and check (src/ffi/arguments.rs).
 void FixLiquidBridge::parse(int narg, char **arg) {
-  char msg[400];
-  int iarg = 3;
-  while (iarg < narg) {
-    const char *key = arg[iarg];
-    int values = 1;
-    if (strcmp(key, "viscous") == 0) values = (iarg + 1 < narg && strcmp(arg[iarg + 1], "off") == 0) ? 1 : 2;
-    if (strcmp(key, "contact_angle") == 0) values = atom->ntypes;
-    if (strcmp(key, "wire_radius") == 0) {
-      values = static_cast<int>(wall_ids.size());
-      if (values == 0) {
-        snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword 'wire_radius' comes after 'walls' (one radius per wall)");
-        error->all(FLERR, msg);
-      }
-    }
-    if (strcmp(key, "walls") == 0 || strcmp(key, "radii") == 0) {
-      values = 0;
-      while (iarg + 1 + values < narg && !is_keyword(arg[iarg + 1 + values])) values++;
-      if (values == 0) {
-        snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword '%s' needs at least one %s", key,
-                 strcmp(key, "walls") == 0 ? "fix mesh/surface ID" : "radius (m)");
-        error->all(FLERR, msg);
-      }
-    }
-    if (!is_keyword(key)) {
-      std::string message = std::string("Illegal fix liquidbridge command: unknown keyword '") + key + "' (keywords:";
-      for (size_t k = 0; k < sizeof(KEYWORDS) / sizeof(KEYWORDS[0]); k++) message += std::string(" ") + KEYWORDS[k];
-      error->all(FLERR, (message + ")").c_str());
-    }
-    if (iarg + values >= narg) {
-      snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword '%s' needs %d value%s", key, values,
-               values == 1 ? "" : "s");
-      error->all(FLERR, msg);
-    }
-    char **v = &arg[iarg + 1];
-    if (strcmp(key, "viscous") == 0) {
-      if (values == 1) {
-        check_core(wetdem_fix_set_word(core, "viscous_normal", "off", message, sizeof(message)), key);
-        check_core(wetdem_fix_set_word(core, "viscous_tangential", "off", message, sizeof(message)), key);
-      } else {
-        check_core(wetdem_fix_set_word(core, "viscous_normal", v[0], message, sizeof(message)), key);
-        check_core(wetdem_fix_set_word(core, "viscous_tangential", v[1], message, sizeof(message)), key);
-      }
-    } else if (strcmp(key, "contact_angle") == 0) {
-      std::vector<double> degrees(values);
-      for (int k = 0; k < values; k++) degrees[k] = parse_number(key, v[k]);
-      check_core(wetdem_fix_set_contact_angles(core, &degrees[0], values, message, sizeof(message)), key);
-    } else if (strcmp(key, "wire_radius") == 0) {
-      std::vector<double> radii(values);
-      for (int k = 0; k < values; k++) radii[k] = parse_number(key, v[k]);
-      check_core(wetdem_fix_set_wire_radii(core, &radii[0], values, message, sizeof(message)), key);
-    } else if (strcmp(key, "radii") == 0) {
-      std::vector<double> radii(values);
-      for (int k = 0; k < values; k++) radii[k] = parse_number(key, v[k]);
-      check_core(wetdem_fix_set_radii(core, &radii[0], values, message, sizeof(message)), key);
-    } else if (strcmp(key, "walls") == 0) {
-      for (int k = 0; k < values; k++) wall_ids.push_back(v[k]);
-    } else if (strcmp(key, "reach") == 0) {
-      reach = parse_number(key, v[0]);
-      if (reach < 1.0) {
-        snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: keyword 'reach' must be >= 1 (got %g)", reach);
-        error->all(FLERR, msg);
-      }
-    } else if (strcmp(key, "capillary") == 0 || strcmp(key, "rupture") == 0 || strcmp(key, "dynamic_rupture") == 0 ||
-               strcmp(key, "formation") == 0 || strcmp(key, "transfer") == 0) {
-      check_core(wetdem_fix_set_word(core, key, v[0], message, sizeof(message)), key);
-    } else {
-      check_core(wetdem_fix_set_number(core, key, parse_number(key, v[0]), message, sizeof(message)), key);
-    }
-    iarg += 1 + values;
+  if (wetdem_fix_configure(core, arg + 3, narg - 3, atom->ntypes, message, sizeof(message)) != 0) {
+    error->all(FLERR, (std::string("Illegal fix liquidbridge command: ") + message).c_str());
   }
-  if (wetdem_fix_finish(core, atom->ntypes, message, sizeof(message)) != 0) {
-    snprintf(msg, sizeof(msg), "Illegal fix liquidbridge command: %s", message);
-    error->all(FLERR, msg);
-  }
+  reach = wetdem_fix_reach(core);
+  for (int k = 0; k < wetdem_fix_wall_count(core); k++) wall_ids.push_back(wetdem_fix_wall_id(core, k));
   find_walls();
   wall_liquid.assign(walls.size(), -1.0);
 }

@@ -62,8 +62,6 @@ class FixLiquidBridge : public Fix {
 
   void reserve_exchange(int bridges);
   void parse(int narg, char **arg);
-  double parse_number(const char *keyword, const char *text);
-  void check_core(int status, const char *keyword);
   void find_walls();
   void rupture_wall_bridges(int w, const WetdemBridgeRef *bridges, int nbridged);
   void decide_charge_film();

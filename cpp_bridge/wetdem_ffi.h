@@ -64,15 +64,12 @@ typedef struct {
 
 WetdemFix *wetdem_fix_new(void);
 void wetdem_fix_free(WetdemFix *fix);
-/* Settings; each returns 0, or 1 with a message naming what is wrong in msg. */
-int wetdem_fix_set_word(WetdemFix *fix, const char *key, const char *value, char *msg, size_t len);
-int wetdem_fix_set_number(WetdemFix *fix, const char *key, double value, char *msg, size_t len);
-int wetdem_fix_set_contact_angles(WetdemFix *fix, const double *degrees, int n, char *msg, size_t len);
-/* Per listed wall: the radius of its wires (the small-wall formation rule), 0 for a plane. */
-int wetdem_fix_set_wire_radii(WetdemFix *fix, const double *radii, int n, char *msg, size_t len);
-/* The particles' radii, for the tables of capillary young-laplace. */
-int wetdem_fix_set_radii(WetdemFix *fix, const double *radii, int n, char *msg, size_t len);
-int wetdem_fix_finish(WetdemFix *fix, int ntypes, char *msg, size_t len);
+/* The fix's arguments after its style name, for ntypes atom types: 0, or 1 with a message
+   naming the keyword in msg. Then the reach and the walls' fix mesh/surface IDs, in order. */
+int wetdem_fix_configure(WetdemFix *fix, const char *const *words, int n, int ntypes, char *msg, size_t len);
+double wetdem_fix_reach(const WetdemFix *fix);
+int wetdem_fix_wall_count(const WetdemFix *fix);
+const char *wetdem_fix_wall_id(const WetdemFix *fix, int wall);
 
 /* liquid_content: 1 while the charge's common film is undecided. set_charge decides it from the
    (radius, mass) pairs of all the charge's particles, all ranks' in any order (2 n doubles);

@@ -23,8 +23,6 @@ mod cross {
     use super::dem_support::one_wall;
     use super::liggghts_support::{run_ok, thermo};
     use std::path::Path;
-    use wetdem::bridge::transfer::TransferTables;
-    use wetdem::bridge::Viscous;
     use wetdem::dem::contact::{contact_time, RollingModel};
     use wetdem::dem::engine::{Engine, Particles, Settings};
     use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
@@ -33,7 +31,7 @@ mod cross {
     use wetdem::dem::wall::Walls;
     use wetdem::dem::wet::{register_walls, Wet};
     use wetdem::dem::Vec3;
-    use wetdem::liquid::{Laws, Liquid};
+    use wetdem::liquid::{Liquid, LiquidSettings};
     use wetdem::post::Snapshot;
 
     const KN: f64 = 1.0e5;
@@ -318,8 +316,6 @@ mod cross {
     const ETA: f64 = 0.001;
     const THETA_DEG: f64 = 40.0;
     const FILM: f64 = 2e-5;
-    /// Points of the transfer-ratio tables (the fix's default).
-    const TRANSFER_POINTS: usize = 41;
 
     /// The native engine with the liquid of the fix line in wet_pair.in / wet_wall.in: every
     /// particle starts with the film `FILM`, the walls dry.
@@ -332,17 +328,14 @@ mod cross {
     ) -> Engine {
         let theta = THETA_DEG.to_radians();
         let table = table(&types);
-        // Every law the scenes default to, as in the LIGGGHTS fix's defaults.
-        let laws = Laws {
-            viscous: Viscous {
-                eta: ETA,
-                ..Viscous::default()
-            },
-            sigma: SIGMA,
-            ..Laws::default()
+        // Every other setting at the defaults both engines share, as the fix line leaves them.
+        let fix_line = LiquidSettings {
+            viscosity: ETA,
+            ..LiquidSettings::new(SIGMA)
         };
+        let laws = fix_line.laws();
         let wall_sites: Vec<_> = walls.walls.iter().map(|w| (theta, w.size)).collect();
-        let transfer = TransferTables::new(TRANSFER_POINTS).unwrap();
+        let transfer = fix_line.transfer_tables().unwrap();
         let mut store = Liquid::new();
         register_walls(&mut store, &walls);
         let liquid = particles
@@ -357,7 +350,7 @@ mod cross {
             theta_type: vec![theta; types.len()],
             wall_sites,
             transfer,
-            density: 998.2,
+            density: fix_line.density,
             transfer_faults: 0,
             out_of_fit_range: false,
             formation_reach: f64::INFINITY,

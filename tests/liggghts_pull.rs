@@ -270,6 +270,7 @@ mod pull_wall {
         exact_split, transfer_ratio, TransferPartner, TransferShape, TransferTable,
     };
     use wetdem::bridge::{CapillaryModel, Pair, Rupture};
+    use wetdem::liquid::LiquidSettings;
 
     /// A sphere pulled off a plane mesh wall at x = 0 along +x: the fix's force on it is the
     /// core's sphere-wall law at the gap x - r, until the first step past the rupture gap.
@@ -343,9 +344,9 @@ mod pull_wall {
     }
 
     /// `transfer young-laplace`: a POM-like sphere (40 deg) leaving a steel-like plane (45 deg)
-    /// keeps what the exact bridge holds on its side of the neck at rupture (the fix's table of
-    /// 41 points to rounding; the solver itself within the table's interpolation), not the
-    /// parabola's much larger share.
+    /// keeps what the exact bridge holds on its side of the neck at rupture (the fix's table, of
+    /// the default points, to rounding; the solver itself within the table's interpolation), not
+    /// the parabola's much larger share.
     #[test]
     fn the_exact_split_leaves_the_wall_its_share_beyond_the_neck() {
         let dir = tempfile::tempdir().unwrap();
@@ -377,7 +378,8 @@ mod pull_wall {
             theta_j: 45f64.to_radians(),
         };
         let v_star = held / r.powi(3);
-        let table = TransferTable::build_exact(shape, 41)
+        let points = LiquidSettings::new(0.07275).transfer_points;
+        let table = TransferTable::build_exact(shape, points)
             .unwrap()
             .lookup(v_star);
         let (exact, parabola) = (

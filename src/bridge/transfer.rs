@@ -503,6 +503,11 @@ impl TransferTables {
         self.law
     }
 
+    /// Nodes in V* of each table.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<TableKey, Option<TransferTable>>> {
         // A panic elsewhere cannot leave a half-built table in the map: insertion is its last step.
         self.tables.lock().unwrap_or_else(|e| e.into_inner())

@@ -8,22 +8,23 @@
 //! copy of every wall's liquid). Every pair is handed to the kernel with the lower tag first, so
 //! the two ranks that see a pair across a processor boundary compute bit-identical results.
 
+mod arguments;
 mod atoms;
 
 pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
-use crate::bridge::transfer::{TransferLaw, TransferTables, TABLE_V_STAR_MAX};
-use crate::bridge::{film, CapillaryLaw, Relative, UnknownName, Vec3};
+use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
+use crate::bridge::{film, CapillaryLaw, Relative, Vec3};
 use crate::dem::contact::{DeepestOverlap, OVERLAP_LIMIT};
 use crate::hashing::KeyMap;
 use crate::liquid::{
     formation_scale, Body, BridgeForce, BridgeHint, BridgeKey, Giver, LawSet, LawSetVisitor, Laws,
-    Liquid, StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite, WallSize,
-    PACKED_BRIDGE_LEN,
+    Liquid, LiquidSettings, StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite,
+    WallSize, PACKED_BRIDGE_LEN,
 };
 use crate::spatial::BoxGrid;
 use atoms::{Atoms, Neighbours};
-use std::ffi::{c_char, c_int, c_long, c_void, CStr};
+use std::ffi::{c_char, c_int, c_long, c_void, CStr, CString};
 
 /// A particle and the closest element of one wall (`WetdemWallContact` in wetdem_ffi.h).
 #[repr(C)]
@@ -49,9 +50,6 @@ pub struct WetdemWallOutcome {
     pub force: [f64; 3],
     pub torque: [f64; 3],
 }
-
-/// Nodes in V* of each transfer-ratio table unless `transfer_points` says otherwise.
-const TRANSFER_POINTS: usize = 41;
 
 /// Values per wall record (wall, tag, withdrawn, returned) in the buffers the shim gathers.
 const WALL_RECORD_LEN: usize = 4;
@@ -147,7 +145,6 @@ impl LawSetVisitor for Build {
 pub struct WetdemFix {
     laws: Laws,
     kernel: Box<dyn Kernel>,
-    sigma: Option<f64>,
     /// Contact angle per atom type (index type - 1), radians.
     theta: Vec<f64>,
     theta_wall: f64,
@@ -156,6 +153,11 @@ pub struct WetdemFix {
     wire_radius: Vec<f64>,
     /// The particles' radii, for the tables of `capillary young-laplace`.
     radii: Vec<f64>,
+    /// The `fix mesh/surface` IDs of the walls, in the fix's order.
+    walls: Vec<CString>,
+    /// How far a bridged partner may be, in contact distances (LIGGGHTS's ghost cutoff and the
+    /// shim's wall search).
+    reach: f64,
     initial: InitialLiquid,
     liquid_density: f64,
     wall_film: f64,
@@ -212,19 +214,20 @@ impl Default for WetdemFix {
         WetdemFix {
             kernel: laws.dispatch(Build),
             laws,
-            sigma: None,
             theta: Vec::new(),
             theta_wall: 0.0,
             wire_radius: Vec::new(),
             radii: Vec::new(),
+            walls: Vec::new(),
+            reach: 2.0,
             initial: InitialLiquid::FilmThickness(0.0),
-            liquid_density: 1000.0,
+            liquid_density: 0.0,
             wall_film: 0.0,
             liquid: Liquid::new(),
             events: StepEvents::default(),
             wall_scales: Vec::new(),
             outcome: StepOutcome::default(),
-            transfer: TransferTables::new(TRANSFER_POINTS).expect("at least 2 points"),
+            transfer: TransferTables::default(),
             outside_fit: false,
             beyond_table: false,
             bridge_list: BridgeList::default(),
@@ -235,104 +238,11 @@ impl Default for WetdemFix {
 }
 
 impl WetdemFix {
-    fn set_word(&mut self, key: &str, value: &str) -> Result<(), String> {
-        match key {
-            "capillary" => {
-                self.laws.capillary = value.parse().map_err(|e: UnknownName| e.to_string())?;
-            }
-            "viscous_normal" => {
-                self.laws.viscous.normal = value.parse().map_err(|e: UnknownName| e.to_string())?
-            }
-            "viscous_tangential" => {
-                self.laws.viscous.tangential =
-                    value.parse().map_err(|e: UnknownName| e.to_string())?
-            }
-            "rupture" => {
-                self.laws.rupture.criterion =
-                    value.parse().map_err(|e: UnknownName| e.to_string())?
-            }
-            "dynamic_rupture" => {
-                self.laws.rupture.dynamic = match value {
-                    "yes" => true,
-                    "no" => false,
-                    _ => return Err(format!("expected yes or no, got `{value}`")),
-                }
-            }
-            "formation" => {
-                self.laws.formation = value.parse().map_err(|e: UnknownName| e.to_string())?
-            }
-            "transfer" => {
-                let law: TransferLaw = value.parse().map_err(|e: UnknownName| e.to_string())?;
-                self.transfer = std::mem::take(&mut self.transfer).with_law(law);
-            }
-            _ => return Err(format!("`{key}` is not a word setting")),
-        }
-        Ok(())
-    }
-
-    fn set_number(&mut self, key: &str, value: f64) -> Result<(), String> {
-        let positive = |what: &str| {
-            if value > 0.0 {
-                Ok(value)
-            } else {
-                Err(format!("{what} must be > 0 (got {value})"))
-            }
-        };
-        let non_negative = |what: &str| {
-            if value >= 0.0 {
-                Ok(value)
-            } else {
-                Err(format!("{what} must be >= 0 (got {value})"))
-            }
-        };
-        match key {
-            "surface_tension" => self.sigma = Some(positive("the surface tension (N/m)")?),
-            "viscosity" => self.laws.viscous.eta = non_negative("the viscosity (Pa s)")?,
-            "min_gap_factor" => {
-                self.laws.viscous.s_min_factor = positive("the minimum gap factor (S_min / R*)")?
-            }
-            "film_thickness" => {
-                self.initial = InitialLiquid::FilmThickness(non_negative("the film thickness (m)")?)
-            }
-            "liquid_content" => {
-                let percent = non_negative("the liquid content (% of the particles' total mass)")?;
-                self.initial = InitialLiquid::ChargePercent {
-                    percent,
-                    film: None,
-                };
-            }
-            "liquid_content_per_particle" => {
-                self.initial = InitialLiquid::MassPercent(non_negative(
-                    "the liquid content (% of each particle's mass)",
-                )?)
-            }
-            "liquid_volume" => {
-                self.initial = InitialLiquid::Volume(non_negative("the liquid volume (m3)")?)
-            }
-            "liquid_density" => self.liquid_density = positive("the liquid density (kg/m3)")?,
-            "wall_contact_angle" => self.theta_wall = crate::bridge::contact_angle(value)?,
-            "wall_film" => self.wall_film = non_negative("the wall film thickness (m)")?,
-            "transfer_points" => {
-                if !(value >= 2.0 && value.fract() == 0.0 && value <= 100_000.0) {
-                    return Err(format!("the transfer table needs a whole number of at least 2 points (got {value})"));
-                }
-                self.transfer = TransferTables::new(value as usize)
-                    .map_err(|e| e.to_string())?
-                    .with_law(self.transfer.law());
-            }
-            _ => return Err(format!("`{key}` is not a number setting")),
-        }
-        Ok(())
-    }
-
-    fn finish(&mut self, ntypes: usize) -> Result<(), String> {
-        let Some(sigma) = self.sigma else {
-            return Err("keyword 'surface_tension' is required".into());
-        };
-        if self.theta.len() != ntypes {
-            return Err(format!("keyword 'contact_angle' is required, with one angle (degrees) per atom type ({ntypes})"));
-        }
-        self.laws.sigma = sigma;
+    /// The laws and tables of checked settings.
+    fn finish(&mut self, settings: &LiquidSettings) -> Result<(), String> {
+        self.laws = settings.laws();
+        self.liquid_density = settings.density;
+        self.transfer = settings.transfer_tables().map_err(|e| e.to_string())?;
         if self.laws.needs_tables() {
             if self.radii.is_empty() {
                 return Err("capillary or rupture young-laplace needs keyword 'radii' with the particles' radii (m): its tables are built for those".into());
@@ -672,119 +582,42 @@ pub unsafe extern "C" fn wetdem_fix_free(fix: *mut WetdemFix) {
 }
 
 /// # Safety
-/// `fix` is live; `key` and `value` are NUL-terminated; `msg` holds `len` bytes.
+/// `fix` is live; `words` holds `n` NUL-terminated strings; `msg` holds `len` bytes.
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_word(
+pub unsafe extern "C" fn wetdem_fix_configure(
     fix: *mut WetdemFix,
-    key: *const c_char,
-    value: *const c_char,
-    msg: *mut c_char,
-    len: usize,
-) -> c_int {
-    let result = text(key).and_then(|k| text(value).and_then(|v| (*fix).set_word(k, v)));
-    outcome(result, msg, len)
-}
-
-/// # Safety
-/// `fix` is live; `key` is NUL-terminated; `msg` holds `len` bytes.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_number(
-    fix: *mut WetdemFix,
-    key: *const c_char,
-    value: f64,
-    msg: *mut c_char,
-    len: usize,
-) -> c_int {
-    let result = text(key).and_then(|k| (*fix).set_number(k, value));
-    outcome(result, msg, len)
-}
-
-/// # Safety
-/// `fix` is live; `degrees` holds `n` values; `msg` holds `len` bytes.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_contact_angles(
-    fix: *mut WetdemFix,
-    degrees: *const f64,
+    words: *const *const c_char,
     n: c_int,
-    msg: *mut c_char,
-    len: usize,
-) -> c_int {
-    let values = std::slice::from_raw_parts(degrees, n.max(0) as usize);
-    let result = values
-        .iter()
-        .map(|&d| crate::bridge::contact_angle(d))
-        .collect::<Result<Vec<f64>, String>>()
-        .map(|t| (*fix).theta = t);
-    outcome(result, msg, len)
-}
-
-/// The `n` lengths at `values` if each is `valid`, else the first that is not, after `rule`.
-///
-/// # Safety
-/// `values` holds `n` values.
-unsafe fn lengths(
-    values: *const f64,
-    n: c_int,
-    valid: impl Fn(f64) -> bool,
-    rule: &str,
-) -> Result<Vec<f64>, String> {
-    let values = std::slice::from_raw_parts(values, n.max(0) as usize);
-    match values.iter().find(|&&r| !valid(r)) {
-        Some(r) => Err(format!("{rule}, got {r}")),
-        None => Ok(values.to_vec()),
-    }
-}
-
-/// # Safety
-/// `fix` is live; `radii` holds `n` values; `msg` holds `len` bytes.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_wire_radii(
-    fix: *mut WetdemFix,
-    radii: *const f64,
-    n: c_int,
-    msg: *mut c_char,
-    len: usize,
-) -> c_int {
-    let result = lengths(
-        radii,
-        n,
-        |r| r >= 0.0,
-        "a wire radius is >= 0 (m; 0 for a plane)",
-    )
-    .map(|r| (*fix).wire_radius = r);
-    outcome(result, msg, len)
-}
-
-/// # Safety
-/// `fix` is live; `radii` holds `n` values; `msg` holds `len` bytes.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_radii(
-    fix: *mut WetdemFix,
-    radii: *const f64,
-    n: c_int,
-    msg: *mut c_char,
-    len: usize,
-) -> c_int {
-    let result = lengths(
-        radii,
-        n,
-        |r| r.is_finite() && r > 0.0,
-        "a particle radius is positive (m)",
-    )
-    .map(|r| (*fix).radii = r);
-    outcome(result, msg, len)
-}
-
-/// # Safety
-/// `fix` is live; `msg` holds `len` bytes.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_finish(
-    fix: *mut WetdemFix,
     ntypes: c_int,
     msg: *mut c_char,
     len: usize,
 ) -> c_int {
-    outcome((*fix).finish(ntypes.max(0) as usize), msg, len)
+    let words: Result<Vec<&str>, String> = (0..n.max(0) as usize)
+        .map(|k| text(*words.add(k)))
+        .collect();
+    let result = words.and_then(|w| (*fix).configure(&w, ntypes.max(0) as usize));
+    outcome(result, msg, len)
+}
+
+/// # Safety
+/// `fix` is live.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_reach(fix: *const WetdemFix) -> f64 {
+    (*fix).reach
+}
+
+/// # Safety
+/// `fix` is live.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_wall_count(fix: *const WetdemFix) -> c_int {
+    (*fix).walls.len() as c_int
+}
+
+/// # Safety
+/// `fix` is live and `wall` below [`wetdem_fix_wall_count`]; the string lives as long as `fix`.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_wall_id(fix: *const WetdemFix, wall: c_int) -> *const c_char {
+    (&(*fix).walls)[wall as usize].as_ptr()
 }
 
 /// # Safety

@@ -548,11 +548,11 @@ impl<'a> Blocks<'a> {
         let all: Vec<&str> = Part::ALL.iter().map(|p| p.name()).collect();
         line!(
             o,
-            "fix {FIX_ID} all liquidbridge capillary {} viscous {} {} viscosity {:e} min_gap_factor 0.001 &\n    \
+            "fix {FIX_ID} all liquidbridge capillary {} viscous {} {} viscosity {:e} min_gap_factor {:e} &\n    \
              surface_tension {:e} contact_angle {} rupture {} dynamic_rupture {} formation {} &\n    \
              liquid_content {:e} liquid_density {:e} transfer_points {} reach {} &\n    \
              walls {} wall_contact_angle {wall_angle:e} wire_radius {}{tables}",
-            l.capillary, l.viscous_normal, l.viscous_tangential, l.viscosity, l.surface_tension,
+            l.capillary, l.viscous_normal, l.viscous_tangential, l.viscosity, l.min_gap_factor, l.surface_tension,
             list(angles.iter().copied()), l.rupture, if l.dynamic_rupture { "yes" } else { "no" }, l.formation,
             scene.moisture_percent(), l.density, l.transfer_points, reach_factor(scene, self.start)?,
             all.join(" "), list(radii)

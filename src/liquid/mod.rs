@@ -55,12 +55,14 @@
 //! bridges a rank's neighbour list lost.
 
 mod laws;
+mod settings;
 mod step;
 mod store;
 
 pub use laws::{
     Body, BridgeForce, FormationBound, Held, LawSet, LawSetVisitor, Laws, WallSite, WallSize,
 };
+pub use settings::{LiquidSettings, SettingFault};
 pub use step::{
     formation_scale, Giver, ParticleChange, StepEvents, StepOutcome, TransferRatio, Unvisited,
     WallChange,

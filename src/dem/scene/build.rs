@@ -5,7 +5,6 @@ use super::Scene;
 use crate::apparatus::Build;
 use crate::bridge::film::liquid_for_thickness;
 use crate::bridge::tables::{families, YoungLaplace};
-use crate::bridge::transfer::TransferTables;
 use crate::dem::contact::contact_time;
 use crate::dem::engine::{Engine, EngineError, Particles, Settings};
 use crate::dem::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
@@ -245,9 +244,9 @@ impl Scene {
             let wall_angles: Vec<f64> = wall_sites.iter().map(|&(theta, _)| theta).collect();
             laws.tables = YoungLaplace::build(&families(&kinds, &wall_angles));
         }
-        let transfer = TransferTables::new(l.transfer_points)
-            .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?
-            .with_law(l.transfer);
+        let transfer = l
+            .transfer_tables()
+            .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?;
         let mut liquid = Liquid::new();
         register_walls(&mut liquid, walls);
         Ok(Wet {

@@ -211,19 +211,8 @@ fn check_liquid(s: &SceneFile) -> Result<(), Fault> {
         }
     }
     let Some(l) = &s.liquid else { return Ok(()) };
-    let at = |f: &'static str| vec![Key("liquid"), Key(f)];
-    if l.transfer_points < 2 {
-        return Err(fault(
-            at("transfer_points"),
-            "a transfer table needs at least 2 points",
-        ));
-    }
-    positive(at("surface_tension"), l.surface_tension)?;
-    positive(at("density"), l.density)?;
-    if !(l.viscosity >= 0.0) {
-        return Err(fault(at("viscosity"), "must be >= 0"));
-    }
-    Ok(())
+    l.check()
+        .map_err(|f| fault(vec![Key("liquid"), Key(f.field)], f.message))
 }
 
 fn check_output(s: &SceneFile) -> Result<(), Fault> {

@@ -2,13 +2,8 @@
 //! their fields.
 
 use crate::apparatus::Apparatus;
-use crate::bridge::transfer::TransferLaw;
-use crate::bridge::{
-    CapillaryModel, FormationCriterion, NormalViscous, Rupture, RuptureCriterion,
-    TangentialViscous, Viscous,
-};
 use crate::dem::contact::RollingModel;
-use crate::liquid::Laws;
+use crate::liquid::LiquidSettings;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -23,7 +18,7 @@ pub struct SceneFile {
     pub contact: ContactSpec,
     pub particles: ParticlesSpec,
     pub moisture: Option<MoistureSpec>,
-    pub liquid: Option<LiquidSpec>,
+    pub liquid: Option<LiquidSettings>,
     pub apparatus: ApparatusSpec,
     pub motion: MotionSpec,
     pub run: RunSpec,
@@ -111,64 +106,6 @@ pub struct ClassSpec {
 pub struct MoistureSpec {
     /// Liquid mass in percent of the particles' mass, one film thickness for all particles.
     pub percent: f64,
-}
-
-/// Liquid properties and bridge laws (named as [`crate::bridge::Named`] spells them; an absent
-/// law is its kind's default).
-#[derive(Clone, Debug, Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct LiquidSpec {
-    pub surface_tension: f64,
-    pub viscosity: f64,
-    #[serde(default = "water_density")]
-    pub density: f64,
-    #[serde(default)]
-    pub capillary: CapillaryModel,
-    #[serde(default)]
-    pub viscous_normal: NormalViscous,
-    #[serde(default)]
-    pub viscous_tangential: TangentialViscous,
-    #[serde(default)]
-    pub rupture: RuptureCriterion,
-    #[serde(default)]
-    pub dynamic_rupture: bool,
-    #[serde(default)]
-    pub formation: FormationCriterion,
-    /// Points of each transfer-ratio table over V*.
-    #[serde(default = "table_points")]
-    pub transfer_points: usize,
-    /// How a rupturing bridge's liquid is split.
-    #[serde(default)]
-    pub transfer: TransferLaw,
-}
-
-impl LiquidSpec {
-    /// The bridge laws (tables not built yet).
-    pub fn laws(&self) -> Laws {
-        Laws {
-            capillary: self.capillary,
-            tables: Default::default(),
-            viscous: Viscous {
-                eta: self.viscosity,
-                normal: self.viscous_normal,
-                tangential: self.viscous_tangential,
-                ..Viscous::default()
-            },
-            rupture: Rupture {
-                criterion: self.rupture,
-                dynamic: self.dynamic_rupture,
-            },
-            formation: self.formation,
-            sigma: self.surface_tension,
-        }
-    }
-}
-
-fn water_density() -> f64 {
-    998.2
-}
-fn table_points() -> usize {
-    201
 }
 
 #[derive(Clone, Debug, Deserialize, serde::Serialize)]
