@@ -77,6 +77,35 @@ fn main() {
         .write_to_file(out.join("liggghts_sys.rs"))
         .expect("writing the LIGGGHTS bindings");
 
+    // The C declarations of the Rust C ABI as the shim sees them; src/ffi/header.rs checks at
+    // compile time that each exported function has the header's signature (the functions are
+    // declared over the crate's own types) and each struct the header's layout.
+    let ffi_header = || bindgen::Builder::default().header("cpp_bridge/wetdem_ffi.h");
+    ffi_header()
+        .allowlist_function("wetdem_.*")
+        .blocklist_type("Wetdem.*")
+        .generate()
+        .expect("bindgen over cpp_bridge/wetdem_ffi.h")
+        .write_to_file(out.join("wetdem_ffi_functions.rs"))
+        .expect("writing the C ABI's declarations");
+    ffi_header()
+        .allowlist_type("Wetdem.*")
+        .blocklist_type("WetdemFix")
+        .layout_tests(false)
+        .generate()
+        .expect("bindgen over cpp_bridge/wetdem_ffi.h")
+        .write_to_file(out.join("wetdem_ffi_types.rs"))
+        .expect("writing the C ABI's structs");
+    let checks: String = ffi_symbols(Path::new("src/ffi"))
+        .iter()
+        .map(|f| format!("let _ = [declared::{f}, crate::ffi::{f}];\n"))
+        .collect();
+    fs::write(
+        out.join("wetdem_ffi_signatures.rs"),
+        format!("{{\n{checks}}}\n"),
+    )
+    .expect("writing the signature checks");
+
     println!("cargo::rustc-cfg=wetdem_liggghts");
 }
 

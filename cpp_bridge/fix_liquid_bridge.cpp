@@ -52,6 +52,9 @@ const double FILM_GROWTH = 4.0;
 const char *ELEMENT_PROPERTIES[2] = {"liquid_film", "liquid_volume"};
 enum { COMM_LIQUID, COMM_SCALE };
 
+// A panic inside the core ends the run as any LIGGGHTS error does, with its message.
+void core_failed(void *ctx, const char *message) { static_cast<Error *>(ctx)->one(FLERR, message); }
+
 int tag_is_local(void *ctx, int tag) {
   Atom *atom = static_cast<Atom *>(ctx);
   int i = atom->map(tag);
@@ -107,6 +110,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
     error->all(FLERR, "Fix liquidbridge needs atom_style sphere (radius, mass, omega, torque)");
   if (atom->map_style == 0)
     error->all(FLERR, "Fix liquidbridge needs an atom map (atom_modify map array)");
+  wetdem_on_failure(&core_failed, error);
 
   // The reach widens no neighbour list: bridged pairs are found through the atom map and bridged
   // walls in the core's grid, and the films that form new bridges are thinner than the skin.

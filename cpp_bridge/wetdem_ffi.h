@@ -62,6 +62,10 @@ typedef struct {
   double first_share;
 } WetdemBridgeRef;
 
+/* What a panic inside the core calls with its message (NULL: none; then it prints the message
+   and aborts): a handler that ends the process, as LIGGGHTS's error->one does. */
+void wetdem_on_failure(void (*handler)(void *ctx, const char *message), void *ctx);
+
 WetdemFix *wetdem_fix_new(void);
 void wetdem_fix_free(WetdemFix *fix);
 /* The fix's arguments after its style name, for ntypes atom types: 0, or 1 with a message

@@ -10,6 +10,9 @@
 
 mod arguments;
 mod atoms;
+mod boundary;
+#[cfg(wetdem_liggghts)]
+mod header;
 
 pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
@@ -24,6 +27,8 @@ use crate::liquid::{
 };
 use crate::spatial::BoxGrid;
 use atoms::{Atoms, Neighbours};
+use boundary::guarded;
+pub use boundary::{wetdem_on_failure, FailureHandler};
 use std::ffi::{c_char, c_int, c_long, c_void, CStr, CString};
 
 /// A particle and the closest element of one wall (`WetdemWallContact` in wetdem_ffi.h).
@@ -535,6 +540,16 @@ fn theta_of(theta: &[f64], atom_type: c_int) -> f64 {
         .unwrap_or(0.0)
 }
 
+/// `int f(void *ctx, int tag)`: what the shim answers about an atom tag (wetdem_ffi.h).
+type TagQuery = Option<unsafe extern "C" fn(*mut c_void, c_int) -> c_int>;
+/// `double f(void *ctx, int tag)`.
+type TagValue = Option<unsafe extern "C" fn(*mut c_void, c_int) -> f64>;
+
+/// A callback the shim must pass.
+fn callback<F>(f: Option<F>, name: &str) -> F {
+    f.unwrap_or_else(|| panic!("the shim passed no `{name}` callback"))
+}
+
 /// Writes `text` into the caller's buffer `msg` of `len` bytes, NUL-terminated, truncated.
 fn report(text: &str, msg: *mut c_char, len: usize) -> c_int {
     if !msg.is_null() && len > 0 {
@@ -569,16 +584,18 @@ unsafe fn text<'a>(s: *const c_char) -> Result<&'a str, String> {
 
 #[no_mangle]
 pub extern "C" fn wetdem_fix_new() -> *mut WetdemFix {
-    Box::into_raw(Box::default())
+    guarded(|| Box::into_raw(Box::default()))
 }
 
 /// # Safety
 /// `fix` comes from [`wetdem_fix_new`] and is not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_free(fix: *mut WetdemFix) {
-    if !fix.is_null() {
-        drop(Box::from_raw(fix));
-    }
+    guarded(|| {
+        if !fix.is_null() {
+            drop(Box::from_raw(fix));
+        }
+    })
 }
 
 /// # Safety
@@ -592,32 +609,34 @@ pub unsafe extern "C" fn wetdem_fix_configure(
     msg: *mut c_char,
     len: usize,
 ) -> c_int {
-    let words: Result<Vec<&str>, String> = (0..n.max(0) as usize)
-        .map(|k| text(*words.add(k)))
-        .collect();
-    let result = words.and_then(|w| (*fix).configure(&w, ntypes.max(0) as usize));
-    outcome(result, msg, len)
+    guarded(|| {
+        let words: Result<Vec<&str>, String> = (0..n.max(0) as usize)
+            .map(|k| text(*words.add(k)))
+            .collect();
+        let result = words.and_then(|w| (*fix).configure(&w, ntypes.max(0) as usize));
+        outcome(result, msg, len)
+    })
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_reach(fix: *const WetdemFix) -> f64 {
-    (*fix).reach
+    guarded(|| (*fix).reach)
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_count(fix: *const WetdemFix) -> c_int {
-    (*fix).walls.len() as c_int
+    guarded(|| (*fix).walls.len() as c_int)
 }
 
 /// # Safety
 /// `fix` is live and `wall` below [`wetdem_fix_wall_count`]; the string lives as long as `fix`.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_id(fix: *const WetdemFix, wall: c_int) -> *const c_char {
-    (&(*fix).walls)[wall as usize].as_ptr()
+    guarded(|| (&(*fix).walls)[wall as usize].as_ptr())
 }
 
 /// # Safety
@@ -628,14 +647,14 @@ pub unsafe extern "C" fn wetdem_fix_initial_liquid(
     radius: f64,
     mass: f64,
 ) -> f64 {
-    (*fix).initial_liquid(radius, mass)
+    guarded(|| (*fix).initial_liquid(radius, mass))
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_charge_pending(fix: *const WetdemFix) -> c_int {
-    (*fix).charge_pending() as c_int
+    guarded(|| (*fix).charge_pending() as c_int)
 }
 
 /// # Safety
@@ -646,21 +665,23 @@ pub unsafe extern "C" fn wetdem_fix_set_charge(
     particles: *const f64,
     n: c_int,
 ) {
-    let flat = std::slice::from_raw_parts(particles, 2 * n.max(0) as usize);
-    let mut pairs: Vec<[f64; 2]> = flat.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
-    (*fix).set_charge(&mut pairs);
+    guarded(|| {
+        let flat = std::slice::from_raw_parts(particles, 2 * n.max(0) as usize);
+        let mut pairs: Vec<[f64; 2]> = flat.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
+        (*fix).set_charge(&mut pairs);
+    })
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_initial_wall_film(fix: *const WetdemFix) -> f64 {
-    (*fix).wall_film
+    guarded(|| (*fix).wall_film)
 }
 
 #[no_mangle]
 pub extern "C" fn wetdem_fix_film_thickness(radius: f64, liquid: f64) -> f64 {
-    film::thickness(radius, liquid)
+    guarded(|| film::thickness(radius, liquid))
 }
 
 /// # Safety
@@ -672,21 +693,23 @@ pub unsafe extern "C" fn wetdem_fix_set_wall(
     area: f64,
     liquid: f64,
 ) {
-    (*fix).liquid.set_wall(wall.max(0) as WallId, area, liquid);
+    guarded(|| {
+        (*fix).liquid.set_wall(wall.max(0) as WallId, area, liquid);
+    })
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_liquid(fix: *const WetdemFix, wall: c_int) -> f64 {
-    (*fix).liquid.wall_liquid(wall.max(0) as WallId)
+    guarded(|| (*fix).liquid.wall_liquid(wall.max(0) as WallId))
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_film(fix: *const WetdemFix, wall: c_int) -> f64 {
-    (*fix).liquid.wall_film(wall.max(0) as WallId)
+    guarded(|| (*fix).liquid.wall_film(wall.max(0) as WallId))
 }
 
 /// # Safety
@@ -699,26 +722,28 @@ pub unsafe extern "C" fn wetdem_fix_index_wall(
     n: c_int,
     cell: f64,
 ) {
-    let fix = &mut *fix;
-    let wall = wall.max(0) as usize;
-    if fix.wall_index.len() <= wall {
-        fix.wall_index.resize_with(wall + 1, WallIndex::default);
-    }
-    let boxes: &[f64] = if n > 0 {
-        std::slice::from_raw_parts(boxes, 6 * n as usize)
-    } else {
-        &[]
-    };
-    let items = boxes.chunks_exact(6).enumerate().map(|(e, b)| {
-        (
-            e as u32,
-            (Vec3::new(b[0], b[1], b[2]), Vec3::new(b[3], b[4], b[5])),
-        )
-    });
-    fix.wall_index[wall] = WallIndex {
-        grid: BoxGrid::new(cell, items),
-        near: KeyMap::default(),
-    };
+    guarded(|| {
+        let fix = &mut *fix;
+        let wall = wall.max(0) as usize;
+        if fix.wall_index.len() <= wall {
+            fix.wall_index.resize_with(wall + 1, WallIndex::default);
+        }
+        let boxes: &[f64] = if n > 0 {
+            std::slice::from_raw_parts(boxes, 6 * n as usize)
+        } else {
+            &[]
+        };
+        let items = boxes.chunks_exact(6).enumerate().map(|(e, b)| {
+            (
+                e as u32,
+                (Vec3::new(b[0], b[1], b[2]), Vec3::new(b[3], b[4], b[5])),
+            )
+        });
+        fix.wall_index[wall] = WallIndex {
+            grid: BoxGrid::new(cell, items),
+            near: KeyMap::default(),
+        };
+    })
 }
 
 /// # Safety
@@ -733,21 +758,23 @@ pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
     reach: f64,
     n: *mut c_int,
 ) -> *const u32 {
-    let fix = &mut *fix;
-    let Some(index) = fix.wall_index.get_mut(wall.max(0) as usize) else {
-        *n = 0;
-        return std::ptr::null();
-    };
-    let found = index.near.entry(atom).or_insert_with(|| {
-        let x = std::slice::from_raw_parts(x, 3);
-        let mut found = Vec::new();
-        index
-            .grid
-            .near(&Vec3::new(x[0], x[1], x[2]), reach, &mut found);
-        found
-    });
-    *n = found.len() as c_int;
-    found.as_ptr()
+    guarded(|| {
+        let fix = &mut *fix;
+        let Some(index) = fix.wall_index.get_mut(wall.max(0) as usize) else {
+            *n = 0;
+            return std::ptr::null();
+        };
+        let found = index.near.entry(atom).or_insert_with(|| {
+            let x = std::slice::from_raw_parts(x, 3);
+            let mut found = Vec::new();
+            index
+                .grid
+                .near(&Vec3::new(x[0], x[1], x[2]), reach, &mut found);
+            found
+        });
+        *n = found.len() as c_int;
+        found.as_ptr()
+    })
 }
 
 /// # Safety
@@ -759,41 +786,47 @@ pub unsafe extern "C" fn wetdem_fix_step_begin(
     removed_tags: *const c_int,
     removed_liquid: *const f64,
     n_removed: c_int,
-    is_local: extern "C" fn(*mut c_void, c_int) -> c_int,
-    exists: extern "C" fn(*mut c_void, c_int) -> c_int,
+    is_local: TagQuery,
+    exists: TagQuery,
     ctx: *mut c_void,
     atoms_left: c_int,
     atoms_deleted: c_int,
 ) {
-    let local = |tag: Tag| is_local(ctx, tag as c_int) != 0;
-    // Without deletions a partner missing from this rank can only be one the ghost cutoff did
-    // not bring here: that bridge is lost (an error at the step's end), not ended.
-    let exists = |tag: Tag| exists(ctx, tag as c_int) != 0;
-    let removed: Vec<(Tag, f64)> = if n_removed > 0 {
-        let n = n_removed as usize;
-        let (tags, liquid) = (
-            std::slice::from_raw_parts(removed_tags, n),
-            std::slice::from_raw_parts(removed_liquid, n),
+    guarded(|| {
+        let is_local = callback(is_local, "is_local");
+        let local = |tag: Tag| is_local(ctx, tag as c_int) != 0;
+        // Without deletions a partner missing from this rank can only be one the ghost cutoff did
+        // not bring here: that bridge is lost (an error at the step's end), not ended.
+        let exists = callback(exists, "exists");
+        let exists = |tag: Tag| exists(ctx, tag as c_int) != 0;
+        let removed: Vec<(Tag, f64)> = if n_removed > 0 {
+            let n = n_removed as usize;
+            let (tags, liquid) = (
+                std::slice::from_raw_parts(removed_tags, n),
+                std::slice::from_raw_parts(removed_liquid, n),
+            );
+            tags.iter()
+                .zip(liquid)
+                .map(|(&t, &l)| (t as Tag, l))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        (*fix).begin_step(
+            &removed,
+            (atoms_left != 0).then_some(local),
+            (atoms_deleted != 0).then_some(exists),
         );
-        tags.iter()
-            .zip(liquid)
-            .map(|(&t, &l)| (t as Tag, l))
-            .collect()
-    } else {
-        Vec::new()
-    };
-    (*fix).begin_step(
-        &removed,
-        (atoms_left != 0).then_some(local),
-        (atoms_deleted != 0).then_some(exists),
-    );
+    })
 }
 
 /// # Safety
 /// `fix` is live; `atoms` describes this rank's atoms as wetdem_ffi.h says, valid for the call.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_pair_bridges(fix: *mut WetdemFix, atoms: *const WetdemAtoms) {
-    (*fix).pair_bridges(&Atoms::new(&*atoms));
+    guarded(|| {
+        (*fix).pair_bridges(&Atoms::new(&*atoms));
+    })
 }
 
 /// # Safety
@@ -804,7 +837,9 @@ pub unsafe extern "C" fn wetdem_fix_pair_formations(
     atoms: *const WetdemAtoms,
     neighbours: *const WetdemNeighbours,
 ) {
-    (*fix).pair_formations(&Atoms::new(&*atoms), &Neighbours::new(&*neighbours));
+    guarded(|| {
+        (*fix).pair_formations(&Atoms::new(&*atoms), &Neighbours::new(&*neighbours));
+    })
 }
 
 /// The deepest overlap of two of the fix's atoms found by the last
@@ -820,7 +855,7 @@ pub unsafe extern "C" fn wetdem_fix_deepest_overlap(
     tag_i: *mut c_int,
     tag_j: *mut c_int,
 ) -> c_int {
-    match (*fix).deepest.found() {
+    guarded(|| match (*fix).deepest.found() {
         Some((f, (i, j))) => {
             *fraction = f;
             *tag_i = i as c_int;
@@ -828,13 +863,13 @@ pub unsafe extern "C" fn wetdem_fix_deepest_overlap(
             1
         }
         None => 0,
-    }
+    })
 }
 
 /// The limit [`wetdem_fix_deepest_overlap`] applies (a fraction of the smaller radius).
 #[no_mangle]
 pub extern "C" fn wetdem_overlap_limit() -> f64 {
-    OVERLAP_LIMIT
+    guarded(|| OVERLAP_LIMIT)
 }
 
 /// # Safety
@@ -845,9 +880,11 @@ pub unsafe extern "C" fn wetdem_fix_bridges(
     fix: *mut WetdemFix,
     bridges: *mut *const WetdemBridgeRef,
 ) -> c_int {
-    let list = (*fix).bridge_list();
-    *bridges = list.as_ptr();
-    list.len() as c_int
+    guarded(|| {
+        let list = (*fix).bridge_list();
+        *bridges = list.as_ptr();
+        list.len() as c_int
+    })
 }
 
 /// # Safety
@@ -858,7 +895,9 @@ pub unsafe extern "C" fn wetdem_fix_wall(
     c: *const WetdemWallContact,
     out: *mut WetdemWallOutcome,
 ) {
-    *out = (*fix).wall(&*c);
+    guarded(|| {
+        *out = (*fix).wall(&*c);
+    })
 }
 
 /// # Safety
@@ -871,19 +910,21 @@ pub unsafe extern "C" fn wetdem_fix_owner_scales(
     n: c_int,
     scales: *mut f64,
 ) {
-    let n = n.max(0) as usize;
-    let (tags, holdings) = (
-        std::slice::from_raw_parts(tags, n),
-        std::slice::from_raw_parts(holdings, n),
-    );
-    let scales = std::slice::from_raw_parts_mut(scales, n);
-    let requests = (*fix).events.requests();
-    for k in 0..n {
-        scales[k] = match requests.binary_search_by_key(&(tags[k] as Tag), |r| r.0) {
-            Ok(at) => formation_scale(requests[at].1, holdings[k]),
-            Err(_) => 1.0,
-        };
-    }
+    guarded(|| {
+        let n = n.max(0) as usize;
+        let (tags, holdings) = (
+            std::slice::from_raw_parts(tags, n),
+            std::slice::from_raw_parts(holdings, n),
+        );
+        let scales = std::slice::from_raw_parts_mut(scales, n);
+        let requests = (*fix).events.requests();
+        for k in 0..n {
+            scales[k] = match requests.binary_search_by_key(&(tags[k] as Tag), |r| r.0) {
+                Ok(at) => formation_scale(requests[at].1, holdings[k]),
+                Err(_) => 1.0,
+            };
+        }
+    })
 }
 
 fn write_walls(changes: &[WallChange], buf: *mut f64) {
@@ -918,14 +959,16 @@ fn read_walls(buf: *const f64, n: c_int) -> Vec<WallChange> {
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_request_count(fix: *const WetdemFix) -> c_int {
-    (*fix).events.wall_requests().len() as c_int
+    guarded(|| (*fix).events.wall_requests().len() as c_int)
 }
 
 /// # Safety
 /// `fix` is live; `buf` holds 4 doubles per request (wetdem_fix_wall_request_count).
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_requests(fix: *const WetdemFix, buf: *mut f64) {
-    write_walls(&(*fix).events.wall_requests(), buf);
+    guarded(|| {
+        write_walls(&(*fix).events.wall_requests(), buf);
+    })
 }
 
 /// # Safety
@@ -936,8 +979,10 @@ pub unsafe extern "C" fn wetdem_fix_set_wall_requests(
     all: *const f64,
     n: c_int,
 ) {
-    let fix = &mut *fix;
-    fix.wall_scales = fix.liquid.wall_scales(read_walls(all, n));
+    guarded(|| {
+        let fix = &mut *fix;
+        fix.wall_scales = fix.liquid.wall_scales(read_walls(all, n));
+    })
 }
 
 /// # Safety
@@ -945,24 +990,27 @@ pub unsafe extern "C" fn wetdem_fix_set_wall_requests(
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_finish_step(
     fix: *mut WetdemFix,
-    scale_of: extern "C" fn(*mut c_void, c_int) -> f64,
+    scale_of: TagValue,
     ctx: *mut c_void,
 ) -> c_long {
-    (*fix).finish_step(|tag| scale_of(ctx, tag as c_int)) as c_long
+    guarded(|| {
+        let scale_of = callback(scale_of, "scale_of");
+        (*fix).finish_step(|tag| scale_of(ctx, tag as c_int)) as c_long
+    })
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_change_count(fix: *const WetdemFix) -> c_int {
-    (*fix).outcome.particles.len() as c_int
+    guarded(|| (*fix).outcome.particles.len() as c_int)
 }
 
 /// # Safety
 /// `fix` is live; `k` < wetdem_fix_change_count.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_change_tag(fix: *const WetdemFix, k: c_int) -> c_int {
-    (&(*fix).outcome.particles)[k as usize].tag as c_int
+    guarded(|| (&(*fix).outcome.particles)[k as usize].tag as c_int)
 }
 
 /// # Safety
@@ -973,21 +1021,23 @@ pub unsafe extern "C" fn wetdem_fix_change_apply(
     k: c_int,
     liquid: f64,
 ) -> f64 {
-    (&(*fix).outcome.particles)[k as usize].apply(liquid)
+    guarded(|| (&(*fix).outcome.particles)[k as usize].apply(liquid))
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_change_count(fix: *const WetdemFix) -> c_int {
-    (*fix).outcome.walls.len() as c_int
+    guarded(|| (*fix).outcome.walls.len() as c_int)
 }
 
 /// # Safety
 /// `fix` is live; `buf` holds 4 doubles per change (wetdem_fix_wall_change_count).
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_changes(fix: *const WetdemFix, buf: *mut f64) {
-    write_walls(&(*fix).outcome.walls, buf);
+    guarded(|| {
+        write_walls(&(*fix).outcome.walls, buf);
+    })
 }
 
 /// # Safety
@@ -998,33 +1048,35 @@ pub unsafe extern "C" fn wetdem_fix_apply_wall_changes(
     all: *const f64,
     n: c_int,
 ) {
-    (*fix).liquid.apply_wall_changes(read_walls(all, n));
+    guarded(|| {
+        (*fix).liquid.apply_wall_changes(read_walls(all, n));
+    })
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_bridge_count(fix: *const WetdemFix, tag: c_int) -> c_int {
-    (*fix).liquid.bridges.count_of(tag as Tag) as c_int
+    guarded(|| (*fix).liquid.bridges.count_of(tag as Tag) as c_int)
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_most_bridges_per_atom(fix: *const WetdemFix) -> c_int {
-    (*fix).liquid.bridges.most_per_particle() as c_int
+    guarded(|| (*fix).liquid.bridges.most_per_particle() as c_int)
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_packed_size(fix: *const WetdemFix, tag: c_int) -> c_int {
-    (1 + (*fix).liquid.bridges.count_of(tag as Tag) * PACKED_BRIDGE_LEN) as c_int
+    guarded(|| (1 + (*fix).liquid.bridges.count_of(tag as Tag) * PACKED_BRIDGE_LEN) as c_int)
 }
 
 #[no_mangle]
 pub extern "C" fn wetdem_fix_packed_size_max(bridges: c_int) -> c_int {
-    (1 + bridges.max(0) as usize * PACKED_BRIDGE_LEN) as c_int
+    guarded(|| (1 + bridges.max(0) as usize * PACKED_BRIDGE_LEN) as c_int)
 }
 
 /// # Safety
@@ -1036,13 +1088,15 @@ pub unsafe extern "C" fn wetdem_fix_pack_bridges(
     buf: *mut f64,
     cap: c_int,
 ) -> c_int {
-    let mut packed = Vec::new();
-    (*fix).liquid.bridges.pack_particle(tag as Tag, &mut packed);
-    if packed.len() > cap.max(0) as usize {
-        return -1;
-    }
-    std::ptr::copy_nonoverlapping(packed.as_ptr(), buf, packed.len());
-    packed.len() as c_int
+    guarded(|| {
+        let mut packed = Vec::new();
+        (*fix).liquid.bridges.pack_particle(tag as Tag, &mut packed);
+        if packed.len() > cap.max(0) as usize {
+            return -1;
+        }
+        std::ptr::copy_nonoverlapping(packed.as_ptr(), buf, packed.len());
+        packed.len() as c_int
+    })
 }
 
 /// # Safety
@@ -1056,24 +1110,26 @@ pub unsafe extern "C" fn wetdem_fix_unpack_bridges(
     msg: *mut c_char,
     len: usize,
 ) -> c_int {
-    let values = std::slice::from_raw_parts(buf, n.max(0) as usize);
-    outcome(
-        (*fix)
-            .liquid
-            .bridges
-            .insert_packed(values)
-            .map(|_| ())
-            .map_err(|e| e.to_string()),
-        msg,
-        len,
-    )
+    guarded(|| {
+        let values = std::slice::from_raw_parts(buf, n.max(0) as usize);
+        outcome(
+            (*fix)
+                .liquid
+                .bridges
+                .insert_packed(values)
+                .map(|_| ())
+                .map_err(|e| e.to_string()),
+            msg,
+            len,
+        )
+    })
 }
 
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_bridge_generation(fix: *const WetdemFix) -> u64 {
-    (*fix).liquid.bridges.generation()
+    guarded(|| (*fix).liquid.bridges.generation())
 }
 
 /// # Safety
@@ -1081,27 +1137,31 @@ pub unsafe extern "C" fn wetdem_fix_bridge_generation(fix: *const WetdemFix) -> 
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_totals(
     fix: *const WetdemFix,
-    is_local: extern "C" fn(*mut c_void, c_int) -> c_int,
+    is_local: TagQuery,
     ctx: *mut c_void,
     out4: *mut f64,
 ) {
-    // A bridge across a processor boundary is held by both ranks: each counts its half.
-    let (mut pairs, mut walls, mut liquid) = (0.0, 0.0, 0.0);
-    for (key, b) in (*fix).liquid.bridges.sorted() {
-        match key {
-            BridgeKey::Particles(a, c) => {
-                let share = 0.5
-                    * ((is_local(ctx, a as c_int) != 0) as u8
-                        + (is_local(ctx, c as c_int) != 0) as u8) as f64;
-                pairs += share;
-                liquid += share * b.volume;
-            }
-            BridgeKey::Wall(..) => {
-                walls += 1.0;
-                liquid += b.volume;
+    guarded(|| {
+        let is_local = callback(is_local, "is_local");
+        // A bridge across a processor boundary is held by both ranks: each counts its half.
+        let (mut pairs, mut walls, mut liquid) = (0.0, 0.0, 0.0);
+        for (key, b) in (*fix).liquid.bridges.sorted() {
+            match key {
+                BridgeKey::Particles(a, c) => {
+                    let share = 0.5
+                        * ((is_local(ctx, a as c_int) != 0) as u8
+                            + (is_local(ctx, c as c_int) != 0) as u8)
+                            as f64;
+                    pairs += share;
+                    liquid += share * b.volume;
+                }
+                BridgeKey::Wall(..) => {
+                    walls += 1.0;
+                    liquid += b.volume;
+                }
             }
         }
-    }
-    let out = std::slice::from_raw_parts_mut(out4, 4);
-    out.copy_from_slice(&[pairs, walls, liquid, (*fix).liquid.removed()]);
+        let out = std::slice::from_raw_parts_mut(out4, 4);
+        out.copy_from_slice(&[pairs, walls, liquid, (*fix).liquid.removed()]);
+    })
 }

@@ -1,0 +1,69 @@
+//! `cpp_bridge/wetdem_ffi.h` against this crate's C ABI, checked when the shim is built: every
+//! exported function has the header's signature, every struct the header's layout. A
+//! disagreement does not compile, and the error names the function or the field.
+
+// bindgen's names are C's; `WetdemFix` is opaque to C, only ever behind a pointer.
+#![allow(
+    dead_code,
+    non_camel_case_types,
+    non_snake_case,
+    improper_ctypes,
+    clippy::all
+)]
+
+/// The header's functions, declared over this crate's types.
+mod declared {
+    use super::super::{
+        WetdemAtoms, WetdemBridgeRef, WetdemFix, WetdemNeighbours, WetdemWallContact,
+        WetdemWallOutcome,
+    };
+    include!(concat!(env!("OUT_DIR"), "/wetdem_ffi_functions.rs"));
+}
+
+/// The header's structs as C lays them out.
+mod header {
+    include!(concat!(env!("OUT_DIR"), "/wetdem_ffi_types.rs"));
+}
+
+/// Each exported function beside its declaration: an array needs one type for both.
+fn signatures() {
+    include!(concat!(env!("OUT_DIR"), "/wetdem_ffi_signatures.rs"));
+}
+
+/// The size of the field `project` reaches.
+const fn field_size<S, F>(_project: fn(&S) -> &F) -> usize {
+    std::mem::size_of::<F>()
+}
+
+macro_rules! same_layout {
+    ($t:ident { $($ours:ident = $c:ident),* $(,)? }) => {
+        const _: () = {
+            use std::mem::{align_of, offset_of, size_of};
+            assert!(size_of::<super::$t>() == size_of::<header::$t>(), concat!(stringify!($t), ": size"));
+            assert!(align_of::<super::$t>() == align_of::<header::$t>(), concat!(stringify!($t), ": alignment"));
+            $(assert!(
+                offset_of!(super::$t, $ours) == offset_of!(header::$t, $c)
+                    && field_size(|s: &super::$t| &s.$ours) == field_size(|s: &header::$t| &s.$c),
+                concat!(stringify!($t), ".", stringify!($ours), ": offset or size")
+            );)*
+        };
+    };
+}
+
+same_layout!(WetdemWallContact {
+    tag = tag, wall = wall, atom_type = type_, element = element, radius = radius,
+    liquid = liquid, gap = gap, n = n, v = v, w_s = w_s,
+});
+same_layout!(WetdemWallOutcome { acts = acts, force = force, torque = torque });
+same_layout!(WetdemBridgeRef {
+    tag = tag, partner = partner, wall = wall, volume = volume, first_share = first_share,
+});
+same_layout!(WetdemAtoms {
+    nlocal = nlocal, tag = tag, atom_type = type_, mask = mask, groupbit = groupbit, x = x,
+    v = v, omega = omega, f = f, torque = torque, radius = radius, liquid = liquid,
+    film = film, nbridges = nbridges, map = map, closest_image = closest_image, ctx = ctx,
+});
+same_layout!(WetdemNeighbours {
+    inum = inum, ilist = ilist, numneigh = numneigh, firstneigh = firstneigh,
+    neighmask = neighmask,
+});
