@@ -90,6 +90,7 @@ fn main() {
         .expect("writing the C ABI's declarations");
     ffi_header()
         .allowlist_type("Wetdem.*")
+        .allowlist_var("WETDEM_.*")
         .blocklist_type("WetdemFix")
         .layout_tests(false)
         .generate()

@@ -39,7 +39,7 @@ using namespace FixConst;
 namespace {
 
 // Per-atom outputs: liquid, film thickness, bridges, liquid in them, their liquid as if ruptured.
-const int OUTPUT_COLUMNS = 5;
+const int OUTPUT_COLUMNS = WETDEM_OUTPUT_COLUMNS;
 // Bridges per atom the exchange buffer holds at first; it grows when an atom holds more.
 const int EXCHANGE_BRIDGES_AT_START = 32;
 // [m]: far above the rounding of a gap at apparatus coordinates (~1e-17 m), far below any gap
@@ -62,6 +62,8 @@ int tag_is_local(void *ctx, int tag) {
 }
 
 int tag_exists(void *ctx, int tag) { return static_cast<Atom *>(ctx)->map(tag) >= 0; }
+
+int atom_index(void *ctx, int tag) { return static_cast<Atom *>(ctx)->map(tag); }
 
 // What the core's particle passes call back into.
 struct MapContext {
@@ -103,7 +105,6 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
       exported(-1),
       totals_step(-1),
       atoms_last_step(0.0),
-      outputs_generation(0),
       outputs_stale(true),
       atoms_left(false) {
   if (!atom->sphere_flag || !atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
@@ -726,39 +727,11 @@ std::vector<double> FixLiquidBridge::gather(const std::vector<double> &mine) {
 }
 
 void FixLiquidBridge::refresh_outputs() {
-  const int nlocal = atom->nlocal;
-  // An atom's bridge count and bridge liquid change only with the store or when the atom
-  // arrives here; they travel with the atom when LIGGGHTS reorders its arrays.
-  const uint64_t generation = wetdem_fix_bridge_generation(core);
-  if (outputs_stale || generation != outputs_generation) {
-    for (int i = 0; i < nlocal; i++) outputs[i][2] = outputs[i][3] = outputs[i][4] = 0.0;
-    // In key order: each atom's sum runs over its partners in tag order, then its walls.
-    const WetdemBridgeRef *bridges = NULL;
-    const int n = wetdem_fix_bridges(core, &bridges);
-    for (int k = 0; k < n; k++) {
-      const WetdemBridgeRef &b = bridges[k];
-      const int i = atom->map(b.tag);
-      const double held = b.wall ? b.volume : 0.5 * b.volume;
-      if (i >= 0 && i < nlocal) {
-        outputs[i][2] += 1.0;
-        outputs[i][3] += held;
-        outputs[i][4] += b.first_share;
-      }
-      const int j = b.wall ? -1 : atom->map(b.partner);
-      if (j >= 0 && j < nlocal) {
-        outputs[j][2] += 1.0;
-        outputs[j][3] += held;
-        outputs[j][4] += b.volume - b.first_share;
-      }
-    }
-    for (int i = 0; i < nlocal; i++) nbridges[i] = outputs[i][2];
-    outputs_generation = generation;
-    outputs_stale = false;
-  }
-  for (int i = 0; i < nlocal; i++) {
-    outputs[i][0] = liquid[i];
-    outputs[i][1] = film[i];
-  }
+  // An atom's bridge columns change only with the store or when the atom arrives here (they
+  // travel with it when LIGGGHTS reorders its arrays): the core recounts them then.
+  wetdem_fix_atom_outputs(core, &atom_index, atom, atom->nlocal, outputs_stale ? 1 : 0, liquid, film, outputs,
+                          nbridges);
+  outputs_stale = false;
   for (size_t w = 0; w < walls.size(); w++) {
     if (!walls[w]) continue;
     TriMesh *mesh = walls[w]->triMesh();

@@ -114,7 +114,6 @@ class FixLiquidBridge : public Fix {
   std::vector<double> removed_liquid;  // and their liquid
   bigint totals_step;
   double atoms_last_step;
-  uint64_t outputs_generation;  // the store's generation when the bridge outputs were filled
   bool outputs_stale;           // an atom arrived or was created since
   bool atoms_left;              // an atom left this rank (exchange) since the last step
   double totals[7];

@@ -135,8 +135,15 @@ void wetdem_fix_wall_changes(const WetdemFix *fix, double *buf);
 void wetdem_fix_apply_wall_changes(WetdemFix *fix, const double *all, int n);
 
 int wetdem_fix_bridge_count(const WetdemFix *fix, int tag);
-/* Changes whenever a bridge is formed, ended or moved in or out of the store. */
-uint64_t wetdem_fix_bridge_generation(const WetdemFix *fix);
+/* The fix's per-atom outputs of the nlocal local atoms, outputs[i][0 .. WETDEM_OUTPUT_COLUMNS):
+   liquid, film thickness, bridges, the liquid in them (half of each particle bridge, all of a
+   wall bridge), what the atom gets back should they all rupture now. The bridge columns and
+   nbridges are recounted when the store changed or when recount is set (atoms arrived);
+   index_of is LIGGGHTS's atom map. */
+#define WETDEM_OUTPUT_COLUMNS 5
+void wetdem_fix_atom_outputs(WetdemFix *fix, int (*index_of)(void *ctx, int tag), void *ctx, int nlocal,
+                             int recount, const double *liquid, const double *film, double *const *outputs,
+                             double *nbridges);
 /* One atom's bridges as a flat f64 buffer (count first), for exchange and restart; the store
    keeps them. pack returns the doubles written, or -1 if over cap. */
 int wetdem_fix_most_bridges_per_atom(const WetdemFix *fix);

@@ -204,15 +204,8 @@ fn snapshot(engine: &Engine) -> Snapshot {
     if let Some(wet) = &engine.wet {
         table.push(LIQUID_COLUMNS[0], wet.particle_liquid.clone());
         let mut share = vec![0.0; p.len()];
-        let index = |tag: u64| engine.index_of(tag as u32);
-        for (key, bridge) in wet.liquid.bridges.sorted() {
-            match key {
-                BridgeKey::Particles(a, b) => {
-                    share[index(a)] += bridge.first_share;
-                    share[index(b)] += bridge.volume - bridge.first_share;
-                }
-                BridgeKey::Wall(a, _) => share[index(a)] += bridge.first_share,
-            }
+        for part in wet.liquid.bridges.particle_parts() {
+            share[engine.index_of(part.tag as u32)] += part.share;
         }
         table.push(LIQUID_COLUMNS[1], share);
     }
@@ -288,8 +281,8 @@ fn liquid_sample(engine: &Engine) -> Option<LiquidSample> {
     for (key, bridge) in wet.liquid.bridges.sorted() {
         bridges += bridge.volume;
         match key {
-            crate::liquid::BridgeKey::Particles(..) => groups[1] += bridge.volume,
-            crate::liquid::BridgeKey::Wall(_, w) => {
+            BridgeKey::Particles(..) => groups[1] += bridge.volume,
+            BridgeKey::Wall(_, w) => {
                 groups[1] += bridge.first_share;
                 groups[wall_group(&engine.walls.walls[w as usize].name)] +=
                     bridge.volume - bridge.first_share;

@@ -35,6 +35,8 @@ const fn field_size<S, F>(_project: fn(&S) -> &F) -> usize {
     std::mem::size_of::<F>()
 }
 
+const _: () = assert!(header::WETDEM_OUTPUT_COLUMNS as usize == super::OUTPUT_COLUMNS);
+
 macro_rules! same_layout {
     ($t:ident { $($ours:ident = $c:ident),* $(,)? }) => {
         const _: () = {

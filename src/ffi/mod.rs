@@ -178,6 +178,8 @@ pub struct WetdemFix {
     /// A bridge ruptured beyond the transfer tables' V* range (reported once).
     beyond_table: bool,
     bridge_list: BridgeList,
+    /// The store's generation when the per-atom bridge outputs were last counted.
+    outputs_generation: Option<u64>,
     wall_index: Vec<WallIndex>,
     /// This step's deepest pair overlap past [`OVERLAP_LIMIT`], with the two tags.
     deepest: DeepestOverlap<(Tag, Tag)>,
@@ -236,6 +238,7 @@ impl Default for WetdemFix {
             outside_fit: false,
             beyond_table: false,
             bridge_list: BridgeList::default(),
+            outputs_generation: None,
             wall_index: Vec::new(),
             deepest: DeepestOverlap::default(),
         }
@@ -370,6 +373,35 @@ impl WetdemFix {
             list.generation = Some(generation);
         }
         &list.refs
+    }
+
+    /// Recounts the bridge columns of `rows` (2 to 4) and `nbridges` when the store changed
+    /// since the last count or when `recount` says the rows moved; `local` finds a tag's row.
+    fn atom_outputs(
+        &mut self,
+        rows: &mut [&mut [f64; OUTPUT_COLUMNS]],
+        local: impl Fn(Tag) -> Option<usize>,
+        recount: bool,
+        nbridges: &mut [f64],
+    ) {
+        let generation = self.liquid.bridges.generation();
+        if !recount && self.outputs_generation == Some(generation) {
+            return;
+        }
+        for row in rows.iter_mut() {
+            row[2..].fill(0.0);
+        }
+        for part in self.liquid.bridges.particle_parts() {
+            if let Some(i) = local(part.tag) {
+                rows[i][2] += 1.0;
+                rows[i][3] += part.held;
+                rows[i][4] += part.share;
+            }
+        }
+        for (count, row) in nbridges.iter_mut().zip(rows.iter()) {
+            *count = row[2];
+        }
+        self.outputs_generation = Some(generation);
     }
 
     fn wall(&mut self, c: &WetdemWallContact) -> WetdemWallOutcome {
@@ -1125,11 +1157,44 @@ pub unsafe extern "C" fn wetdem_fix_unpack_bridges(
     })
 }
 
+/// Per-atom output columns of the fix (wetdem_ffi.h): liquid, film thickness, bridges, the
+/// liquid in them, what the atom gets back should they all rupture now.
+pub const OUTPUT_COLUMNS: usize = 5;
+
 /// # Safety
-/// `fix` is live.
+/// `fix` is live; `liquid`, `film` and `nbridges` hold `nlocal` values, `outputs` `nlocal` rows
+/// of [`OUTPUT_COLUMNS`].
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_bridge_generation(fix: *const WetdemFix) -> u64 {
-    guarded(|| (*fix).liquid.bridges.generation())
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn wetdem_fix_atom_outputs(
+    fix: *mut WetdemFix,
+    index_of: TagQuery,
+    ctx: *mut c_void,
+    nlocal: c_int,
+    recount: c_int,
+    liquid: *const f64,
+    film: *const f64,
+    outputs: *const *mut f64,
+    nbridges: *mut f64,
+) {
+    guarded(|| {
+        let index_of = callback(index_of, "index_of");
+        let n = nlocal.max(0) as usize;
+        let mut rows: Vec<&mut [f64; OUTPUT_COLUMNS]> = (0..n)
+            .map(|i| &mut *(*outputs.add(i) as *mut [f64; OUTPUT_COLUMNS]))
+            .collect();
+        let local = |tag: Tag| {
+            usize::try_from(index_of(ctx, tag as c_int))
+                .ok()
+                .filter(|&i| i < n)
+        };
+        let nbridges = std::slice::from_raw_parts_mut(nbridges, n);
+        (*fix).atom_outputs(&mut rows, local, recount != 0, nbridges);
+        for (i, row) in rows.iter_mut().enumerate() {
+            row[0] = *liquid.add(i);
+            row[1] = *film.add(i);
+        }
+    })
 }
 
 /// # Safety

@@ -68,7 +68,7 @@ pub use step::{
     WallChange,
 };
 pub use store::{
-    Bridge, BridgeHint, BridgeKey, BridgeLiquid, BridgeStore, PackError, Tag, WallId,
+    Bridge, BridgeHint, BridgeKey, BridgeLiquid, BridgePart, BridgeStore, PackError, Tag, WallId,
     PACKED_BRIDGE_LEN,
 };
 

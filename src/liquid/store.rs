@@ -72,6 +72,16 @@ pub struct BridgeLiquid {
     pub first_share: f64,
 }
 
+/// A particle's part of one bridge ([`BridgeStore::particle_parts`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BridgePart {
+    pub tag: Tag,
+    /// Its part of the bridge's volume now: half a particle bridge, all of a wall bridge.
+    pub held: f64,
+    /// What it gets back should the bridge rupture now.
+    pub share: f64,
+}
+
 /// f64 values per packed bridge in [`BridgeStore::pack_particle`].
 pub const PACKED_BRIDGE_LEN: usize = 10;
 
@@ -394,6 +404,33 @@ impl BridgeStore {
     /// Every bridge's liquid, in key order.
     pub fn liquid_in_key_order(&self) -> impl Iterator<Item = (&BridgeKey, &BridgeLiquid)> + '_ {
         self.in_key_order.iter().map(|(k, (liquid, _))| (k, liquid))
+    }
+
+    /// Each particle's part of every bridge, in key order: both partners of a particle bridge,
+    /// the particle of a wall bridge. Summed per particle in this order, the totals are the same
+    /// in every engine and for any rank count.
+    pub fn particle_parts(&self) -> impl Iterator<Item = BridgePart> + '_ {
+        self.liquid_in_key_order().flat_map(|(key, b)| {
+            let (first, partner) = match *key {
+                BridgeKey::Particles(a, c) => {
+                    let half = 0.5 * b.volume;
+                    let rest = BridgePart {
+                        tag: c,
+                        held: half,
+                        share: b.volume - b.first_share,
+                    };
+                    ((a, half), Some(rest))
+                }
+                BridgeKey::Wall(a, _) => ((a, b.volume), None),
+            };
+            let (tag, held) = first;
+            std::iter::once(BridgePart {
+                tag,
+                held,
+                share: b.first_share,
+            })
+            .chain(partner)
+        })
     }
 
     /// Every bridge's key in key order, with the hint that finds it without hashing.
