@@ -42,9 +42,6 @@ namespace {
 const int OUTPUT_COLUMNS = WETDEM_OUTPUT_COLUMNS;
 // Bridges per atom the exchange buffer holds at first; it grows when an atom holds more.
 const int EXCHANGE_BRIDGES_AT_START = 32;
-// [m]: far above the rounding of a gap at apparatus coordinates (~1e-17 m), far below any gap
-// that matters.
-const double BOUND_MARGIN = 1e-12;
 // How much thicker than at the start of a run the films may grow before the neighbour lists no
 // longer cover them (list_films).
 const double FILM_GROWTH = 4.0;
@@ -64,6 +61,27 @@ int tag_is_local(void *ctx, int tag) {
 int tag_exists(void *ctx, int tag) { return static_cast<Atom *>(ctx)->map(tag) >= 0; }
 
 int atom_index(void *ctx, int tag) { return static_cast<Atom *>(ctx)->map(tag); }
+
+// Element t of a wall (ctx: its MeshLists) as the core reads it: its id, nodes and normal, and
+// the nodes' velocities.
+int mesh_element(void *ctx, int t, double *out) {
+  const FixLiquidBridge::MeshLists *lists = static_cast<const FixLiquidBridge::MeshLists *>(ctx);
+  for (int k = 0; k < 3; k++) lists->mesh->node(t, k, out + 3 * k);
+  lists->mesh->surfaceNorm(t, out + 9);
+  return lists->mesh->id(t);
+}
+
+const int *mesh_listed(void *ctx, int t, int *n) {
+  const std::vector<int> &near = static_cast<const FixLiquidBridge::MeshLists *>(ctx)->candidates->get_contact_list(t);
+  *n = static_cast<int>(near.size());
+  return near.empty() ? NULL : &near[0];
+}
+
+void mesh_velocities(void *ctx, int t, double *out) {
+  const FixLiquidBridge::MeshLists *lists = static_cast<const FixLiquidBridge::MeshLists *>(ctx);
+  for (int k = 0; k < 3; k++)
+    for (int d = 0; d < 3; d++) out[3 * k + d] = lists->node_v[t][k][d];
+}
 
 // What the core's particle passes call back into.
 struct MapContext {
@@ -384,10 +402,10 @@ void FixLiquidBridge::check_tags_kept() {
 // The core walks this rank's bridges in key order, finding both atoms through the atom map (each
 // atom's sum runs over its partners in tag order, whatever the rank count), then the neighbour
 // pairs whose films touch, for new bridges.
-void FixLiquidBridge::pair_contacts() {
+// The atoms as the core's passes read them; the core calls back with the atom map, and for
+// periodic boxes the domain.
+WetdemAtoms FixLiquidBridge::atom_view(void *context) {
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  // The core calls back with the atom map; for periodic boxes it also needs the domain.
-  MapContext context = {atom, domain};
   WetdemAtoms atoms;
   atoms.nlocal = atom->nlocal;
   atoms.tag = atom->tag;
@@ -405,7 +423,13 @@ void FixLiquidBridge::pair_contacts() {
   atoms.nbridges = nbridges;
   atoms.map = &map_tag;
   atoms.closest_image = periodic ? &closest_image_in : NULL;
-  atoms.ctx = &context;
+  atoms.ctx = context;
+  return atoms;
+}
+
+void FixLiquidBridge::pair_contacts() {
+  MapContext context = {atom, domain};
+  const WetdemAtoms atoms = atom_view(&context);
   wetdem_fix_pair_bridges(core, &atoms);
 
   WetdemNeighbours neighbours;
@@ -434,193 +458,33 @@ void FixLiquidBridge::check_overlaps() {
   error->one(FLERR, msg);
 }
 
-// Each wall's elements in the core's grid, by their boxes now: a bridged atom's elements within
-// its reach are found there until the next neighbour-list build (by when neither the atoms nor
-// the mesh have moved more than half the skin).
-void FixLiquidBridge::index_walls() {
-  indexed_elements.assign(walls.size(), -1);
-  // A cell as wide as the largest search (wall_contacts): a search then spans at most two cells
-  // per axis, and a long element (a wire's facet) is listed in few cells.
-  const double cell = 2.0 * (reach * 0.5 * (neighbor->cutneighmax - neighbor->skin) + 2.0 * neighbor->skin);
-  std::vector<double> boxes;
-  for (size_t w = 0; w < walls.size(); w++) {
-    if (!walls[w]) continue;
-    TriMesh *mesh = walls[w]->triMesh();
-    const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
-    boxes.resize(6 * static_cast<size_t>(ntri));
-    for (int t = 0; t < ntri; t++) {
-      double *box = &boxes[6 * static_cast<size_t>(t)];
-      for (int n = 0; n < 3; n++) {
-        double node[3];
-        mesh->node(t, n, node);
-        for (int d = 0; d < 3; d++) {
-          box[d] = n == 0 ? node[d] : std::min(box[d], node[d]);
-          box[3 + d] = n == 0 ? node[d] : std::max(box[3 + d], node[d]);
-        }
-      }
-    }
-    wetdem_fix_index_wall(core, static_cast<int>(w), boxes.empty() ? NULL : &boxes[0], ntri, cell);
-    indexed_elements[w] = ntri;
-  }
-}
-
-// Element t of the mesh as atom i's closest so far, unless one already found is closer. The
-// distance to the element's plane bounds the gap from below (`below`): an element that cannot
-// be closer is skipped; the margin covers the two computations' rounding, so the choice stays
-// exact. An exact tie (an atom on a shared edge) goes to the lower element id, whatever the
-// local element order on this rank.
-void FixLiquidBridge::consider_element(TriMesh *mesh, double ***nv, int t, int i, double below) {
-  if (reached[i] && below > closest[i].gap + BOUND_MARGIN) return;
-  if (!reached[i]) {
-    reached[i] = 1;
-    touched.push_back(i);
-    closest[i].gap = 1e300;
-    closest[i].element = INT_MAX;
-  }
-  double delta[3], bary[3];
-  int barysign;
-  const double gap = mesh->resolveTriSphereContactBary(i, t, atom->radius[i], atom->x[i], delta, bary, barysign);
-  WallContact &best = closest[i];
-  const int element = mesh->id(t);
-  if (gap > best.gap || (gap == best.gap && element > best.element)) return;
-  best.gap = gap;
-  best.element = element;
-  double node[3];
-  for (int d = 0; d < 3; d++) best.point[d] = best.velocity[d] = 0.0;
-  for (int n = 0; n < 3; n++) {
-    mesh->node(t, n, node);
-    for (int d = 0; d < 3; d++) {
-      best.point[d] += bary[n] * node[d];
-      if (nv) best.velocity[d] += bary[n] * nv[t][n][d];
-    }
-  }
-}
-
-// The gap from atom i to element t's plane, less its radius.
-static double below_plane(TriMesh *mesh, int t, const double *x, double radius) {
-  double origin[3], normal[3];
-  mesh->node(t, 0, origin);
-  mesh->surfaceNorm(t, normal);
-  return fabs(normal[0] * (x[0] - origin[0]) + normal[1] * (x[1] - origin[1]) + normal[2] * (x[2] - origin[2])) -
-         radius;
-}
-
-// Each atom's wall bridges act after its particle bridges, in wall order. An atom meets the
-// closest element of every wall its film reaches (those elements list it in LIGGGHTS's wall
-// neighbour lists, which reach a radius and the skin) and of every wall it is bridged with
-// (found in the core's grid within the fix's reach).
+// Each atom's wall bridges act after its particle bridges, in wall order; the core finds each
+// atom's closest element of a wall among those LIGGGHTS's wall neighbour lists give it and,
+// for a bridged atom, in its own grid of the wall's elements, rebuilt with the lists.
 void FixLiquidBridge::wall_contacts() {
   if (walls.empty()) return;
-  double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
-  double *radius = atom->radius;
-  int *tag = atom->tag, *type = atom->type, *mask = atom->mask;
-  const int nlocal = atom->nlocal;
-
-  if (static_cast<int>(closest.size()) < nlocal) closest.resize(nlocal);
-  if (static_cast<int>(reached.size()) < nlocal) reached.resize(nlocal, 0);
-  if (static_cast<int>(wall_bridged.size()) < nlocal) wall_bridged.resize(nlocal, 0);
-  const WetdemBridgeRef *bridges = NULL;
-  const int nbridged = wetdem_fix_bridges(core, &bridges);
-  bridged_atoms.resize(walls.size());
-  for (size_t w = 0; w < walls.size(); w++) bridged_atoms[w].clear();
-  for (int k = 0; k < nbridged; k++) {
-    if (!bridges[k].wall) continue;
-    const int i = atom->map(bridges[k].tag);
-    if (i >= 0 && i < nlocal && (mask[i] & groupbit)) bridged_atoms[bridges[k].partner].push_back(i);
-  }
-  bool stale = neighbor->ago == 0 || indexed_elements.size() != walls.size();
-  for (size_t w = 0; w < walls.size() && !stale; w++)
-    stale = walls[w] && indexed_elements[w] != walls[w]->triMesh()->sizeLocal() + walls[w]->triMesh()->sizeGhost();
-  if (stale) index_walls();
-
-  WetdemWallContact c;
-  WetdemWallOutcome out;
+  std::vector<WetdemWall> views(walls.size());
+  mesh_lists.resize(walls.size());
   for (size_t w = 0; w < walls.size(); w++) {
-    if (!walls[w]) {
-      rupture_wall_bridges(static_cast<int>(w), bridges, nbridged);
-      continue;
-    }
-    TriMesh *mesh = walls[w]->triMesh();
-    FixNeighlistMesh *candidates = walls[w]->meshNeighlist();
-    MultiVectorContainer<double, 3, 3> *node_v = mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v");
-    double ***nv = node_v ? node_v->begin() : NULL;
-    const double film_w = wetdem_fix_wall_film(core, static_cast<int>(w));
-    const std::vector<int> &bridged = bridged_atoms[w];
-    for (size_t k = 0; k < bridged.size(); k++) wall_bridged[bridged[k]] = 1;
-    touched.clear();
-    const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
-    for (int t = 0; t < ntri; t++) {
-      const std::vector<int> &near = candidates->get_contact_list(t);
-      for (size_t k = 0; k < near.size(); k++) {
-        const int i = near[k];
-        if (i >= nlocal || !(mask[i] & groupbit) || wall_bridged[i]) continue;
-        const double below = below_plane(mesh, t, x[i], radius[i]);
-        if (below > film[i] + film_w) continue;
-        consider_element(mesh, nv, t, i, below);
-      }
-    }
-    for (size_t k = 0; k < bridged.size(); k++) {
-      const int i = bridged[k];
-      // Kept until the next neighbour-list build: by then the atom and the wall have each moved
-      // less than half the skin.
-      int n = 0;
-      const unsigned *near = wetdem_fix_wall_elements_near(core, static_cast<int>(w), i, x[i],
-                                                           reach * radius[i] + 2.0 * neighbor->skin, &n);
-      for (int e = 0; e < n; e++) {
-        const int t = static_cast<int>(near[e]);
-        consider_element(mesh, nv, t, i, below_plane(mesh, t, x[i], radius[i]));
-      }
-    }
-    for (size_t k = 0; k < touched.size(); k++) {
-      const int i = touched[k];
-      reached[i] = 0;
-      const WallContact &best = closest[i];
-      double d[3] = {best.point[0] - x[i][0], best.point[1] - x[i][1], best.point[2] - x[i][2]};
-      const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-      if (dist <= 0.0) continue;
-      if (!wall_bridged[i] && best.gap > film[i] + film_w) continue;
-      c.tag = tag[i];
-      c.wall = static_cast<int>(w);
-      c.type = type[i];
-      c.element = best.element;
-      c.radius = radius[i];
-      c.liquid = liquid[i];
-      c.gap = best.gap;
-      for (int k = 0; k < 3; k++) {
-        c.n[k] = d[k] / dist;
-        c.v[k] = v[i][k] - best.velocity[k];
-        c.w_s[k] = radius[i] * omega[i][k];
-      }
-      wetdem_fix_wall(core, &c, &out);
-      if (!out.acts) continue;
-      for (int d = 0; d < 3; d++) {
-        f[i][d] += out.force[d];
-        torque[i][d] += out.torque[d];
-      }
-    }
-    for (size_t k = 0; k < bridged.size(); k++) wall_bridged[bridged[k]] = 0;
+    WetdemWall &view = views[w];
+    view.present = walls[w] != NULL;
+    if (!walls[w]) continue;
+    MeshLists &lists = mesh_lists[w];
+    lists.mesh = walls[w]->triMesh();
+    lists.candidates = walls[w]->meshNeighlist();
+    MultiVectorContainer<double, 3, 3> *node_v =
+        lists.mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v");
+    lists.node_v = node_v ? node_v->begin() : NULL;
+    view.nelements = lists.mesh->sizeLocal() + lists.mesh->sizeGhost();
+    view.element = &mesh_element;
+    view.velocities = lists.node_v ? &mesh_velocities : NULL;
+    view.listed = &mesh_listed;
+    view.ctx = &lists;
   }
-}
-
-// Presents each local atom's bridge with removed wall w beyond any rupture gap.
-void FixLiquidBridge::rupture_wall_bridges(int w, const WetdemBridgeRef *bridges, int nbridged) {
-  WetdemWallContact c;
-  WetdemWallOutcome out;
-  for (int k = 0; k < nbridged; k++) {
-    if (!bridges[k].wall || bridges[k].partner != w) continue;
-    const int i = atom->map(bridges[k].tag);
-    if (i < 0 || i >= atom->nlocal) continue;
-    c.tag = bridges[k].tag;
-    c.wall = w;
-    c.type = atom->type[i];
-    c.element = 0;
-    c.radius = atom->radius[i];
-    c.liquid = liquid[i];
-    c.gap = 1e300;
-    for (int d = 0; d < 3; d++) c.n[d] = c.v[d] = c.w_s[d] = 0.0;
-    c.n[2] = 1.0;
-    wetdem_fix_wall(core, &c, &out);
-  }
+  MapContext context = {atom, domain};
+  const WetdemAtoms atoms = atom_view(&context);
+  wetdem_fix_wall_pass(core, &atoms, &views[0], static_cast<int>(views.size()), neighbor->ago == 0 ? 1 : 0,
+                       neighbor->cutneighmax, neighbor->skin);
 }
 
 // Every rank gets all ranks' events, sorted by (wall, tag): sums over them are then bit for bit

@@ -47,34 +47,33 @@ class FixLiquidBridge : public Fix {
   void unpack_comm(int n, int first, double *buf);
   double memory_usage();
 
+ // One wall as the core's wall pass reads it.
+  struct MeshLists {
+    class TriMesh *mesh;
+    class FixNeighlistMesh *candidates;  // LIGGGHTS's wall neighbour list
+    double ***node_v;                     // the nodes' velocities, NULL for a mesh at rest
+  };
+
  private:
   // One element's area, gathered from all ranks and summed in element-id order.
   struct WallEvent {
     double tag, wall, gain, demand;
     bool operator<(const WallEvent &o) const { return wall < o.wall || (wall == o.wall && tag < o.tag); }
   };
-  struct WallContact {
-    double gap;
-    int element;
-    double point[3];
-    double velocity[3];
-  };
 
   void reserve_exchange(int bridges);
   void parse(int narg, char **arg);
   void find_walls();
-  void rupture_wall_bridges(int w, const WetdemBridgeRef *bridges, int nbridged);
   void decide_charge_film();
   void initialise_new_liquid();
   void check_tags_kept();
+  WetdemAtoms atom_view(void *context);
   void pair_contacts();
   void wall_contacts();
   void list_films();
   void check_films_listed();
   void check_overlaps();
   double thickest_wall_film() const;
-  void index_walls();
-  void consider_element(class TriMesh *mesh, double ***nv, int t, int i, double below);
   std::vector<WallEvent> gather_sorted(const std::vector<WallEvent> &events);
   std::vector<double> gather(const std::vector<double> &mine);
   void compute_wall_areas();
@@ -102,12 +101,7 @@ class FixLiquidBridge : public Fix {
   int *own_tag;      // the atom's ID when its liquid was set: tells a renumbering apart
   double **outputs;  // liquid, film thickness, bridges, liquid in them, their liquid as if ruptured
 
-  std::vector<WallContact> closest;  // per local atom: its closest element of the current wall
-  std::vector<char> reached;         // per local atom: has a candidate element of that wall
-  std::vector<char> wall_bridged;    // per local atom: holds a bridge with the current wall
-  std::vector<int> touched;          // atoms with reached set
-  std::vector<std::vector<int> > bridged_atoms;  // per wall: the local atoms bridged with it
-  std::vector<int> indexed_elements;  // per wall: elements in the core's grid (-1: none)
+  std::vector<MeshLists> mesh_lists;  // per wall, set every step
 
   int exported;                      // the atom pack_exchange packed last (it leaves next)
   std::vector<int> removed_tags;     // atoms deleted here since the last step

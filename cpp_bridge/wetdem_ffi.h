@@ -12,25 +12,6 @@ extern "C" {
 
 typedef struct WetdemFix WetdemFix;
 
-/* A particle and the closest element of one wall. */
-typedef struct {
-  int tag;
-  int wall;         /* index of the wall in the fix's list */
-  int type;         /* 1-based atom type */
-  int element;      /* id of the closest element */
-  double radius;
-  double liquid;    /* volume held at the start of the step */
-  double gap;       /* surface-to-wall gap */
-  double n[3];      /* unit vector from the particle to its closest point on the wall */
-  double v[3];      /* particle velocity minus the wall's at that point */
-  double w_s[3];    /* radius * omega */
-} WetdemWallContact;
-
-typedef struct {
-  int acts;         /* a bridge acts this step */
-  double force[3], torque[3];
-} WetdemWallOutcome;
-
 /* The atoms of this rank, local then ghost: LIGGGHTS's arrays and the fix's own. */
 typedef struct {
   int nlocal;
@@ -52,15 +33,19 @@ typedef struct {
   int neighmask;
 } WetdemNeighbours;
 
-/* One bridge of this rank: particles tag < partner, or a particle and a wall (partner = wall
-   index). At rupture tag gets first_share of the volume back, the partner the rest. */
+/* One wall as LIGGGHTS holds it on this rank, local then ghost elements (present 0: its fix
+   mesh/surface was removed, its bridges rupture). */
 typedef struct {
-  int tag;
-  int partner;
-  int wall;
-  double volume;
-  double first_share;
-} WetdemBridgeRef;
+  int present;
+  int nelements;
+  /* element t's id; its three nodes into out[0 .. 9), its unit normal into out[9 .. 12) */
+  int (*element)(void *ctx, int t, double *out);
+  /* the velocities of element t's nodes into out[0 .. 9); NULL for a mesh at rest */
+  void (*velocities)(void *ctx, int t, double *out);
+  /* the local atoms LIGGGHTS's wall neighbour list gives element t, their count in *n */
+  const int *(*listed)(void *ctx, int t, int *n);
+  void *ctx;
+} WetdemWall;
 
 /* What a panic inside the core calls with its message (NULL: none; then it prints the message
    and aborts): a handler that ends the process, as LIGGGHTS's error->one does. */
@@ -88,19 +73,11 @@ double wetdem_fix_film_thickness(double radius, double liquid);
 void wetdem_fix_set_wall(WetdemFix *fix, int wall, double area, double liquid);
 double wetdem_fix_wall_liquid(const WetdemFix *fix, int wall);
 double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
-/* Wall elements near an atom: index_wall buckets this rank's elements of a wall (local index
-   k's box is boxes[6k..6k+5], lower corner then upper) in cells of side `cell`, at every
-   neighbour-list build; wall_elements_near returns the elements whose box came within reach of
-   local atom `atom` at x when it first asked since, ascending, their count in *n; the list is
-   the core's, valid until the wall is indexed again. */
-void wetdem_fix_index_wall(WetdemFix *fix, int wall, const double *boxes, int n, double cell);
-const unsigned *wetdem_fix_wall_elements_near(WetdemFix *fix, int wall, int atom, const double *x, double reach, int *n);
-
 /* One step (crate::liquid's recipe for ranks with newton off):
    step_begin books the atoms this rank deleted since the last step (tags and liquid), forgets
    bridges with no atom of this rank when atoms left it (exchange) and, when atoms were deleted,
-   ends the bridges of partners that no longer exist; then pair_bridges, pair_formations, and wall for every atom and the
-   closest element of each wall within reach (each records formations and ruptures); owner_scales for the local
+   ends the bridges of partners that no longer exist; then pair_bridges, pair_formations and wall_pass (each records formations and
+   ruptures); owner_scales for the local
    atoms, forwarded to ghosts; wall_requests of all ranks to set_wall_requests; finish_step
    (returns how many bridges were not presented: a partner beyond the ghost cutoff, a wall
    beyond its neighbour list);
@@ -109,10 +86,6 @@ const unsigned *wetdem_fix_wall_elements_near(WetdemFix *fix, int wall, int atom
 void wetdem_fix_step_begin(WetdemFix *fix, const int *removed_tags, const double *removed_liquid, int n_removed,
                            int (*is_local)(void *, int), int (*exists)(void *, int), void *ctx, int atoms_left,
                            int atoms_deleted);
-/* This rank's bridges in key order, particle pairs first (by tag, then partner tag), then wall
-   bridges (by tag, then wall); valid until the store changes (the next step_begin, finish_step,
-   unpack_bridges). Returns how many. */
-int wetdem_fix_bridges(WetdemFix *fix, const WetdemBridgeRef **bridges);
 /* Every particle bridge of this rank in key order (holds or ruptures it, adds its forces to the
    local atoms of the pair), then every pair of the list whose films touch and that has none. */
 void wetdem_fix_pair_bridges(WetdemFix *fix, const WetdemAtoms *atoms);
@@ -121,7 +94,13 @@ void wetdem_fix_pair_formations(WetdemFix *fix, const WetdemAtoms *atoms, const 
    wetdem_overlap_limit() (a fraction of the smaller radius): 1 and the fraction and tags, or 0. */
 int wetdem_fix_deepest_overlap(const WetdemFix *fix, double *fraction, int *tag_i, int *tag_j);
 double wetdem_overlap_limit(void);
-void wetdem_fix_wall(WetdemFix *fix, const WetdemWallContact *c, WetdemWallOutcome *out);
+/* Every local atom in the group meets the closest element of each wall its film reaches (the
+   wall's neighbour list) and of each wall it is bridged with (the fix's grid of the wall's
+   elements, within reach); the bridge's force and torque are added to the atom's. rebuilt:
+   LIGGGHTS rebuilt its neighbour lists since the last call; cutoff and skin: its neighbour
+   cutoff and skin. */
+void wetdem_fix_wall_pass(WetdemFix *fix, const WetdemAtoms *atoms, const WetdemWall *walls, int nwalls,
+                          int rebuilt, double cutoff, double skin);
 void wetdem_fix_owner_scales(const WetdemFix *fix, const int *tags, const double *holdings, int n, double *scales);
 int wetdem_fix_wall_request_count(const WetdemFix *fix);
 void wetdem_fix_wall_requests(const WetdemFix *fix, double *buf);

@@ -106,6 +106,26 @@ impl<'a> Atoms<'a> {
         Atoms::int(self.raw.mask, i) & self.raw.groupbit != 0
     }
 
+    pub fn position(&self, i: usize) -> Vec3 {
+        Vec3::from(Atoms::vector(self.raw.x, i))
+    }
+
+    pub fn velocity(&self, i: usize) -> Vec3 {
+        Vec3::from(Atoms::vector(self.raw.v, i))
+    }
+
+    pub fn spin(&self, i: usize) -> Vec3 {
+        Vec3::from(Atoms::vector(self.raw.omega, i))
+    }
+
+    pub fn radius(&self, i: usize) -> f64 {
+        Atoms::scalar(self.raw.radius, i)
+    }
+
+    pub fn film(&self, i: usize) -> f64 {
+        Atoms::scalar(self.raw.film, i)
+    }
+
     pub fn has_bridges(&self, i: usize) -> bool {
         Atoms::scalar(self.raw.nbridges, i) > 0.0
     }
@@ -135,7 +155,7 @@ impl<'a> Atoms<'a> {
         (r2 < (ri + rj) * (ri + rj)).then(|| (ri + rj - r2.sqrt(), ri.min(rj)))
     }
 
-    fn body(&self, i: usize, theta: &impl Fn(c_int) -> f64) -> Body {
+    pub fn body(&self, i: usize, theta: &impl Fn(c_int) -> f64) -> Body {
         Body {
             tag: self.tag(i),
             radius: Atoms::scalar(self.raw.radius, i),

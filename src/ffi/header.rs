@@ -13,10 +13,7 @@
 
 /// The header's functions, declared over this crate's types.
 mod declared {
-    use super::super::{
-        WetdemAtoms, WetdemBridgeRef, WetdemFix, WetdemNeighbours, WetdemWallContact,
-        WetdemWallOutcome,
-    };
+    use super::super::{WetdemAtoms, WetdemFix, WetdemNeighbours, WetdemWall};
     include!(concat!(env!("OUT_DIR"), "/wetdem_ffi_functions.rs"));
 }
 
@@ -52,13 +49,9 @@ macro_rules! same_layout {
     };
 }
 
-same_layout!(WetdemWallContact {
-    tag = tag, wall = wall, atom_type = type_, element = element, radius = radius,
-    liquid = liquid, gap = gap, n = n, v = v, w_s = w_s,
-});
-same_layout!(WetdemWallOutcome { acts = acts, force = force, torque = torque });
-same_layout!(WetdemBridgeRef {
-    tag = tag, partner = partner, wall = wall, volume = volume, first_share = first_share,
+same_layout!(WetdemWall {
+    present = present, nelements = nelements, element = element, velocities = velocities,
+    listed = listed, ctx = ctx,
 });
 same_layout!(WetdemAtoms {
     nlocal = nlocal, tag = tag, atom_type = type_, mask = mask, groupbit = groupbit, x = x,

@@ -13,48 +13,24 @@ mod atoms;
 mod boundary;
 #[cfg(wetdem_liggghts)]
 mod header;
+mod walls;
 
 pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
 use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
-use crate::bridge::{film, CapillaryLaw, Relative, Vec3};
+use crate::bridge::{film, CapillaryLaw, Relative};
 use crate::dem::contact::{DeepestOverlap, OVERLAP_LIMIT};
-use crate::hashing::KeyMap;
 use crate::liquid::{
     formation_scale, Body, BridgeForce, BridgeHint, BridgeKey, Giver, LawSet, LawSetVisitor, Laws,
     Liquid, LiquidSettings, StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite,
-    WallSize, PACKED_BRIDGE_LEN,
+    PACKED_BRIDGE_LEN,
 };
-use crate::spatial::BoxGrid;
 use atoms::{Atoms, Neighbours};
 use boundary::guarded;
 pub use boundary::{wetdem_on_failure, FailureHandler};
 use std::ffi::{c_char, c_int, c_long, c_void, CStr, CString};
-
-/// A particle and the closest element of one wall (`WetdemWallContact` in wetdem_ffi.h).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
-pub struct WetdemWallContact {
-    pub tag: c_int,
-    pub wall: c_int,
-    pub atom_type: c_int,
-    pub element: c_int,
-    pub radius: f64,
-    pub liquid: f64,
-    pub gap: f64,
-    pub n: [f64; 3],
-    pub v: [f64; 3],
-    pub w_s: [f64; 3],
-}
-
-/// A wall bridge's action on its particle (`WetdemWallOutcome` in wetdem_ffi.h).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WetdemWallOutcome {
-    pub acts: c_int,
-    pub force: [f64; 3],
-    pub torque: [f64; 3],
-}
+use walls::WallPass;
+pub use walls::WetdemWall;
 
 /// Values per wall record (wall, tag, withdrawn, returned) in the buffers the shim gathers.
 const WALL_RECORD_LEN: usize = 4;
@@ -177,42 +153,11 @@ pub struct WetdemFix {
     outside_fit: bool,
     /// A bridge ruptured beyond the transfer tables' V* range (reported once).
     beyond_table: bool,
-    bridge_list: BridgeList,
     /// The store's generation when the per-atom bridge outputs were last counted.
     outputs_generation: Option<u64>,
-    wall_index: Vec<WallIndex>,
+    wall_pass: WallPass,
     /// This step's deepest pair overlap past [`OVERLAP_LIMIT`], with the two tags.
     deepest: DeepestOverlap<(Tag, Tag)>,
-}
-
-/// One wall's elements on this rank (by local index) from their boxes at the last neighbour-list
-/// build, and what each atom asked of it since: until the next build neither the atom nor the
-/// wall moves more than half the skin, which the shim's search radius allows for.
-#[derive(Default)]
-struct WallIndex {
-    grid: BoxGrid,
-    /// Per local atom index: its elements within reach.
-    near: KeyMap<c_int, Vec<u32>>,
-}
-
-/// One bridge of this rank as the shim reads it (`WetdemBridgeRef` in wetdem_ffi.h).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WetdemBridgeRef {
-    pub tag: c_int,
-    /// The partner's atom tag, or the wall index.
-    pub partner: c_int,
-    pub wall: c_int,
-    pub volume: f64,
-    /// What `tag` gets back when the bridge ruptures (the partner the rest).
-    pub first_share: f64,
-}
-
-/// This rank's bridges in key order (particle pairs first), rebuilt when the store changes.
-#[derive(Default)]
-struct BridgeList {
-    generation: Option<u64>,
-    refs: Vec<WetdemBridgeRef>,
 }
 
 impl Default for WetdemFix {
@@ -237,9 +182,8 @@ impl Default for WetdemFix {
             transfer: TransferTables::default(),
             outside_fit: false,
             beyond_table: false,
-            bridge_list: BridgeList::default(),
             outputs_generation: None,
-            wall_index: Vec::new(),
+            wall_pass: WallPass::default(),
             deepest: DeepestOverlap::default(),
         }
     }
@@ -350,31 +294,6 @@ impl WetdemFix {
         deepest
     }
 
-    /// The store as it is now, as a list in key order.
-    fn bridge_list(&mut self) -> &[WetdemBridgeRef] {
-        let generation = self.liquid.bridges.generation();
-        let list = &mut self.bridge_list;
-        if list.generation != Some(generation) {
-            list.refs.clear();
-            list.refs
-                .extend(self.liquid.bridges.liquid_in_key_order().map(|(key, b)| {
-                    let (tag, partner, wall) = match *key {
-                        BridgeKey::Particles(a, b) => (a as c_int, b as c_int, 0),
-                        BridgeKey::Wall(a, w) => (a as c_int, w as c_int, 1),
-                    };
-                    WetdemBridgeRef {
-                        tag,
-                        partner,
-                        wall,
-                        volume: b.volume,
-                        first_share: b.first_share,
-                    }
-                }));
-            list.generation = Some(generation);
-        }
-        &list.refs
-    }
-
     /// Recounts the bridge columns of `rows` (2 to 4) and `nbridges` when the store changed
     /// since the last count or when `recount` says the rows moved; `local` finds a tag's row.
     fn atom_outputs(
@@ -402,43 +321,6 @@ impl WetdemFix {
             *count = row[2];
         }
         self.outputs_generation = Some(generation);
-    }
-
-    fn wall(&mut self, c: &WetdemWallContact) -> WetdemWallOutcome {
-        let p = Body {
-            tag: c.tag as Tag,
-            radius: c.radius,
-            theta: theta_of(&self.theta, c.atom_type),
-            liquid: c.liquid,
-        };
-        let size = usize::try_from(c.wall)
-            .ok()
-            .and_then(|w| self.wire_radius.get(w))
-            .copied()
-            .filter(|&r_w| r_w > 0.0 && r_w < c.radius)
-            .map_or(WallSize::Large, |radius| WallSize::Wire { radius });
-        let site = WallSite {
-            wall: c.wall as WallId,
-            element: c.element as u64,
-            theta: self.theta_wall,
-            size,
-        };
-        let rel = Relative {
-            n: Vec3::from(c.n),
-            v: Vec3::from(c.v),
-            w_s: Vec3::from(c.w_s),
-        };
-        match self
-            .kernel
-            .wall(&self.liquid, &p, &site, c.gap, &rel, &mut self.events)
-        {
-            Some(f) => WetdemWallOutcome {
-                acts: 1,
-                force: f.force_a.into(),
-                torque: f.torque_a.into(),
-            },
-            None => WetdemWallOutcome::default(),
-        }
     }
 
     /// A new step: books the atoms this rank deleted since the last step (`removed`, with their
@@ -745,71 +627,6 @@ pub unsafe extern "C" fn wetdem_fix_wall_film(fix: *const WetdemFix, wall: c_int
 }
 
 /// # Safety
-/// `fix` is live; `boxes` holds `6 n` values (each element's lower corner, then upper corner).
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_index_wall(
-    fix: *mut WetdemFix,
-    wall: c_int,
-    boxes: *const f64,
-    n: c_int,
-    cell: f64,
-) {
-    guarded(|| {
-        let fix = &mut *fix;
-        let wall = wall.max(0) as usize;
-        if fix.wall_index.len() <= wall {
-            fix.wall_index.resize_with(wall + 1, WallIndex::default);
-        }
-        let boxes: &[f64] = if n > 0 {
-            std::slice::from_raw_parts(boxes, 6 * n as usize)
-        } else {
-            &[]
-        };
-        let items = boxes.chunks_exact(6).enumerate().map(|(e, b)| {
-            (
-                e as u32,
-                (Vec3::new(b[0], b[1], b[2]), Vec3::new(b[3], b[4], b[5])),
-            )
-        });
-        fix.wall_index[wall] = WallIndex {
-            grid: BoxGrid::new(cell, items),
-            near: KeyMap::default(),
-        };
-    })
-}
-
-/// # Safety
-/// `fix` is live; `x` holds 3 values; `n` is writable. The list stays valid until the wall is
-/// indexed again.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall_elements_near(
-    fix: *mut WetdemFix,
-    wall: c_int,
-    atom: c_int,
-    x: *const f64,
-    reach: f64,
-    n: *mut c_int,
-) -> *const u32 {
-    guarded(|| {
-        let fix = &mut *fix;
-        let Some(index) = fix.wall_index.get_mut(wall.max(0) as usize) else {
-            *n = 0;
-            return std::ptr::null();
-        };
-        let found = index.near.entry(atom).or_insert_with(|| {
-            let x = std::slice::from_raw_parts(x, 3);
-            let mut found = Vec::new();
-            index
-                .grid
-                .near(&Vec3::new(x[0], x[1], x[2]), reach, &mut found);
-            found
-        });
-        *n = found.len() as c_int;
-        found.as_ptr()
-    })
-}
-
-/// # Safety
 /// `fix` is live; `removed_tags` and `removed_liquid` hold `n_removed` values; the callbacks may
 /// be called with `ctx` for any tag.
 #[no_mangle]
@@ -905,30 +722,26 @@ pub extern "C" fn wetdem_overlap_limit() -> f64 {
 }
 
 /// # Safety
-/// `fix` is live; `bridges` is writable. The array it receives stays valid until the store
-/// changes (the next step, exchange or restart call).
+/// `fix` is live; `atoms` as for [`wetdem_fix_pair_bridges`]; `walls` holds `nwalls` views, each
+/// valid for the call.
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_bridges(
+pub unsafe extern "C" fn wetdem_fix_wall_pass(
     fix: *mut WetdemFix,
-    bridges: *mut *const WetdemBridgeRef,
-) -> c_int {
-    guarded(|| {
-        let list = (*fix).bridge_list();
-        *bridges = list.as_ptr();
-        list.len() as c_int
-    })
-}
-
-/// # Safety
-/// `fix` is live; `c` and `out` point to valid structs.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall(
-    fix: *mut WetdemFix,
-    c: *const WetdemWallContact,
-    out: *mut WetdemWallOutcome,
+    atoms: *const WetdemAtoms,
+    walls: *const WetdemWall,
+    nwalls: c_int,
+    rebuilt: c_int,
+    cutoff: f64,
+    skin: f64,
 ) {
     guarded(|| {
-        *out = (*fix).wall(&*c);
+        let atoms = Atoms::new(&*atoms);
+        let walls: &[WetdemWall] = if nwalls > 0 {
+            std::slice::from_raw_parts(walls, nwalls as usize)
+        } else {
+            &[]
+        };
+        (*fix).wall_pass(&atoms, walls, rebuilt != 0, cutoff, skin);
     })
 }
 

@@ -1,0 +1,326 @@
+//! The fix's wall pass: every local atom meets the closest element of each wall its film
+//! reaches (the elements LIGGGHTS's wall neighbour lists give it) and of each wall it is
+//! bridged with (found in the fix's own grid of the wall's elements, within its reach). The
+//! shim hands each wall over as views of LIGGGHTS's mesh containers, once per step.
+
+use super::atoms::Atoms;
+use super::WetdemFix;
+use crate::bridge::{Relative, Vec3};
+use crate::dem::mesh::closest_on_triangle;
+use crate::hashing::KeyMap;
+use crate::liquid::{Body, BridgeKey, WallId, WallSite, WallSize};
+use crate::spatial::BoxGrid;
+use std::ffi::{c_int, c_void};
+
+/// Element `t`'s id, with its three nodes written to `out[0..9]` and its unit normal to
+/// `out[9..12]`.
+pub type ElementQuery =
+    Option<unsafe extern "C" fn(ctx: *mut c_void, t: c_int, out: *mut f64) -> c_int>;
+/// Element `t`'s nodes' velocities into `out[0..9]`; NULL for a mesh at rest.
+pub type VelocityQuery = Option<unsafe extern "C" fn(ctx: *mut c_void, t: c_int, out: *mut f64)>;
+/// The local atoms LIGGGHTS's wall neighbour list gives element `t`, their count in `n`.
+pub type ListQuery =
+    Option<unsafe extern "C" fn(ctx: *mut c_void, t: c_int, n: *mut c_int) -> *const c_int>;
+
+/// One wall as LIGGGHTS holds it on this rank, local then ghost elements (`WetdemWall` in
+/// wetdem_ffi.h).
+#[repr(C)]
+pub struct WetdemWall {
+    pub present: c_int,
+    pub nelements: c_int,
+    pub element: ElementQuery,
+    pub velocities: VelocityQuery,
+    pub listed: ListQuery,
+    pub ctx: *mut c_void,
+}
+
+/// [m]: far above the rounding of a gap at apparatus coordinates (~1e-17 m), far below any gap
+/// that matters; the plane's bound skips an element only when it cannot be the closest.
+const BOUND_MARGIN: f64 = 1e-12;
+
+/// One element as the shim reads it.
+#[derive(Clone, Copy)]
+struct Element {
+    index: usize,
+    id: u64,
+    nodes: [Vec3; 3],
+    normal: Vec3,
+}
+
+impl Element {
+    /// The gap from a sphere to the element's plane: a lower bound of its gap to the element.
+    fn gap_below(&self, x: &Vec3, radius: f64) -> f64 {
+        self.normal.dot(&(x - self.nodes[0])).abs() - radius
+    }
+}
+
+/// Safe reads over a [`WetdemWall`], whose validity the shim guarantees for the call.
+struct Mesh<'a> {
+    raw: &'a WetdemWall,
+}
+
+impl Mesh<'_> {
+    fn len(&self) -> usize {
+        self.raw.nelements.max(0) as usize
+    }
+
+    fn element(&self, t: usize) -> Element {
+        let query = super::callback(self.raw.element, "element");
+        let mut out = [0.0; 12];
+        // SAFETY: the shim's query writes 12 values for any element below `nelements`.
+        let id = unsafe { query(self.raw.ctx, t as c_int, out.as_mut_ptr()) };
+        let at = |k: usize| Vec3::new(out[3 * k], out[3 * k + 1], out[3 * k + 2]);
+        Element {
+            index: t,
+            id: id as u64,
+            nodes: std::array::from_fn(at),
+            normal: at(3),
+        }
+    }
+
+    /// The wall's velocity at `point` of element `e` (zero for a mesh at rest).
+    fn velocity_at(&self, e: &Element, point: &Vec3) -> Vec3 {
+        let Some(query) = self.raw.velocities else {
+            return Vec3::zeros();
+        };
+        let mut out = [0.0; 9];
+        // SAFETY: as for `element`.
+        unsafe { query(self.raw.ctx, e.index as c_int, out.as_mut_ptr()) };
+        let b = barycentric(point, &e.nodes);
+        (0..3)
+            .map(|k| Vec3::new(out[3 * k], out[3 * k + 1], out[3 * k + 2]) * b[k])
+            .sum()
+    }
+
+    fn listed(&self, t: usize) -> &[c_int] {
+        let query = super::callback(self.raw.listed, "listed");
+        let mut n = 0;
+        // SAFETY: the shim returns its list of `n` atoms, valid for the call.
+        unsafe {
+            let atoms = query(self.raw.ctx, t as c_int, &mut n);
+            if atoms.is_null() || n <= 0 {
+                return &[];
+            }
+            std::slice::from_raw_parts(atoms, n as usize)
+        }
+    }
+}
+
+/// Barycentric coordinates of `p`, a point of triangle `tri`.
+fn barycentric(p: &Vec3, [a, b, c]: &[Vec3; 3]) -> [f64; 3] {
+    let (v0, v1, v2) = (b - a, c - a, p - a);
+    let (d00, d01, d11) = (v0.dot(&v0), v0.dot(&v1), v1.dot(&v1));
+    let (d20, d21) = (v2.dot(&v0), v2.dot(&v1));
+    let denom = d00 * d11 - d01 * d01;
+    let v = (d11 * d20 - d01 * d21) / denom;
+    let w = (d00 * d21 - d01 * d20) / denom;
+    [1.0 - v - w, v, w]
+}
+
+/// The closest element found so far for one atom.
+#[derive(Clone, Copy)]
+struct Closest {
+    gap: f64,
+    element: Element,
+    point: Vec3,
+}
+
+/// One wall's elements on this rank from their boxes at the last neighbour-list build, and
+/// what each atom asked of it since: until the next build neither the atom nor the wall moves
+/// more than half the skin, which the search radius allows for.
+#[derive(Default)]
+pub(super) struct WallIndex {
+    grid: BoxGrid,
+    elements: usize,
+    /// Per local atom index: its elements within reach.
+    near: KeyMap<usize, Vec<u32>>,
+}
+
+/// What one wall pass keeps between walls and steps.
+#[derive(Default)]
+pub(super) struct WallPass {
+    index: Vec<Option<WallIndex>>,
+    /// Per local atom: its closest element of the wall being scanned.
+    closest: Vec<Option<Closest>>,
+    /// Per local atom: it holds a bridge with the wall being scanned.
+    bridged: Vec<bool>,
+}
+
+impl WetdemFix {
+    /// The wall pass of one step; `rebuilt` says LIGGGHTS rebuilt its neighbour lists since the
+    /// last one, `cutoff` and `skin` are its neighbour cutoff and skin.
+    pub(super) fn wall_pass(
+        &mut self,
+        atoms: &Atoms,
+        walls: &[WetdemWall],
+        rebuilt: bool,
+        cutoff: f64,
+        skin: f64,
+    ) {
+        let nlocal = atoms.nlocal();
+        let mut bridged: Vec<Vec<usize>> = vec![Vec::new(); walls.len()];
+        for (key, _) in self.liquid.bridges.liquid_in_key_order() {
+            if let BridgeKey::Wall(tag, w) = *key {
+                if let Some(i) = atoms.index(tag).filter(|&i| i < nlocal) {
+                    bridged[w as usize].push(i);
+                }
+            }
+        }
+        let mut pass = std::mem::take(&mut self.wall_pass);
+        pass.closest.resize(nlocal, None);
+        pass.bridged.resize(nlocal, false);
+        pass.index.resize_with(walls.len(), || None);
+        // A cell as wide as the largest search: a search then spans at most two cells per axis,
+        // and a long element (a wire's facet) is listed in few cells.
+        let cell = 2.0 * (self.reach * 0.5 * (cutoff - skin) + 2.0 * skin);
+        for (w, raw) in walls.iter().enumerate() {
+            if raw.present == 0 {
+                self.rupture_wall_bridges(atoms, w, &bridged[w]);
+                continue;
+            }
+            let mesh = Mesh { raw };
+            let index = &mut pass.index[w];
+            if rebuilt || index.as_ref().is_none_or(|x| x.elements != mesh.len()) {
+                *index = Some(index_wall(&mesh, cell));
+            }
+            let index = index.as_mut().expect("indexed above");
+            bridged[w].retain(|&i| atoms.in_group(i));
+            for &i in &bridged[w] {
+                pass.bridged[i] = true;
+            }
+            let film_w = self.liquid.wall_film(w as WallId);
+            let mut touched = Vec::new();
+            // An element that cannot be closer than the one found is skipped; an exact tie (an
+            // atom on a shared edge) goes to the lower element id, whatever the element order.
+            let mut consider = |e: Element, i: usize, below: f64| {
+                let seen = &mut pass.closest[i];
+                if seen.is_some_and(|c| below > c.gap + BOUND_MARGIN) {
+                    return;
+                }
+                let x = atoms.position(i);
+                let (point, _) = closest_on_triangle(&x, &e.nodes);
+                let gap = (x - point).norm() - atoms.radius(i);
+                if let Some(c) = seen {
+                    if gap > c.gap || (gap == c.gap && e.id > c.element.id) {
+                        return;
+                    }
+                } else {
+                    touched.push(i);
+                }
+                *seen = Some(Closest {
+                    gap,
+                    element: e,
+                    point,
+                });
+            };
+            for t in 0..mesh.len() {
+                let listed = mesh.listed(t);
+                if listed.is_empty() {
+                    continue;
+                }
+                let e = mesh.element(t);
+                for &i in listed {
+                    let i = i as usize;
+                    if i >= nlocal || !atoms.in_group(i) || pass.bridged[i] {
+                        continue;
+                    }
+                    let below = e.gap_below(&atoms.position(i), atoms.radius(i));
+                    if below > atoms.film(i) + film_w {
+                        continue;
+                    }
+                    consider(e, i, below);
+                }
+            }
+            for &i in &bridged[w] {
+                let x = atoms.position(i);
+                let radius = atoms.radius(i);
+                let reach = self.reach * radius + 2.0 * skin;
+                let near = index.near.entry(i).or_insert_with(|| {
+                    let mut found = Vec::new();
+                    index.grid.near(&x, reach, &mut found);
+                    found
+                });
+                for &t in near.iter() {
+                    let e = mesh.element(t as usize);
+                    let below = e.gap_below(&x, radius);
+                    consider(e, i, below);
+                }
+            }
+            for i in touched {
+                let c = pass.closest[i]
+                    .take()
+                    .expect("touched atoms have a closest element");
+                let x = atoms.position(i);
+                let d = c.point - x;
+                let dist = d.norm();
+                if dist <= 0.0 || (!pass.bridged[i] && c.gap > atoms.film(i) + film_w) {
+                    continue;
+                }
+                let body = atoms.body(i, &|t| super::theta_of(&self.theta, t));
+                let rel = Relative {
+                    n: d / dist,
+                    v: atoms.velocity(i) - mesh.velocity_at(&c.element, &c.point),
+                    w_s: atoms.spin(i) * body.radius,
+                };
+                if let Some(f) = self.wall_bridge(&body, w, c.element.id, c.gap, &rel) {
+                    atoms.add(i, &f.force_a, &f.torque_a);
+                }
+            }
+            for &i in &bridged[w] {
+                pass.bridged[i] = false;
+            }
+        }
+        self.wall_pass = pass;
+    }
+
+    /// Presents each local atom's bridge with removed wall `w` beyond any rupture gap.
+    fn rupture_wall_bridges(&mut self, atoms: &Atoms, w: usize, bridged: &[usize]) {
+        let away = Relative {
+            n: Vec3::z(),
+            v: Vec3::zeros(),
+            w_s: Vec3::zeros(),
+        };
+        for &i in bridged {
+            let body = atoms.body(i, &|t| super::theta_of(&self.theta, t));
+            self.wall_bridge(&body, w, 0, f64::INFINITY, &away);
+        }
+    }
+
+    /// The bridge of `p` and element `element` of wall `w` at `gap`.
+    fn wall_bridge(
+        &mut self,
+        p: &Body,
+        w: usize,
+        element: u64,
+        gap: f64,
+        rel: &Relative,
+    ) -> Option<crate::liquid::BridgeForce> {
+        let size = self
+            .wire_radius
+            .get(w)
+            .copied()
+            .filter(|&r_w| r_w > 0.0 && r_w < p.radius)
+            .map_or(WallSize::Large, |radius| WallSize::Wire { radius });
+        let site = WallSite {
+            wall: w as WallId,
+            element,
+            theta: self.theta_wall,
+            size,
+        };
+        self.kernel
+            .wall(&self.liquid, p, &site, gap, rel, &mut self.events)
+    }
+}
+
+/// Each element of `mesh` in a grid of `cell` by its box.
+fn index_wall(mesh: &Mesh, cell: f64) -> WallIndex {
+    let boxes = (0..mesh.len()).map(|t| {
+        let [a, b, c] = mesh.element(t).nodes;
+        (t as u32, (a.inf(&b).inf(&c), a.sup(&b).sup(&c)))
+    });
+    WallIndex {
+        grid: BoxGrid::new(cell, boxes),
+        elements: mesh.len(),
+        near: KeyMap::default(),
+    }
+}
