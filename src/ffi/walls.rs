@@ -1,7 +1,7 @@
 //! The fix's wall pass: every local atom meets the closest element of each wall its film
 //! reaches (the elements LIGGGHTS's wall neighbour lists give it) and of each wall it is
 //! bridged with (found in the fix's own grid of the wall's elements, within its reach). The
-//! shim hands each wall over as views of LIGGGHTS's mesh containers, once per step.
+//! shim hands each wall over as callbacks into LIGGGHTS's mesh, once per step.
 
 use super::atoms::Atoms;
 use super::WetdemFix;
