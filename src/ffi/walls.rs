@@ -144,6 +144,10 @@ pub(super) struct WallPass {
     closest: Vec<Option<Closest>>,
     /// Per local atom: it holds a bridge with the wall being scanned.
     bridged: Vec<bool>,
+    /// Per wall: the local atoms bridged with it.
+    bridged_atoms: Vec<Vec<usize>>,
+    /// The atoms given a closest element of the wall being scanned.
+    touched: Vec<usize>,
 }
 
 impl WetdemFix {
@@ -158,7 +162,16 @@ impl WetdemFix {
         skin: f64,
     ) {
         let nlocal = atoms.nlocal();
-        let mut bridged: Vec<Vec<usize>> = vec![Vec::new(); walls.len()];
+        let mut pass = std::mem::take(&mut self.wall_pass);
+        let WallPass {
+            index: indices,
+            closest,
+            bridged: is_bridged,
+            bridged_atoms: bridged,
+            touched,
+        } = &mut pass;
+        bridged.resize_with(walls.len(), Vec::new);
+        bridged.iter_mut().for_each(Vec::clear);
         for (key, _) in self.liquid.bridges.liquid_in_key_order() {
             if let BridgeKey::Wall(tag, w) = *key {
                 if let Some(i) = atoms.index(tag).filter(|&i| i < nlocal) {
@@ -166,10 +179,9 @@ impl WetdemFix {
                 }
             }
         }
-        let mut pass = std::mem::take(&mut self.wall_pass);
-        pass.closest.resize(nlocal, None);
-        pass.bridged.resize(nlocal, false);
-        pass.index.resize_with(walls.len(), || None);
+        closest.resize(nlocal, None);
+        is_bridged.resize(nlocal, false);
+        indices.resize_with(walls.len(), || None);
         // A cell as wide as the largest search: a search then spans at most two cells per axis,
         // and a long element (a wire's facet) is listed in few cells.
         let cell = 2.0 * (self.reach * 0.5 * (cutoff - skin) + 2.0 * skin);
@@ -179,21 +191,21 @@ impl WetdemFix {
                 continue;
             }
             let mesh = Mesh { raw };
-            let index = &mut pass.index[w];
+            let index = &mut indices[w];
             if rebuilt || index.as_ref().is_none_or(|x| x.elements != mesh.len()) {
                 *index = Some(index_wall(&mesh, cell));
             }
             let index = index.as_mut().expect("indexed above");
             bridged[w].retain(|&i| atoms.in_group(i));
             for &i in &bridged[w] {
-                pass.bridged[i] = true;
+                is_bridged[i] = true;
             }
             let film_w = self.liquid.wall_film(w as WallId);
-            let mut touched = Vec::new();
+            touched.clear();
             // An element that cannot be closer than the one found is skipped; an exact tie (an
             // atom on a shared edge) goes to the lower element id, whatever the element order.
             let mut consider = |e: Element, i: usize, below: f64| {
-                let seen = &mut pass.closest[i];
+                let seen = &mut closest[i];
                 if seen.is_some_and(|c| below > c.gap + BOUND_MARGIN) {
                     return;
                 }
@@ -221,7 +233,7 @@ impl WetdemFix {
                 let e = mesh.element(t);
                 for &i in listed {
                     let i = i as usize;
-                    if i >= nlocal || !atoms.in_group(i) || pass.bridged[i] {
+                    if i >= nlocal || !atoms.in_group(i) || is_bridged[i] {
                         continue;
                     }
                     let below = e.gap_below(&atoms.position(i), atoms.radius(i));
@@ -246,14 +258,14 @@ impl WetdemFix {
                     consider(e, i, below);
                 }
             }
-            for i in touched {
-                let c = pass.closest[i]
+            for &i in touched.iter() {
+                let c = closest[i]
                     .take()
                     .expect("touched atoms have a closest element");
                 let x = atoms.position(i);
                 let d = c.point - x;
                 let dist = d.norm();
-                if dist <= 0.0 || (!pass.bridged[i] && c.gap > atoms.film(i) + film_w) {
+                if dist <= 0.0 || (!is_bridged[i] && c.gap > atoms.film(i) + film_w) {
                     continue;
                 }
                 let body = atoms.body(i, &|t| super::theta_of(&self.theta, t));
@@ -267,7 +279,7 @@ impl WetdemFix {
                 }
             }
             for &i in &bridged[w] {
-                pass.bridged[i] = false;
+                is_bridged[i] = false;
             }
         }
         self.wall_pass = pass;
