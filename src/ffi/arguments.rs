@@ -164,7 +164,7 @@ impl WetdemFix {
                 "keyword 'contact_angle' is required, with one angle (degrees) per atom type ({ntypes})"
             ));
         }
-        self.finish(&settings)
+        self.finish(settings)
     }
 
     /// What one keyword sets: `settings` for the liquid's, the fix itself for the rest.
@@ -302,7 +302,7 @@ mod tests {
     fn the_liquid_keywords_left_out_take_the_scenes_defaults() {
         let fix = configure("surface_tension 0.07 contact_angle 30 40").unwrap();
         let scene_side = LiquidSettings::new(0.07);
-        assert_eq!(fix.liquid_density, scene_side.density);
+        assert_eq!(fix.settings.density, scene_side.density);
         assert_eq!(fix.laws.viscous, scene_side.laws().viscous);
         assert_eq!(fix.transfer.points(), scene_side.transfer_points);
     }
@@ -321,7 +321,7 @@ mod tests {
         assert_eq!(fix.wire_radius, [0.0, 0.0005]);
         assert_eq!(fix.radii, [0.001]);
         assert_eq!(fix.reach, 3.0);
-        assert_eq!(fix.liquid_density, 1000.0);
+        assert_eq!(fix.settings.density, 1000.0);
         assert_eq!(fix.laws.sigma, 0.05);
         assert!(!fix.laws.viscous.is_active());
     }

@@ -140,7 +140,7 @@ pub struct WetdemFix {
     /// shim's wall search).
     reach: f64,
     initial: InitialLiquid,
-    liquid_density: f64,
+    settings: LiquidSettings,
     wall_film: f64,
     liquid: Liquid,
     events: StepEvents,
@@ -173,7 +173,7 @@ impl Default for WetdemFix {
             walls: Vec::new(),
             reach: 2.0,
             initial: InitialLiquid::FilmThickness(0.0),
-            liquid_density: 0.0,
+            settings: LiquidSettings::new(0.0),
             wall_film: 0.0,
             liquid: Liquid::new(),
             events: StepEvents::default(),
@@ -191,10 +191,10 @@ impl Default for WetdemFix {
 
 impl WetdemFix {
     /// The laws and tables of checked settings.
-    fn finish(&mut self, settings: &LiquidSettings) -> Result<(), String> {
+    fn finish(&mut self, settings: LiquidSettings) -> Result<(), String> {
         self.laws = settings.laws();
-        self.liquid_density = settings.density;
         self.transfer = settings.transfer_tables().map_err(|e| e.to_string())?;
+        self.settings = settings;
         if self.laws.needs_tables() {
             if self.radii.is_empty() {
                 return Err("capillary or rupture young-laplace needs keyword 'radii' with the particles' radii (m): its tables are built for those".into());
@@ -413,7 +413,7 @@ impl WetdemFix {
             InitialLiquid::ChargePercent { film, .. } => {
                 film::liquid_for_thickness(radius, film.unwrap_or(0.0))
             }
-            InitialLiquid::MassPercent(p) => p / 100.0 * mass / self.liquid_density,
+            InitialLiquid::MassPercent(p) => self.settings.moisture_volume(p, mass),
             InitialLiquid::Volume(v) => v,
         }
     }
@@ -440,7 +440,7 @@ impl WetdemFix {
         particles.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
         let mass: f64 = particles.iter().map(|p| p[1]).sum();
         let radii: Vec<f64> = particles.iter().map(|p| p[0]).collect();
-        let volume = *percent / 100.0 * mass / self.liquid_density;
+        let volume = self.settings.moisture_volume(*percent, mass);
         *film = Some(crate::dem::wet::uniform_film(&radii, volume));
     }
 }

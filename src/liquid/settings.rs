@@ -96,6 +96,12 @@ impl LiquidSettings {
         }
     }
 
+    /// [m3]: the liquid of a moisture content of `percent` (liquid mass over solids' mass, in
+    /// percent) on `solids` kg of particles.
+    pub fn moisture_volume(&self, percent: f64, solids: f64) -> f64 {
+        percent / 100.0 * solids / self.density
+    }
+
     /// The first setting out of its range, in declaration order.
     pub fn check(&self) -> Result<(), SettingFault> {
         let fault = |field, message: String| Err(SettingFault { field, message });

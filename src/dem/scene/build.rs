@@ -217,7 +217,7 @@ impl Scene {
             .expect("checked: a moist scene has [liquid]");
         let mut laws = l.laws();
         let total_mass: f64 = particles.mass.iter().sum();
-        let volume = self.moisture_percent() / 100.0 * total_mass / l.density;
+        let volume = l.moisture_volume(self.moisture_percent(), total_mass);
         let h = uniform_film(&particles.radius, volume);
         let particle_liquid: Vec<f64> = particles
             .radius
