@@ -5,6 +5,9 @@
 //! The bed is reached once by running the case (a few minutes) and kept as a checkpoint in
 //! `target/bench-bed/`; every measured iteration starts again from it, so that each advances
 //! the same steps. `WETDEM_BED_STEPS` sets the steps per iteration (default 100).
+//! `WETDEM_BED_FROM=PATH` times instead the state in any native run's checkpoint (a
+//! campaign's `checkpoint.bin` late in a case, say, when few spheres are left), with the scene
+//! it holds.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::path::PathBuf;
@@ -34,7 +37,15 @@ fn wet_bed(c: &mut Criterion) {
     // Run as a test (`cargo test --benches`, without `--bench`), the benchmark takes two steps
     // of the built-in wet scene from its start instead of making the bed.
     let benchmarking = std::env::args().any(|a| a == "--bench");
-    let (scene, state, default_steps) = if benchmarking {
+    let from = std::env::var_os("WETDEM_BED_FROM").map(PathBuf::from);
+    let (scene, state, default_steps) = if let (true, Some(from)) = (benchmarking, &from) {
+        let text = checkpoint::scene_of(from).expect("a run's checkpoint");
+        let scene = Scene::parse(&text, &from.display().to_string()).expect("its scene");
+        let (state, ()) = checkpoint::load(from, &text)
+            .expect("a run's checkpoint")
+            .expect("present");
+        (scene, state, 100)
+    } else if benchmarking {
         let scene = Scene::case(2).expect("Table 4 case 2");
         let state = bed(&scene);
         (scene, state, 100)
@@ -47,7 +58,10 @@ fn wet_bed(c: &mut Criterion) {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(default_steps);
-    let mut group = c.benchmark_group("wet bed, case 2");
+    let mut group = c.benchmark_group(match &from {
+        Some(from) => format!("run state of {}", from.display()),
+        None => "wet bed, case 2".into(),
+    });
     group.sample_size(10);
     for threads in [1, 2] {
         let mut engine = scene.engine(threads).expect("the scene builds");

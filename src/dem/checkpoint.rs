@@ -60,29 +60,72 @@ pub fn load<R: DeserializeOwned>(
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(e.into()),
     };
-    let unusable = |reason: String| CheckpointError::Unusable {
-        path: path.to_path_buf(),
-        reason,
-    };
-    #[derive(Deserialize)]
-    struct Head {
-        format: u32,
-        scene: String,
-    }
-    let head: Head = postcard::from_bytes(&bytes)
-        .map_err(|e| unusable(format!("not a wetdem checkpoint ({e})")))?;
-    if head.format != FORMAT {
-        return Err(unusable(format!(
-            "checkpoint format {} where this wetdem writes {FORMAT}: run without resuming",
-            head.format
-        )));
-    }
-    if head.scene != scene {
+    if head(path, &bytes)?.scene != scene {
         return Err(unusable(
+            path,
             "written for another scene (the scene changed since the run started): restore the scene, or run without resuming".into(),
         ));
     }
-    let checkpoint: Checkpoint<R> =
-        postcard::from_bytes(&bytes).map_err(|e| unusable(format!("damaged checkpoint ({e})")))?;
+    let checkpoint: Checkpoint<R> = postcard::from_bytes(&bytes)
+        .map_err(|e| unusable(path, format!("damaged checkpoint ({e})")))?;
     Ok(Some((checkpoint.engine, checkpoint.record)))
+}
+
+/// The text of the scene the checkpoint at `path` was written for.
+pub fn scene_of(path: &Path) -> Result<String, CheckpointError> {
+    Ok(head(path, &std::fs::read(path)?)?.scene)
+}
+
+#[derive(Deserialize)]
+struct Head {
+    format: u32,
+    scene: String,
+}
+
+fn head(path: &Path, bytes: &[u8]) -> Result<Head, CheckpointError> {
+    let head: Head = postcard::from_bytes(bytes)
+        .map_err(|e| unusable(path, format!("not a wetdem checkpoint ({e})")))?;
+    if head.format != FORMAT {
+        return Err(unusable(
+            path,
+            format!(
+                "checkpoint format {} where this wetdem writes {FORMAT}: run without resuming",
+                head.format
+            ),
+        ));
+    }
+    Ok(head)
+}
+
+fn unusable(path: &Path, reason: String) -> CheckpointError {
+    CheckpointError::Unusable {
+        path: path.to_path_buf(),
+        reason,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::scene::Scene;
+
+    #[test]
+    fn a_checkpoint_names_its_scene_and_a_file_that_is_none_is_refused_by_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = Scene::builtin();
+        let engine = scene.engine(1).unwrap();
+        let path = dir.path().join(FILE);
+        save(&path, &scene.source, &engine, &7u32).unwrap();
+        assert_eq!(scene_of(&path).unwrap(), scene.source);
+        let (_, record): (State, u32) = load(&path, &scene.source).unwrap().unwrap();
+        assert_eq!(record, 7);
+
+        let other = dir.path().join("other.bin");
+        std::fs::write(&other, b"\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff").unwrap();
+        let e = scene_of(&other).unwrap_err().to_string();
+        assert!(
+            e.contains("other.bin") && e.contains("not a wetdem checkpoint"),
+            "{e}"
+        );
+    }
 }
