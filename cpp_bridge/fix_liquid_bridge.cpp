@@ -476,9 +476,15 @@ void FixLiquidBridge::wall_contacts() {
         lists.mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v");
     lists.node_v = node_v ? node_v->begin() : NULL;
     view.nelements = lists.mesh->sizeLocal() + lists.mesh->sizeGhost();
+    // Most elements have no atom near: found here, they cost the core no call.
+    lists.listed.clear();
+    for (int t = 0; t < view.nelements; t++)
+      if (!lists.candidates->get_contact_list(t).empty()) lists.listed.push_back(t);
     view.element = &mesh_element;
     view.velocities = lists.node_v ? &mesh_velocities : NULL;
     view.listed = &mesh_listed;
+    view.listed_elements = lists.listed.empty() ? NULL : &lists.listed[0];
+    view.nlisted = static_cast<int>(lists.listed.size());
     view.ctx = &lists;
   }
   MapContext context = {atom, domain};

@@ -52,6 +52,7 @@ class FixLiquidBridge : public Fix {
     class TriMesh *mesh;
     class FixNeighlistMesh *candidates;  // LIGGGHTS's wall neighbour list
     double ***node_v;                     // the nodes' velocities, NULL for a mesh at rest
+    std::vector<int> listed;              // the elements whose lists are not empty
   };
 
  private:

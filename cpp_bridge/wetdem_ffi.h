@@ -44,6 +44,9 @@ typedef struct {
   void (*velocities)(void *ctx, int t, double *out);
   /* the local atoms LIGGGHTS's wall neighbour list gives element t, their count in *n */
   const int *(*listed)(void *ctx, int t, int *n);
+  /* the nlisted elements whose lists are not empty, ascending */
+  const int *listed_elements;
+  int nlisted;
   void *ctx;
 } WetdemWall;
 

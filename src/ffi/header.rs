@@ -51,7 +51,7 @@ macro_rules! same_layout {
 
 same_layout!(WetdemWall {
     present = present, nelements = nelements, element = element, velocities = velocities,
-    listed = listed, ctx = ctx,
+    listed = listed, listed_elements = listed_elements, nlisted = nlisted, ctx = ctx,
 });
 same_layout!(WetdemAtoms {
     nlocal = nlocal, tag = tag, atom_type = type_, mask = mask, groupbit = groupbit, x = x,

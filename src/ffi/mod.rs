@@ -18,12 +18,11 @@ mod walls;
 pub use atoms::{WetdemAtoms, WetdemNeighbours};
 
 use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
-use crate::bridge::{film, CapillaryLaw, Relative};
+use crate::bridge::{film, CapillaryLaw};
 use crate::dem::contact::{DeepestOverlap, OVERLAP_LIMIT};
 use crate::liquid::{
-    formation_scale, Body, BridgeForce, BridgeHint, BridgeKey, Giver, LawSet, LawSetVisitor, Laws,
-    Liquid, LiquidSettings, StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, WallSite,
-    PACKED_BRIDGE_LEN,
+    formation_scale, BridgeKey, Giver, LawSet, LawSetVisitor, Laws, Liquid, LiquidSettings,
+    StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, PACKED_BRIDGE_LEN,
 };
 use atoms::{Atoms, Neighbours};
 use boundary::guarded;
@@ -50,82 +49,24 @@ enum InitialLiquid {
     Volume(f64),
 }
 
-/// The per-pair kernel with the capillary law chosen once per fix: one indirect call per
-/// contact, monomorphised inside.
-trait Kernel {
-    /// [`LawSet::particles_hinted`].
-    #[allow(clippy::too_many_arguments)]
-    fn particles(
-        &self,
-        liquid: &Liquid,
-        a: &Body,
-        b: &Body,
-        gap: f64,
-        rel: &Relative,
-        hint: &mut BridgeHint,
-        events: &mut StepEvents,
-    ) -> Option<BridgeForce>;
-    fn form_particles(&self, a: &Body, b: &Body, gap: f64, rel: &Relative, events: &mut StepEvents);
-    fn wall(
-        &self,
-        liquid: &Liquid,
-        p: &Body,
-        site: &WallSite,
-        gap: f64,
-        rel: &Relative,
-        events: &mut StepEvents,
-    ) -> Option<BridgeForce>;
-}
-
-impl<C: CapillaryLaw> Kernel for LawSet<C> {
-    fn particles(
-        &self,
-        liquid: &Liquid,
-        a: &Body,
-        b: &Body,
-        gap: f64,
-        rel: &Relative,
-        hint: &mut BridgeHint,
-        events: &mut StepEvents,
-    ) -> Option<BridgeForce> {
-        LawSet::particles_hinted(self, liquid, a, b, gap, rel, hint, events)
-    }
-    fn form_particles(
-        &self,
-        a: &Body,
-        b: &Body,
-        gap: f64,
-        rel: &Relative,
-        events: &mut StepEvents,
-    ) {
-        LawSet::form_particles(self, a, b, gap, rel, events);
-    }
-    fn wall(
-        &self,
-        liquid: &Liquid,
-        p: &Body,
-        site: &WallSite,
-        gap: f64,
-        rel: &Relative,
-        events: &mut StepEvents,
-    ) -> Option<BridgeForce> {
-        LawSet::wall(self, liquid, p, site, gap, rel, events)
-    }
-}
-
-struct Build;
-
-impl LawSetVisitor for Build {
-    type Out = Box<dyn Kernel>;
-    fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) -> Box<dyn Kernel> {
-        Box::new(laws)
-    }
+/// One of the fix's passes over this rank's atoms, for [`WetdemFix::run`].
+enum Pass<'a> {
+    /// Every bridge of a particle pair: held or ruptured ([`WetdemFix::pair_bridges`]).
+    PairBridges,
+    /// Pairs of LIGGGHTS's neighbour list that may form a bridge ([`WetdemFix::form_pairs`]).
+    PairFormations(&'a Neighbours<'a>),
+    /// Every atom against each wall ([`WetdemFix::wall_pass`]).
+    Walls {
+        walls: &'a [WetdemWall],
+        rebuilt: bool,
+        cutoff: f64,
+        skin: f64,
+    },
 }
 
 /// The fix's configuration and state on one rank.
 pub struct WetdemFix {
     laws: Laws,
-    kernel: Box<dyn Kernel>,
     /// Contact angle per atom type (index type - 1), radians.
     theta: Vec<f64>,
     theta_wall: f64,
@@ -162,10 +103,8 @@ pub struct WetdemFix {
 
 impl Default for WetdemFix {
     fn default() -> Self {
-        let laws = Laws::default();
         WetdemFix {
-            kernel: laws.dispatch(Build),
-            laws,
+            laws: Laws::default(),
             theta: Vec::new(),
             theta_wall: 0.0,
             wire_radius: Vec::new(),
@@ -208,31 +147,56 @@ impl WetdemFix {
             let families = crate::bridge::tables::families(&kinds, &[self.theta_wall]);
             self.laws.tables = crate::bridge::tables::YoungLaplace::build(&families);
         }
-        self.kernel = self.laws.dispatch(Build);
         Ok(())
     }
 
-    /// What a particle pass uses at once: the store (read), the kernel, the step's events, and
-    /// the contact angle of an atom type.
-    fn pass_parts(
-        &mut self,
-    ) -> (
-        &Liquid,
-        &dyn Kernel,
-        &mut StepEvents,
-        impl Fn(c_int) -> f64 + '_,
-    ) {
+    /// Runs `pass` with the laws monomorphised for the fix's capillary law: one dispatch per
+    /// pass, none per pair.
+    fn run(&mut self, atoms: &Atoms, pass: Pass) {
+        struct Run<'f, 'a> {
+            fix: &'f mut WetdemFix,
+            atoms: &'a Atoms<'a>,
+            pass: Pass<'a>,
+        }
+        impl LawSetVisitor for Run<'_, '_> {
+            type Out = ();
+            fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
+                let Run { fix, atoms, pass } = self;
+                match pass {
+                    Pass::PairBridges => fix.pair_bridges(&laws, atoms),
+                    Pass::PairFormations(neighbours) => {
+                        fix.deepest = fix.form_pairs(&laws, atoms, neighbours);
+                    }
+                    Pass::Walls {
+                        walls,
+                        rebuilt,
+                        cutoff,
+                        skin,
+                    } => fix.wall_pass(&laws, atoms, walls, rebuilt, cutoff, skin),
+                }
+            }
+        }
+        // Arcs and numbers: the clone lets the pass borrow the fix whole.
+        let laws = self.laws.clone();
+        laws.dispatch(Run {
+            fix: self,
+            atoms,
+            pass,
+        });
+    }
+
+    /// What a particle pass uses at once: the store (read), the step's events, and the contact
+    /// angle of an atom type.
+    fn pass_parts(&mut self) -> (&Liquid, &mut StepEvents, impl Fn(c_int) -> f64 + '_) {
         let theta = &self.theta;
-        (&self.liquid, &*self.kernel, &mut self.events, move |t| {
-            theta_of(theta, t)
-        })
+        (&self.liquid, &mut self.events, move |t| theta_of(theta, t))
     }
 
     /// Every particle bridge of this rank, in key order: held (its forces added to the local
     /// atoms of the pair) or ruptured. A bridge whose partner is not on this rank is left
     /// unpresented: [`WetdemFix::finish_step`] counts it as lost.
-    fn pair_bridges(&mut self, atoms: &Atoms) {
-        let (liquid, kernel, events, theta) = self.pass_parts();
+    fn pair_bridges<C: CapillaryLaw>(&mut self, laws: &LawSet<C>, atoms: &Atoms) {
+        let (liquid, events, theta) = self.pass_parts();
         let nlocal = atoms.nlocal();
         for (key, mut hint) in liquid.bridges.hints_in_key_order() {
             // Particle pairs come first in key order.
@@ -248,7 +212,8 @@ impl WetdemFix {
                 a = atoms.closest_image(b, a);
             }
             let c = atoms.contact(a, b, &theta);
-            if let Some(f) = kernel.particles(liquid, &c.a, &c.b, c.gap, &c.rel, &mut hint, events)
+            if let Some(f) =
+                laws.particles_hinted(liquid, &c.a, &c.b, c.gap, &c.rel, &mut hint, events)
             {
                 // newton off: the rank owning a ghost applies that atom's part itself.
                 if a < nlocal {
@@ -262,15 +227,15 @@ impl WetdemFix {
     }
 
     /// Pairs of the neighbour list whose films touch and that hold no bridge: possible new
-    /// bridges.
-    fn pair_formations(&mut self, atoms: &Atoms, neighbours: &Neighbours) {
-        self.deepest = self.form_pairs(atoms, neighbours);
-    }
-
-    /// [`WetdemFix::pair_formations`]; returns the deepest overlap past [`OVERLAP_LIMIT`].
-    fn form_pairs(&mut self, atoms: &Atoms, neighbours: &Neighbours) -> DeepestOverlap<(Tag, Tag)> {
+    /// bridges. Returns the deepest overlap past [`OVERLAP_LIMIT`].
+    fn form_pairs<C: CapillaryLaw>(
+        &mut self,
+        laws: &LawSet<C>,
+        atoms: &Atoms,
+        neighbours: &Neighbours,
+    ) -> DeepestOverlap<(Tag, Tag)> {
         let mut deepest = DeepestOverlap::default();
-        let (liquid, kernel, events, theta) = self.pass_parts();
+        let (liquid, events, theta) = self.pass_parts();
         for (i, j) in neighbours.pairs() {
             if !atoms.in_group(i) || !atoms.in_group(j) || !atoms.films_touch(i, j) {
                 continue;
@@ -289,7 +254,7 @@ impl WetdemFix {
                 continue;
             }
             let c = atoms.contact(i, j, &theta);
-            kernel.form_particles(&c.a, &c.b, c.gap, &c.rel, events);
+            laws.form_particles(&c.a, &c.b, c.gap, &c.rel, events);
         }
         deepest
     }
@@ -674,7 +639,7 @@ pub unsafe extern "C" fn wetdem_fix_step_begin(
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_pair_bridges(fix: *mut WetdemFix, atoms: *const WetdemAtoms) {
     guarded(|| {
-        (*fix).pair_bridges(&Atoms::new(&*atoms));
+        (*fix).run(&Atoms::new(&*atoms), Pass::PairBridges);
     })
 }
 
@@ -687,7 +652,8 @@ pub unsafe extern "C" fn wetdem_fix_pair_formations(
     neighbours: *const WetdemNeighbours,
 ) {
     guarded(|| {
-        (*fix).pair_formations(&Atoms::new(&*atoms), &Neighbours::new(&*neighbours));
+        let neighbours = Neighbours::new(&*neighbours);
+        (*fix).run(&Atoms::new(&*atoms), Pass::PairFormations(&neighbours));
     })
 }
 
@@ -741,7 +707,16 @@ pub unsafe extern "C" fn wetdem_fix_wall_pass(
         } else {
             &[]
         };
-        (*fix).wall_pass(&atoms, walls, rebuilt != 0, cutoff, skin);
+        let rebuilt = rebuilt != 0;
+        (*fix).run(
+            &atoms,
+            Pass::Walls {
+                walls,
+                rebuilt,
+                cutoff,
+                skin,
+            },
+        );
     })
 }
 

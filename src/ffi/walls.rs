@@ -1,14 +1,15 @@
 //! The fix's wall pass: every local atom meets the closest element of each wall its film
 //! reaches (the elements LIGGGHTS's wall neighbour lists give it) and of each wall it is
 //! bridged with (found in the fix's own grid of the wall's elements, within its reach). The
-//! shim hands each wall over as callbacks into LIGGGHTS's mesh, once per step.
+//! shim hands each wall over once per step: the elements whose lists are not empty, and
+//! callbacks into LIGGGHTS's mesh for an element's geometry and list.
 
 use super::atoms::Atoms;
 use super::WetdemFix;
-use crate::bridge::{Relative, Vec3};
+use crate::bridge::{CapillaryLaw, Relative, Vec3};
 use crate::dem::mesh::closest_on_triangle;
 use crate::hashing::KeyMap;
-use crate::liquid::{Body, BridgeKey, WallId, WallSite, WallSize};
+use crate::liquid::{Body, BridgeKey, LawSet, WallId, WallSite, WallSize};
 use crate::spatial::BoxGrid;
 use std::ffi::{c_int, c_void};
 
@@ -31,6 +32,9 @@ pub struct WetdemWall {
     pub element: ElementQuery,
     pub velocities: VelocityQuery,
     pub listed: ListQuery,
+    /// The `nlisted` elements whose lists are not empty, ascending.
+    pub listed_elements: *const c_int,
+    pub nlisted: c_int,
     pub ctx: *mut c_void,
 }
 
@@ -90,6 +94,14 @@ impl Mesh<'_> {
         (0..3)
             .map(|k| Vec3::new(out[3 * k], out[3 * k + 1], out[3 * k + 2]) * b[k])
             .sum()
+    }
+
+    fn listed_elements(&self) -> &[c_int] {
+        if self.raw.listed_elements.is_null() || self.raw.nlisted <= 0 {
+            return &[];
+        }
+        // SAFETY: the shim's array of `nlisted` elements, valid for the call.
+        unsafe { std::slice::from_raw_parts(self.raw.listed_elements, self.raw.nlisted as usize) }
     }
 
     fn listed(&self, t: usize) -> &[c_int] {
@@ -153,8 +165,9 @@ pub(super) struct WallPass {
 impl WetdemFix {
     /// The wall pass of one step; `rebuilt` says LIGGGHTS rebuilt its neighbour lists since the
     /// last one, `cutoff` and `skin` are its neighbour cutoff and skin.
-    pub(super) fn wall_pass(
+    pub(super) fn wall_pass<C: CapillaryLaw>(
         &mut self,
+        laws: &LawSet<C>,
         atoms: &Atoms,
         walls: &[WetdemWall],
         rebuilt: bool,
@@ -187,7 +200,7 @@ impl WetdemFix {
         let cell = 2.0 * (self.reach * 0.5 * (cutoff - skin) + 2.0 * skin);
         for (w, raw) in walls.iter().enumerate() {
             if raw.present == 0 {
-                self.rupture_wall_bridges(atoms, w, &bridged[w]);
+                self.rupture_wall_bridges(laws, atoms, w, &bridged[w]);
                 continue;
             }
             let mesh = Mesh { raw };
@@ -225,7 +238,8 @@ impl WetdemFix {
                     point,
                 });
             };
-            for t in 0..mesh.len() {
+            for &t in mesh.listed_elements() {
+                let t = t as usize;
                 let listed = mesh.listed(t);
                 if listed.is_empty() {
                     continue;
@@ -274,7 +288,7 @@ impl WetdemFix {
                     v: atoms.velocity(i) - mesh.velocity_at(&c.element, &c.point),
                     w_s: atoms.spin(i) * body.radius,
                 };
-                if let Some(f) = self.wall_bridge(&body, w, c.element.id, c.gap, &rel) {
+                if let Some(f) = self.wall_bridge(laws, &body, w, c.element.id, c.gap, &rel) {
                     atoms.add(i, &f.force_a, &f.torque_a);
                 }
             }
@@ -286,7 +300,13 @@ impl WetdemFix {
     }
 
     /// Presents each local atom's bridge with removed wall `w` beyond any rupture gap.
-    fn rupture_wall_bridges(&mut self, atoms: &Atoms, w: usize, bridged: &[usize]) {
+    fn rupture_wall_bridges<C: CapillaryLaw>(
+        &mut self,
+        laws: &LawSet<C>,
+        atoms: &Atoms,
+        w: usize,
+        bridged: &[usize],
+    ) {
         let away = Relative {
             n: Vec3::z(),
             v: Vec3::zeros(),
@@ -294,13 +314,14 @@ impl WetdemFix {
         };
         for &i in bridged {
             let body = atoms.body(i, &|t| super::theta_of(&self.theta, t));
-            self.wall_bridge(&body, w, 0, f64::INFINITY, &away);
+            self.wall_bridge(laws, &body, w, 0, f64::INFINITY, &away);
         }
     }
 
     /// The bridge of `p` and element `element` of wall `w` at `gap`.
-    fn wall_bridge(
+    fn wall_bridge<C: CapillaryLaw>(
         &mut self,
+        laws: &LawSet<C>,
         p: &Body,
         w: usize,
         element: u64,
@@ -319,8 +340,7 @@ impl WetdemFix {
             theta: self.theta_wall,
             size,
         };
-        self.kernel
-            .wall(&self.liquid, p, &site, gap, rel, &mut self.events)
+        laws.wall(&self.liquid, p, &site, gap, rel, &mut self.events)
     }
 }
 
