@@ -541,6 +541,22 @@ fn packing_round_trips_and_rejects_bad_buffers() {
         );
     }
     let before = store.sorted();
+    // The wall bridges alone, in key order, without the particle bridges before them.
+    let walls: Vec<BridgeKey> = store.wall_keys().copied().collect();
+    assert_eq!(walls, [BridgeKey::wall(7, 2)]);
+    store.insert(BridgeKey::wall(0, 0), before[0].1);
+    store.insert(BridgeKey::wall(big, 1), before[0].1);
+    let walls: Vec<BridgeKey> = store.wall_keys().copied().collect();
+    assert_eq!(
+        walls,
+        [
+            BridgeKey::wall(0, 0),
+            BridgeKey::wall(7, 2),
+            BridgeKey::wall(big, 1)
+        ]
+    );
+    store.remove(&BridgeKey::wall(0, 0));
+    store.remove(&BridgeKey::wall(big, 1));
     let mut buffer = Vec::new();
     store.pack_particle(7, &mut buffer);
     assert_eq!(buffer.len(), 1 + 3 * PACKED_BRIDGE_LEN);

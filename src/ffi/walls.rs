@@ -185,7 +185,7 @@ impl WetdemFix {
         } = &mut pass;
         bridged.resize_with(walls.len(), Vec::new);
         bridged.iter_mut().for_each(Vec::clear);
-        for (key, _) in self.liquid.bridges.liquid_in_key_order() {
+        for key in self.liquid.bridges.wall_keys() {
             if let BridgeKey::Wall(tag, w) = *key {
                 if let Some(i) = atoms.index(tag).filter(|&i| i < nlocal) {
                     bridged[w as usize].push(i);

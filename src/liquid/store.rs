@@ -406,6 +406,13 @@ impl BridgeStore {
         self.in_key_order.iter().map(|(k, (liquid, _))| (k, liquid))
     }
 
+    /// Every wall bridge's key, in key order, without walking the particle bridges before them.
+    pub fn wall_keys(&self) -> impl Iterator<Item = &BridgeKey> + '_ {
+        self.in_key_order
+            .range(BridgeKey::Wall(0, 0)..)
+            .map(|(k, _)| k)
+    }
+
     /// Each particle's part of every bridge, in key order: both partners of a particle bridge,
     /// the particle of a wall bridge. Summed per particle in this order, the totals are the same
     /// in every engine and for any rank count.
