@@ -750,12 +750,20 @@ int FixLiquidBridge::maxsize_restart() {
   return most;
 }
 
-// Global state: the liquid on each wall and the ledger's reference.
+// Global state: the ledger's reference (the liquid put in), the liquid that left with deleted
+// atoms (all ranks'), and the liquid on each wall. The record starts with a negative layout tag;
+// a record of an earlier wetdem starts with its wall count and holds no removed liquid.
+static const double RESTART_LAYOUT = -2.0;
+
 void FixLiquidBridge::write_restart(FILE *fp) {
+  double removed = wetdem_fix_removed(core), removed_all = 0.0;
+  MPI_Allreduce(&removed, &removed_all, 1, MPI_DOUBLE, MPI_SUM, world);
   if (comm->me != 0) return;
   std::vector<double> data;
+  data.push_back(RESTART_LAYOUT);
   data.push_back(static_cast<double>(walls.size()));
   data.push_back(liquid_added);
+  data.push_back(removed_all);
   for (size_t w = 0; w < walls.size(); w++) data.push_back(wall_liquid[w]);
   int size = static_cast<int>(data.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
@@ -764,6 +772,14 @@ void FixLiquidBridge::write_restart(FILE *fp) {
 
 void FixLiquidBridge::restart(char *buf) {
   double *data = reinterpret_cast<double *>(buf);
+  const bool tagged = data[0] == RESTART_LAYOUT;
+  if (!tagged) {
+    if (comm->me == 0)
+      error->warning(FLERR, "Fix liquidbridge: a restart file of an earlier wetdem: the liquid that left with deleted "
+                            "atoms before it is not in the ledger (f_ID[6])");
+  } else {
+    data++;
+  }
   const size_t nwalls = static_cast<size_t>(data[0]);
   if (nwalls != walls.size()) {
     char msg[300];
@@ -772,7 +788,10 @@ void FixLiquidBridge::restart(char *buf) {
     error->all(FLERR, msg);
   }
   liquid_added = data[1];
-  for (size_t w = 0; w < nwalls; w++) wall_liquid[w] = data[2 + w];
+  const double *wall_data = data + (tagged ? 3 : 2);
+  // The removed liquid is a sum over ranks: one rank holds it.
+  if (tagged && comm->me == 0) wetdem_fix_restore_removed(core, data[2]);
+  for (size_t w = 0; w < nwalls; w++) wall_liquid[w] = wall_data[w];
 }
 
 // LIGGGHTS 3.8's Comm::forward_comm_fix expects the values per atom back, not the total.

@@ -76,6 +76,10 @@ double wetdem_fix_film_thickness(double radius, double liquid);
 void wetdem_fix_set_wall(WetdemFix *fix, int wall, double area, double liquid);
 double wetdem_fix_wall_liquid(const WetdemFix *fix, int wall);
 double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
+/* The liquid that left with this rank's deleted atoms; a restart gives the ranks' sum back to
+   one rank. */
+double wetdem_fix_removed(const WetdemFix *fix);
+void wetdem_fix_restore_removed(WetdemFix *fix, double volume);
 /* One step (crate::liquid's recipe for ranks with newton off):
    step_begin books the atoms this rank deleted since the last step (tags and liquid), forgets
    bridges with no atom of this rank when atoms left it (exchange) and, when atoms were deleted,

@@ -88,6 +88,7 @@ mod in_liggghts {
     use std::path::Path;
     use std::process::Command;
     use wetdem::dem::scene::{Scene, BUILTIN};
+    use wetdem::liggghts::case::Case;
 
     /// The built-in scene shortened to its first 0.03 s, the plate pulled out at 0.01 s.
     fn short_scene(dir: &std::path::Path) -> std::path::PathBuf {
@@ -362,6 +363,76 @@ mod in_liggghts {
         for row in &r {
             let reference = w.iter().find(|x| x[0] == row[0]).unwrap();
             assert_eq!(row[8], reference[8], "liquid removed at step {}", row[0]);
+            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
+        }
+    }
+
+    /// LIGGGHTS refuses every run whose smallest atom type in use is not 1, so the case
+    /// declares type 1 and screening goes on once the whole smallest class has passed and
+    /// left. Here that class is deleted at the start: the case runs to its end, its ledger
+    /// balanced; without the declaration it stops at its first run.
+    #[test]
+    fn the_case_runs_on_once_the_smallest_class_has_left() {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = short_scene(dir.path());
+        let scene = scene.to_str().unwrap();
+        wetdem(
+            dir.path(),
+            &[
+                "screen",
+                scene,
+                "--engine",
+                "liggghts",
+                "--write-case",
+                "case",
+            ],
+        );
+        let case = dir.path().join("case");
+        let script = std::fs::read_to_string(case.join("in.screen")).unwrap();
+        let read = "read_data start.data\n";
+        let emptied = script.replacen(
+            read,
+            &format!("{read}group smallest type 1\ndelete_atoms group smallest compress no\n"),
+            1,
+        );
+        assert_ne!(emptied, script);
+        let undeclared: String = emptied
+            .lines()
+            .filter(|l| !l.contains("smallest_class"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(emptied.lines().count(), undeclared.lines().count() + 2);
+        std::fs::write(case.join("in.emptied"), &emptied).unwrap();
+        std::fs::write(case.join("in.undeclared"), &undeclared).unwrap();
+
+        let stopped = Command::new(env!("CARGO_BIN_EXE_wetdem"))
+            .current_dir(&case)
+            .args(["liggghts", "in.undeclared"])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&stopped.stdout).into_owned()
+            + &String::from_utf8_lossy(&stopped.stderr);
+        assert!(!stopped.status.success(), "{text}");
+        assert!(text.contains("Atom types must start from 1"), "{text}");
+
+        let log = wetdem(&case, &["liggghts", "in.emptied"]);
+        let rows = thermo(&log, "Step");
+        let text = std::fs::read_to_string(scene).unwrap();
+        let schedule = Case::of(&Scene::parse(&text, scene).unwrap())
+            .unwrap()
+            .schedule;
+        assert_eq!(
+            rows.last().unwrap()[0],
+            schedule.total_steps as f64,
+            "{log}"
+        );
+        for row in &rows {
+            assert!(
+                row[1] > 100.0 && row[1] < 404.0,
+                "atoms at step {}: {}",
+                row[0],
+                row[1]
+            );
             assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
         }
     }

@@ -346,8 +346,9 @@ mod restart_and_insertion {
     use std::path::Path;
 
     /// write_restart / read_restart keep every bridge with its volume, the particles' and the
-    /// walls' liquid, and the ledger: the first thermo line after the restart (a `run 0`, which
-    /// only evaluates forces) repeats the last one before it.
+    /// walls' liquid, and the ledger with the liquid of atoms deleted before the restart (a
+    /// quarter of the box is emptied first): the first thermo line after the restart (a `run 0`,
+    /// which only evaluates forces) repeats the last one before it.
     #[test]
     fn restart_keeps_bridges_and_liquid() {
         let dir = tempfile::tempdir().unwrap();
@@ -356,7 +357,8 @@ mod restart_and_insertion {
         std::fs::write(
             &first,
             format!(
-                "include {}/wet_box.in\nwrite_restart {}\n",
+                "include {}/wet_box.in\nregion quarter block INF 0 INF 0 INF INF units box\n\
+                 delete_atoms region quarter compress no\nrun 200\nwrite_restart {}\n",
                 inputs().display(),
                 restart.display()
             ),
@@ -386,8 +388,8 @@ mod restart_and_insertion {
         let (last, restored) = (b.last().unwrap(), a.first().unwrap());
         assert_eq!(last[0], restored[0], "restart step");
         assert!(
-            last[3] > 50.0 && last[4] > 5.0,
-            "bridges to restore: {last:?}"
+            last[3] > 50.0 && last[4] > 5.0 && last[1] < 200.0,
+            "bridges to restore, atoms deleted: {last:?}"
         );
         for k in 3..10 {
             let tolerance = 1e-14 * last[k].abs();

@@ -592,6 +592,20 @@ pub unsafe extern "C" fn wetdem_fix_wall_film(fix: *const WetdemFix, wall: c_int
 }
 
 /// # Safety
+/// `fix` is live.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_removed(fix: *const WetdemFix) -> f64 {
+    guarded(|| (*fix).liquid.removed())
+}
+
+/// # Safety
+/// `fix` is live.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_restore_removed(fix: *mut WetdemFix, volume: f64) {
+    guarded(|| (*fix).liquid.restore_removed(volume))
+}
+
+/// # Safety
 /// `fix` is live; `removed_tags` and `removed_liquid` hold `n_removed` values; the callbacks may
 /// be called with `ctx` for any tag.
 #[no_mangle]

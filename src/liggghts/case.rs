@@ -40,6 +40,9 @@ pub const WALL_DUMPS: &str = "post/walls";
 /// The fix ID of the liquid bridges; its per-atom columns `f_wet[1]` (liquid) and `f_wet[5]`
 /// (bridge shares as if ruptured now) are what the post-processor adds up.
 pub const FIX_ID: &str = "wet";
+/// The IDs of the fixes that declare atom type 1 (see `Blocks::smallest_type`).
+const SMALLEST_TEMPLATE: &str = "smallest_class";
+const SMALLEST_DECLARED: &str = "types_from_1";
 
 /// Why a scene cannot become a LIGGGHTS case, with the scene field at fault.
 #[derive(Debug, Clone, PartialEq)]
@@ -356,6 +359,7 @@ impl<'a> Blocks<'a> {
                 line!(o, "read_restart {RESTARTS}");
             }
         }
+        self.smallest_type(o);
         line!(o, "communicate single vel yes");
         // LIGGGHTS bins the whole box at half the cutoff by default and clears every bin at each
         // build; the box is mostly empty room (ROOM), and bins one cutoff wide (2 r_max + skin)
@@ -368,6 +372,26 @@ impl<'a> Blocks<'a> {
             2.0 * r_max + skin
         );
         line!(o);
+    }
+
+    /// LIGGGHTS refuses every `run` whose smallest atom type in use, over the atoms and the
+    /// fixes that declare types, is not 1: once the whole smallest class has passed and left,
+    /// only a declaration keeps type 1 in use. A template is not inserted by itself; the
+    /// distribution over it is what declares the type.
+    fn smallest_type(&self, o: &mut String) {
+        let smallest = &self.types[0];
+        let density = smallest.mass / (4.0 / 3.0 * std::f64::consts::PI * smallest.radius.powi(3));
+        line!(o, "# Type 1 ({}) declared, never inserted: LIGGGHTS stops a run whose smallest type in use is not 1,", smallest.name);
+        line!(o, "# as when the whole class has passed and left.");
+        line!(
+            o,
+            "fix {SMALLEST_TEMPLATE} all particletemplate/sphere 15485863 atom_type 1 density constant {density:e} radius constant {:e}",
+            smallest.radius
+        );
+        line!(
+            o,
+            "fix {SMALLEST_DECLARED} all particledistribution/discrete 32452843 1 {SMALLEST_TEMPLATE} 1.0"
+        );
     }
 
     fn contacts(&self, o: &mut String) {

@@ -188,6 +188,12 @@ impl Liquid {
         self.removed
     }
 
+    /// Sets the liquid removed so far, as a restart file recorded it (the engine that wrote it
+    /// kept it elsewhere, e.g. summed over ranks).
+    pub fn restore_removed(&mut self, volume: f64) {
+        self.removed = volume;
+    }
+
     /// The balance, given the engine's total of particle liquid.
     pub fn ledger(&self, particles: f64) -> Ledger {
         Ledger {
