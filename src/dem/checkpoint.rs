@@ -123,7 +123,9 @@ fn head(path: &Path, bytes: &[u8]) -> Result<Head, CheckpointError> {
 fn format_error(path: &Path, format: u32) -> CheckpointError {
     unusable(
         path,
-        format!("checkpoint format {format} where this wetdem writes {FORMAT}: run without resuming"),
+        format!(
+            "checkpoint format {format} where this wetdem writes {FORMAT}: run without resuming"
+        ),
     )
 }
 
@@ -201,6 +203,9 @@ mod tests {
         let old = postcard::to_stdvec(&(2u32, "a scene".to_string(), 1u8)).unwrap();
         std::fs::write(&path, old).unwrap();
         let e = scene_of(&path).unwrap_err().to_string();
-        assert!(e.contains("checkpoint format 2 where this wetdem writes 3"), "{e}");
+        assert!(
+            e.contains("checkpoint format 2 where this wetdem writes 3"),
+            "{e}"
+        );
     }
 }
