@@ -301,7 +301,8 @@ mod in_liggghts {
         let screen = ["screen", "s.toml", "--engine", "liggghts", "--out"];
         let whole = wetdem(dir.path(), &[&screen[..], &["whole"]].concat());
 
-        // Stopped at its last restart: the later restart, samples and dumps never written.
+        // Stopped one sample after its last restart (the sample proves the restart complete):
+        // later samples and dumps never written.
         let case = dir.path().join("whole/case");
         let step_of = |path: &Path| -> u64 {
             let name = path.file_name().unwrap().to_str().unwrap();
@@ -323,7 +324,7 @@ mod in_liggghts {
             "{restarts:?}"
         );
         let stopped = dir.path().join("stopped/case");
-        copy_before(&case, &stopped, stop, false, &step_of);
+        copy_before(&case, &stopped, stop + 1469, false, &step_of);
         let resumed = wetdem(
             dir.path(),
             &[&screen[..], &["stopped", "--resume"]].concat(),
@@ -363,6 +364,34 @@ mod in_liggghts {
         for row in &r {
             let reference = w.iter().find(|x| x[0] == row[0]).unwrap();
             assert_eq!(row[8], reference[8], "liquid removed at step {}", row[0]);
+            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
+        }
+
+        // Killed while writing its last restart: that file cut short, no later sample. The
+        // resume sets it aside and goes on from the restart before, to the end.
+        let cut = dir.path().join("cut/case");
+        copy_before(&case, &cut, stop, false, &step_of);
+        let last = cut.join(format!("restart/screen.{stop}.restart"));
+        let bytes = std::fs::read(&last).unwrap();
+        std::fs::write(&last, &bytes[..bytes.len() / 2]).unwrap();
+        let before = restarts
+            .iter()
+            .copied()
+            .filter(|&s| s < stop)
+            .max()
+            .unwrap();
+        let resumed = wetdem(dir.path(), &[&screen[..], &["cut", "--resume"]].concat());
+        assert!(
+            resumed.contains(&format!("restart file of step {stop} has no later sample"))
+                && resumed.contains(&format!("from step {before}")),
+            "{resumed}"
+        );
+        assert!(cut
+            .join(format!("restart/unproven.screen.{stop}.restart"))
+            .is_file());
+        let (w, r) = (thermo(&whole, "Step"), thermo(&resumed, "Step"));
+        assert_eq!(r.last().unwrap()[0], w.last().unwrap()[0], "to the end");
+        for row in &r {
             assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
         }
     }

@@ -37,8 +37,9 @@ pub struct Args {
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
     np: u32,
     /// Resume from OUT's checkpoint (a native run stopped before its end, bit-identical to a
-    /// run that was never stopped) or from the latest restart file of OUT's LIGGGHTS case (the
-    /// same case); without one, start from the beginning.
+    /// run that was never stopped) or from the latest complete restart file of OUT's LIGGGHTS
+    /// case (the same case; complete: a later sample exists); without one, start from the
+    /// beginning.
     #[arg(long)]
     resume: bool,
     /// Seconds of run time between two checkpoints of a native run (0: none).
@@ -104,19 +105,31 @@ pub fn run(args: Args) -> CliResult {
 
 /// Writes the case into OUT/case, runs it there in LIGGGHTS and post-processes its dumps into OUT,
 /// in the same files a native run writes. With `resume`, a case of the same scene already in
-/// OUT/case that wrote a restart file continues from its latest one.
+/// OUT/case continues from its latest restart file that a later sample proves complete.
 pub(super) fn run_liggghts(scene: &Scene, out: &Path, ranks: usize, resume: bool) -> CliResult {
     if !wetdem::liggghts::AVAILABLE {
         return Err(wetdem::liggghts::INSTALL_HINT.into());
     }
     let case = Case::of(scene)?;
     let dir = out.join("case");
-    let restart = if resume { case.restart_in(&dir)? } else { None };
+    let restart = if resume {
+        case.resume_point(&dir)?
+    } else {
+        None
+    };
     let script = match &restart {
-        Some(step) => {
+        Some(point) => {
+            for (step, aside) in &point.set_aside {
+                eprintln!(
+                    "screen: the restart file of step {step} has no later sample (the run may have \
+                     stopped while writing it): set aside as {}",
+                    aside.display()
+                );
+            }
             eprintln!(
-                "screen: resuming the case in {} from step {step}",
-                dir.display()
+                "screen: resuming the case in {} from step {}",
+                dir.display(),
+                point.step
             );
             RESUME_SCRIPT
         }

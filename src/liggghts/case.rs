@@ -28,6 +28,8 @@ pub const START: &str = "start.data";
 /// The dumps of the samples (fraction retained, liquid on particles), one file per sample:
 /// `post/samples/samples_STEP.liggghts`.
 pub const SAMPLES: &str = "post/samples";
+/// A sample's file in [`SAMPLES`], `*` its step.
+const SAMPLE_FILES: &str = "samples_*.liggghts";
 /// The script that continues a stopped case from its latest restart file.
 pub const RESUME_SCRIPT: &str = "in.resume";
 /// Where the restart files go.
@@ -616,7 +618,7 @@ impl<'a> Blocks<'a> {
         };
         line!(
             o,
-            "dump samples all custom {sample_every} {SAMPLES}/samples_*.liggghts {}",
+            "dump samples all custom {sample_every} {SAMPLES}/{SAMPLE_FILES} {}",
             sample_columns.join(" ")
         );
         line!(
@@ -758,37 +760,41 @@ impl Case {
         })
     }
 
-    /// The step of the latest restart file of this very case in `dir` (its scripts as this case
-    /// writes them), or none.
-    pub fn restart_in(&self, dir: &Path) -> std::io::Result<Option<u64>> {
+    /// Where a stopped run of this very case in `dir` (its scripts as this case writes them)
+    /// resumes: the latest restart file that a sample of a later step proves complete
+    /// (LIGGGHTS writes a step's restart after its sample and before the next step, so a run
+    /// killed while writing one leaves no later sample). Restart files after it are set aside
+    /// (renamed, so that `read_restart` does not take them) and listed.
+    pub fn resume_point(&self, dir: &Path) -> std::io::Result<Option<ResumePoint>> {
         let same = |name: &str, text: Option<&String>| {
             text.is_some_and(|t| std::fs::read_to_string(dir.join(name)).is_ok_and(|f| f == *t))
         };
         if !same(SCRIPT, Some(&self.script)) || !same(RESUME_SCRIPT, self.resume.as_ref()) {
             return Ok(None);
         }
-        let (prefix, suffix) = RESTARTS
-            .rsplit_once('/')
-            .map_or(RESTARTS, |(_, file)| file)
-            .split_once('*')
-            .expect("a pattern");
-        let entries = match std::fs::read_dir(dir.join(RESTART_DIR)) {
-            Ok(entries) => entries,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(e),
+        let (restart_dir, restart_files) = RESTARTS.rsplit_once('/').expect("a directory");
+        let restarts = stepped_files(&dir.join(restart_dir), restart_files)?;
+        let last_sample = stepped_files(&dir.join(SAMPLES), SAMPLE_FILES)?
+            .iter()
+            .map(|(step, _)| *step)
+            .max();
+        let Some(step) = restarts
+            .iter()
+            .map(|(step, _)| *step)
+            .filter(|&step| last_sample.is_some_and(|last| last > step))
+            .max()
+        else {
+            return Ok(None);
         };
-        let mut latest = None;
-        for entry in entries {
-            let name = entry?.file_name();
-            let step = name.to_str().and_then(|n| {
-                n.strip_prefix(prefix)?
-                    .strip_suffix(suffix)?
-                    .parse::<u64>()
-                    .ok()
-            });
-            latest = latest.max(step);
+        let mut set_aside = Vec::new();
+        for (later, path) in restarts.into_iter().filter(|(s, _)| *s > step) {
+            // LIGGGHTS's wildcard takes any name that starts as the pattern does.
+            let name = path.file_name().expect("a file").to_string_lossy();
+            let aside = path.with_file_name(format!("{UNPROVEN}.{name}"));
+            std::fs::rename(&path, &aside)?;
+            set_aside.push((later, aside));
         }
-        Ok(latest)
+        Ok(Some(ResumePoint { step, set_aside }))
     }
 
     /// Writes the case into `dir` (created; an earlier case there is replaced). Everything goes
@@ -833,4 +839,40 @@ impl Case {
         }
         result.map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", dir.display())))
     }
+}
+
+/// The restart a stopped case resumes from.
+#[derive(Debug, PartialEq)]
+pub struct ResumePoint {
+    pub step: u64,
+    /// Later restart files, maybe cut short, renamed out of `read_restart`'s way: (step, new path).
+    pub set_aside: Vec<(u64, PathBuf)>,
+}
+
+/// The prefix of a restart file set aside by [`Case::resume_point`].
+const UNPROVEN: &str = "unproven";
+
+/// The files in `dir` named by `pattern` (one `*` for the step), with their steps; none when
+/// `dir` does not exist.
+fn stepped_files(dir: &Path, pattern: &str) -> std::io::Result<Vec<(u64, PathBuf)>> {
+    let (prefix, suffix) = pattern.split_once('*').expect("a pattern");
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    let mut files = Vec::new();
+    for entry in entries {
+        let path = entry?.path();
+        let step = path.file_name().and_then(|n| n.to_str()).and_then(|n| {
+            n.strip_prefix(prefix)?
+                .strip_suffix(suffix)?
+                .parse::<u64>()
+                .ok()
+        });
+        if let Some(step) = step {
+            files.push((step, path));
+        }
+    }
+    Ok(files)
 }
