@@ -5,8 +5,10 @@
 # (hooke/stiffness), with LIGGGHTS's cohesion easo/capillary/viscous and with wetdem's liquidbridge
 # fix, interleaved, each the best of REPEATS runs (default 3) on NP ranks (default 1). Prints the
 # loop time of the whole run and of the settled bed (from BED seconds on, default 0.2) and
-# their ratios against dry.
-# Usage: [DURATION=S BED=S REPEATS=N NP=N] liggghts_inputs/bench_screen.sh [WETDEM]
+# their ratios against dry. CASE=N takes Table 4 case N with its full charge instead (wet at its
+# moisture, or 5 % for a dry case; easo always at 5 %), e.g. CASE=2 DURATION=0.4 BED=0.35: the charge's fall onto the
+# feed bin's plate, the release at 0.35 s and the first 0.05 s of screening.
+# Usage: [CASE=N DURATION=S BED=S REPEATS=N NP=N] liggghts_inputs/bench_screen.sh [WETDEM]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 wetdem="$(realpath "${1:-$here/../target/release/wetdem}")"
@@ -19,19 +21,20 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
-"$wetdem" screen --write-scene "$work/scene.toml" > /dev/null 2>&1
-for moisture in 5 0; do
+"$wetdem" screen ${CASE:+--case "$CASE"} --write-scene "$work/scene.toml" > /dev/null 2>&1
+wet=$(awk -F' = ' '$1 == "percent" {printf "%.1f", ($2 + 0 > 0) ? $2 : 5}' "$work/scene.toml")
+for moisture in $wet 0.0; do
     sed -e "s/^duration = .*/duration = $seconds/" -e "s/^natural_geometry = .*/natural_geometry = false/" \
         -e "s/^vtk = .*/vtk = false/" -e "s/^dump_interval = .*/dump_interval = 0.0/" \
-        -e "s/^percent = .*/percent = $moisture.0/" "$work/scene.toml" > "$work/m$moisture.toml"
+        -e "s/^percent = .*/percent = $moisture/" "$work/scene.toml" > "$work/m$moisture.toml"
     "$wetdem" screen "$work/m$moisture.toml" --write-case "$work/case_m$moisture" > /dev/null 2>&1
 done
-cp -r "$work/case_m0" "$work/case_dry"
-cp -r "$work/case_m5" "$work/case_wetdem"
+cp -r "$work/case_m0.0" "$work/case_dry"
+cp -r "$work/case_m$wet" "$work/case_wetdem"
 # easo: the dry case with LIGGGHTS's own liquid bridges, at the scene's liquid (5 % of the
 # spheres' mass is 5 x 1369 / 998 = 6.9 % of their volume), its contact angles and viscosity;
 # bridges form at contact and rupture at 1.1 times the contact distance, walls stay dry.
-cp -r "$work/case_m0" "$work/case_easo"
+cp -r "$work/case_m0.0" "$work/case_easo"
 types=$(awk '/atom types/ {print $1}' "$work/case_easo/start.data")
 angles=$(awk -v n="$types" 'BEGIN {for (i = 1; i < n; i++) printf "40 "; print 45}')
 sed -i -e "s|^pair_style gran model hooke/stiffness tangential history|fix c1 all property/global surfaceLiquidContentInitial scalar 6.9\n\
@@ -57,7 +60,7 @@ for ((r = 0; r < repeats; r++)); do
         settled[$model]="$(awk -v a="${settled[$model]:-}" -v b="$bed_part" 'BEGIN {print (a == "" || b < a) ? b : a}')"
     done
 done
-printf 'screening scene, %s s, np %s, best of %s\n' "$seconds" "$np" "$repeats"
+printf 'screening scene%s, %s s, np %s, best of %s\n' "${CASE:+ (Table 4 case $CASE)}" "$seconds" "$np" "$repeats"
 printf '%-8s %12s %8s %14s %8s\n' model "whole [s]" "x dry" "bed [s]" "x dry"
 for model in $models; do
     awk -v m="$model" -v a="${whole[$model]}" -v b="${settled[$model]}" -v da="${whole[dry]}" -v db="${settled[dry]}" \
