@@ -346,6 +346,10 @@ impl<'a> Blocks<'a> {
             o,
             "units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off"
         );
+        // LIGGGHTS would cut the box across its longest side, the height: the charge, the bed
+        // and the screen each lie at one height, so one rank would hold every sphere.
+        line!(o, "# MPI ranks share the box across the sieve, not along its height, where the spheres are.");
+        line!(o, "processors * * 1");
         line!(o);
         match origin {
             Origin::Start => {
