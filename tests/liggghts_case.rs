@@ -84,7 +84,7 @@ mod liggghts_support;
 
 #[cfg(wetdem_liggghts)]
 mod in_liggghts {
-    use super::liggghts_support::{read_dump, read_dumps, thermo};
+    use super::liggghts_support::{assert_ledger_balanced, read_dump, read_dumps, thermo};
     use std::path::Path;
     use std::process::Command;
     use wetdem::dem::scene::{Scene, BUILTIN};
@@ -104,7 +104,8 @@ mod in_liggghts {
         path
     }
 
-    fn wetdem(dir: &std::path::Path, args: &[&str]) -> String {
+    /// `wetdem ARGS` in `dir`: whether it succeeded, and its stdout and stderr.
+    fn wetdem_status(dir: &std::path::Path, args: &[&str]) -> (bool, String) {
         let out = Command::new(env!("CARGO_BIN_EXE_wetdem"))
             .current_dir(dir)
             .args(args)
@@ -114,7 +115,12 @@ mod in_liggghts {
             .unwrap();
         let text = String::from_utf8_lossy(&out.stdout).into_owned()
             + &String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "wetdem {args:?} failed:\n{text}");
+        (out.status.success(), text)
+    }
+
+    fn wetdem(dir: &std::path::Path, args: &[&str]) -> String {
+        let (ok, text) = wetdem_status(dir, args);
+        assert!(ok, "wetdem {args:?} failed:\n{text}");
         text
     }
 
@@ -239,9 +245,7 @@ mod in_liggghts {
         }
         let rows = thermo(&liggghts, "Step");
         assert!(rows.len() > 2);
-        for row in rows {
-            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
-        }
+        assert_ledger_balanced(&rows, "LIGGGHTS");
     }
 
     /// The short scene on one and on two MPI ranks: the same samples while no sphere has three
@@ -273,9 +277,7 @@ mod in_liggghts {
         for log in &logs {
             let rows = thermo(log, "Step");
             assert!(rows.len() > 5);
-            for row in rows {
-                assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
-            }
+            assert_ledger_balanced(&rows, "np 1 and np 2");
         }
     }
 
@@ -364,8 +366,8 @@ mod in_liggghts {
         for row in &r {
             let reference = w.iter().find(|x| x[0] == row[0]).unwrap();
             assert_eq!(row[8], reference[8], "liquid removed at step {}", row[0]);
-            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
         }
+        assert_ledger_balanced(&r, "resumed");
 
         // Killed while writing its last restart: that file cut short, no later sample. The
         // resume sets it aside and goes on from the restart before, to the end.
@@ -391,9 +393,7 @@ mod in_liggghts {
             .is_file());
         let (w, r) = (thermo(&whole, "Step"), thermo(&resumed, "Step"));
         assert_eq!(r.last().unwrap()[0], w.last().unwrap()[0], "to the end");
-        for row in &r {
-            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
-        }
+        assert_ledger_balanced(&r, "resumed past the cut restart");
     }
 
     /// LIGGGHTS refuses every run whose smallest atom type in use is not 1, so the case
@@ -434,14 +434,8 @@ mod in_liggghts {
         std::fs::write(case.join("in.emptied"), &emptied).unwrap();
         std::fs::write(case.join("in.undeclared"), &undeclared).unwrap();
 
-        let stopped = Command::new(env!("CARGO_BIN_EXE_wetdem"))
-            .current_dir(&case)
-            .args(["liggghts", "in.undeclared"])
-            .output()
-            .unwrap();
-        let text = String::from_utf8_lossy(&stopped.stdout).into_owned()
-            + &String::from_utf8_lossy(&stopped.stderr);
-        assert!(!stopped.status.success(), "{text}");
+        let (ran, text) = wetdem_status(&case, &["liggghts", "in.undeclared"]);
+        assert!(!ran, "{text}");
         assert!(text.contains("Atom types must start from 1"), "{text}");
 
         let log = wetdem(&case, &["liggghts", "in.emptied"]);
@@ -462,8 +456,8 @@ mod in_liggghts {
                 row[0],
                 row[1]
             );
-            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger {row:?}");
         }
+        assert_ledger_balanced(&rows, "without the smallest class");
     }
 
     /// `from` copied into `to` as a run stopped at `stop` leaves it: no output or restart file
@@ -546,12 +540,7 @@ mod in_liggghts {
             if out.starts_with("lig") {
                 let rows = thermo(log, "Step");
                 assert!(rows.len() > 10, "{out}: {} thermo rows", rows.len());
-                for row in rows {
-                    assert!(
-                        (row[8] - row[9]).abs() <= 1e-10 * row[9],
-                        "{out}: ledger {row:?}"
-                    );
-                }
+                assert_ledger_balanced(&rows, out);
             } else {
                 let summary =
                     std::fs::read_to_string(dir.path().join(out).join("summary.txt")).unwrap();

@@ -342,7 +342,7 @@ mod scene {
 
 #[cfg(wetdem_liggghts)]
 mod restart_and_insertion {
-    use super::liggghts_support::{inputs, read_dump, run, run_ok, thermo};
+    use super::liggghts_support::{assert_ledger_balanced, inputs, read_dump, run, run_ok, thermo};
     use std::path::Path;
 
     /// write_restart / read_restart keep every bridge with its volume, the particles' and the
@@ -421,8 +421,8 @@ mod restart_and_insertion {
         for row in &rows[1..] {
             // step atoms most-per-atom bridges ... total added
             assert_eq!((row[2], row[3]), (60.0, 60.0), "every bridge kept: {row:?}");
-            assert!((row[8] - row[9]).abs() <= 1e-10 * row[9], "ledger: {row:?}");
         }
+        assert_ledger_balanced(&rows[1..], "crowded cluster");
         let second = dir.path().join("in.second");
         std::fs::write(
             &second,

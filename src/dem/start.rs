@@ -39,6 +39,12 @@ fn sphere_volume(radius: f64) -> f64 {
     4.0 / 3.0 * PI * radius * radius * radius
 }
 
+/// The density LIGGGHTS is given for a sphere of this mass and radius (it computes the mass back
+/// as density x volume).
+pub fn density(mass: f64, radius: f64) -> f64 {
+    mass / sphere_volume(radius)
+}
+
 /// Writes `particles` as a LIGGGHTS data file with `types` atom types (the particle classes and
 /// any wall types after them) and the box `bounds`.
 pub fn write(
@@ -67,7 +73,7 @@ pub fn write(
                 particles.id[i],
                 particles.kind[i] + 1,
                 2.0 * r,
-                particles.mass[i] / sphere_volume(r),
+                density(particles.mass[i], r),
                 x.x,
                 x.y,
                 x.z

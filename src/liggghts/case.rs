@@ -386,7 +386,7 @@ impl<'a> Blocks<'a> {
     /// distribution over it is what declares the type.
     fn smallest_type(&self, o: &mut String) {
         let smallest = &self.types[0];
-        let density = smallest.mass / (4.0 / 3.0 * std::f64::consts::PI * smallest.radius.powi(3));
+        let density = start::density(smallest.mass, smallest.radius);
         line!(o, "# Type 1 ({}) declared, never inserted: LIGGGHTS stops a run whose smallest type in use is not 1,", smallest.name);
         line!(o, "# as when the whole class has passed and left.");
         line!(

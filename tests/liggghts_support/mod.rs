@@ -168,3 +168,14 @@ pub fn thermo(stdout: &str, first_column: &str) -> Vec<Vec<f64>> {
     }
     rows
 }
+
+/// The liquid ledger of every thermo row of `step atoms ke f_wet[1] .. f_wet[7]` balances:
+/// the liquid in the system (`f_wet[6]`) equals the liquid put in (`f_wet[7]`) to 1e-10.
+pub fn assert_ledger_balanced(rows: &[Vec<f64>], what: &str) {
+    for row in rows {
+        assert!(
+            (row[8] - row[9]).abs() <= 1e-10 * row[9],
+            "{what}: ledger {row:?}"
+        );
+    }
+}
