@@ -407,12 +407,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
                 }
             }
             rec.output_seconds += writing.elapsed().as_secs_f64();
-            progress.show(
-                engine,
-                &rec,
-                &settings,
-                earlier + started.elapsed().as_secs_f64(),
-            );
+            progress.show(engine, &rec, &settings);
         }
         Ok(())
     })?;
@@ -537,9 +532,10 @@ struct Reporter {
     label: String,
     bar: Option<indicatif::ProgressBar>,
     total_steps: u64,
-    /// The first step and the start of this sitting, for the time left.
-    first_step: u64,
+    /// The start of this sitting and the run's particle-steps then (at the first report), for
+    /// the rate and the time left.
     started: Instant,
+    sitting_from: Option<u64>,
     next_line: u64,
     last_line: Instant,
     warned_fit_range: bool,
@@ -565,8 +561,8 @@ impl Reporter {
             label: opts.label.clone(),
             bar,
             total_steps,
-            first_step: engine.step,
             started: Instant::now(),
+            sitting_from: None,
             next_line: engine.step * 20 / total_steps.max(1) + 1,
             last_line: Instant::now(),
             // A resumed run warned in its first sitting.
@@ -574,8 +570,7 @@ impl Reporter {
         }
     }
 
-    /// `seconds`: the run time so far, earlier sittings included.
-    fn show(&mut self, engine: &Engine, rec: &Record, settings: &Settings, seconds: f64) {
+    fn show(&mut self, engine: &Engine, rec: &Record, settings: &Settings) {
         if !self.warned_fit_range && engine.wet.as_ref().is_some_and(|w| w.out_of_fit_range) {
             self.warned_fit_range = true;
             let warning = format!("{}: warning: a bridge formed outside its capillary law's fit range (the law still gives finite values)", self.label);
@@ -585,6 +580,7 @@ impl Reporter {
                 None => {}
             }
         }
+        let sitting_from = *self.sitting_from.get_or_insert(rec.particle_steps);
         let total = self.total_steps;
         if let Some(bar) = &self.bar {
             if engine.step.is_multiple_of(200) {
@@ -601,16 +597,19 @@ impl Reporter {
             }
             self.last_line = Instant::now();
             let sitting = self.started.elapsed().as_secs_f64();
-            let left = sitting * (total - engine.step) as f64
-                / (engine.step - self.first_step).max(1) as f64;
+            let rate = (rec.particle_steps - sitting_from) as f64 / sitting;
+            // Spheres only leave a screening run, so the spheres there now for every step left
+            // bound the work; counting steps alone would price the last seconds, when a tenth of
+            // the charge is left, at the full bed's cost.
+            let left = ((total - engine.step) * engine.particles.len() as u64) as f64 / rate;
             eprintln!(
-                "{}: {:>3.0} % t = {:.3} s, {} particles, retained {:.4}, {:.3e} particle-steps/s, {:.0} s left",
+                "{}: {:>3.0} % t = {:.3} s, {} particles, retained {:.4}, {:.3e} particle-steps/s, at most {:.0} s left",
                 self.label,
                 100.0 * engine.step as f64 / total as f64,
                 engine.time,
                 engine.particles.len(),
                 retained_now(&rec.post, settings),
-                rec.particle_steps as f64 / seconds,
+                rate,
                 left
             );
         }

@@ -150,6 +150,64 @@ impl<'a> Parser<'a> {
     }
 
     fn snapshot(mut self, step: u64) -> Result<Snapshot, ReadError> {
+        self.header()?;
+        let mut sections = Sections::default();
+        while let Some(word) = self.tokens.next() {
+            let t = &mut self.tokens;
+            match word.to_ascii_uppercase().as_str() {
+                "POINTS" => {
+                    let n = t.count("POINTS")?;
+                    t.next(); // the data type: float or double
+                    sections.points = Some(t.numbers(3 * n, "POINTS")?);
+                }
+                section @ ("VERTICES" | "LINES" | "POLYGONS" | "TRIANGLE_STRIPS" | "CELLS") => {
+                    let n = self.cells(section)?;
+                    sections.cells += n;
+                    if section != "VERTICES" {
+                        sections.faces += n;
+                    }
+                }
+                "CELL_TYPES" => {
+                    let n = t.count("CELL_TYPES")?;
+                    t.numbers(n, "CELL_TYPES")?;
+                }
+                "POINT_DATA" => {
+                    let n = t.count("POINT_DATA")?;
+                    sections.point_data = Some(Table::new(n));
+                    sections.in_cell_data = Some(false);
+                }
+                "CELL_DATA" => {
+                    let n = t.count("CELL_DATA")?;
+                    sections.cell_data = Some(Table::new(n));
+                    sections.in_cell_data = Some(true);
+                }
+                "METADATA" => {
+                    // VTK 9 writes information keys here; they carry no data.
+                    while t.lines.peek().is_some_and(|(_, l)| !l.trim().is_empty()) {
+                        t.lines.next();
+                    }
+                    t.rest_of_line();
+                }
+                attribute @ ("FIELD" | "SCALARS" | "VECTORS" | "NORMALS") => {
+                    let Some(table) = sections.data() else {
+                        return Err(
+                            t.error(format!("`{attribute}` before POINT_DATA or CELL_DATA"))
+                        );
+                    };
+                    if attribute == "FIELD" {
+                        self.tokens.field_arrays(table)?;
+                    } else {
+                        self.tokens.attribute(attribute, table)?;
+                    }
+                }
+                other => return Err(t.error(format!("unexpected `{other}`"))),
+            }
+        }
+        sections.into_snapshot(&self.tokens, step)
+    }
+
+    /// The format line and the dataset: ASCII, and particles or a mesh.
+    fn header(&mut self) -> Result<(), ReadError> {
         let t = &mut self.tokens;
         match t.next() {
             Some(f) if f.eq_ignore_ascii_case("ASCII") => {}
@@ -170,135 +228,126 @@ impl<'a> Parser<'a> {
                 ))
                 .with_field("DATASET"));
         }
-        let mut points: Option<Vec<f64>> = None;
-        let mut cells = 0usize;
-        let mut polygons = 0usize;
-        let mut point_data: Option<Table> = None;
-        let mut cell_data: Option<Table> = None;
-        let mut target: Option<bool> = None; // Some(true): cell data section
-        while let Some(word) = t.next() {
-            match word.to_ascii_uppercase().as_str() {
-                "POINTS" => {
-                    let n = t.count("POINTS")?;
-                    t.next(); // the data type: float or double
-                    points = Some(t.numbers(3 * n, "POINTS")?);
-                }
-                section @ ("VERTICES" | "LINES" | "POLYGONS" | "TRIANGLE_STRIPS" | "CELLS") => {
-                    let section = section.to_string();
-                    let offsets = t.count(&section)?;
-                    let size = t.count(&section)?;
-                    let n = offsets.checked_sub(1).ok_or_else(|| {
-                        t.error("offset count must be at least 1")
-                            .with_field(section.clone())
-                    })?;
-                    t.keyword("OFFSETS")?;
-                    t.next();
-                    let off = t.numbers(offsets, &format!("{section} OFFSETS"))?;
-                    if off.last().copied() != Some(size as f64) {
-                        return Err(t
-                            .error(format!(
-                                "last offset {:?} differs from the connectivity size {size}",
-                                off.last()
-                            ))
-                            .with_field(section));
-                    }
-                    t.keyword("CONNECTIVITY")?;
-                    t.next();
-                    t.numbers(size, &format!("{section} CONNECTIVITY"))?;
-                    cells += n;
-                    if section != "VERTICES" {
-                        polygons += n;
-                    }
-                }
-                "CELL_TYPES" => {
-                    let n = t.count("CELL_TYPES")?;
-                    t.numbers(n, "CELL_TYPES")?;
-                }
-                "POINT_DATA" => {
-                    let n = t.count("POINT_DATA")?;
-                    point_data = Some(Table::new(n));
-                    target = Some(false);
-                }
-                "CELL_DATA" => {
-                    let n = t.count("CELL_DATA")?;
-                    cell_data = Some(Table::new(n));
-                    target = Some(true);
-                }
-                "METADATA" => {
-                    // VTK 9 writes information keys here; they carry no data.
-                    while t.lines.peek().is_some_and(|(_, l)| !l.trim().is_empty()) {
-                        t.lines.next();
-                    }
-                    t.rest_of_line();
-                }
-                attribute @ ("FIELD" | "SCALARS" | "VECTORS" | "NORMALS") => {
-                    let attribute = attribute.to_string();
-                    let table = match target {
-                        Some(true) => cell_data.as_mut(),
-                        Some(false) => point_data.as_mut(),
-                        None => None,
-                    };
-                    let Some(table) = table else {
-                        return Err(
-                            t.error(format!("`{attribute}` before POINT_DATA or CELL_DATA"))
-                        );
-                    };
-                    let rows = table.rows();
-                    if attribute == "FIELD" {
-                        t.next();
-                        let arrays = t.count("FIELD")?;
-                        for _ in 0..arrays {
-                            let name = t
-                                .next()
-                                .ok_or_else(|| {
-                                    t.error(
-                                        "file ends where a FIELD array was expected (truncated?)",
-                                    )
-                                })?
-                                .to_string();
-                            let comps = t.count(&name)?;
-                            let tuples = t.count(&name)?;
-                            t.next();
-                            if comps == 0 {
-                                return Err(t.error("array has 0 components").with_field(name));
-                            }
-                            if tuples != rows {
-                                return Err(t
-                                    .error(format!(
-                                        "array has {tuples} tuples, the data section says {rows}"
-                                    ))
-                                    .with_field(name));
-                            }
-                            let values = t.numbers(comps * tuples, &name)?;
-                            push_components(table, &name, comps, values);
-                        }
-                    } else {
-                        let header = t.rest_of_line();
-                        let name = header.first().copied().unwrap_or("unnamed").to_string();
-                        let comps = match attribute.as_str() {
-                            "SCALARS" => header.get(2).and_then(|c| c.parse().ok()).unwrap_or(1),
-                            _ => 3,
-                        };
-                        if attribute == "SCALARS" {
-                            t.keyword("LOOKUP_TABLE")?;
-                            t.rest_of_line();
-                        }
-                        let values = t.numbers(comps * rows, &name)?;
-                        push_components(table, &name, comps, values);
-                    }
-                }
-                other => return Err(t.error(format!("unexpected `{other}`"))),
-            }
+        Ok(())
+    }
+
+    /// One cell section of version 5 (`OFFSETS` and `CONNECTIVITY` arrays), checked and
+    /// skipped: its number of cells.
+    fn cells(&mut self, section: &str) -> Result<usize, ReadError> {
+        let t = &mut self.tokens;
+        let offsets = t.count(section)?;
+        let size = t.count(section)?;
+        let n = offsets.checked_sub(1).ok_or_else(|| {
+            t.error("offset count must be at least 1")
+                .with_field(section)
+        })?;
+        t.keyword("OFFSETS")?;
+        t.next();
+        let off = t.numbers(offsets, &format!("{section} OFFSETS"))?;
+        if off.last().copied() != Some(size as f64) {
+            return Err(t
+                .error(format!(
+                    "last offset {:?} differs from the connectivity size {size}",
+                    off.last()
+                ))
+                .with_field(section));
         }
-        let points = points.ok_or_else(|| t.error("no POINTS section").with_field("POINTS"))?;
+        t.keyword("CONNECTIVITY")?;
+        t.next();
+        t.numbers(size, &format!("{section} CONNECTIVITY"))?;
+        Ok(n)
+    }
+}
+
+impl Tokens<'_> {
+    /// A `FIELD` section's arrays into `table`, each with as many tuples as it has rows.
+    fn field_arrays(&mut self, table: &mut Table) -> Result<(), ReadError> {
+        let rows = table.rows();
+        self.next();
+        let arrays = self.count("FIELD")?;
+        for _ in 0..arrays {
+            let name = self
+                .next()
+                .ok_or_else(|| {
+                    self.error("file ends where a FIELD array was expected (truncated?)")
+                })?
+                .to_string();
+            let comps = self.count(&name)?;
+            let tuples = self.count(&name)?;
+            self.next();
+            if comps == 0 {
+                return Err(self.error("array has 0 components").with_field(name));
+            }
+            if tuples != rows {
+                return Err(self
+                    .error(format!(
+                        "array has {tuples} tuples, the data section says {rows}"
+                    ))
+                    .with_field(name));
+            }
+            let values = self.numbers(comps * tuples, &name)?;
+            push_components(table, &name, comps, values);
+        }
+        Ok(())
+    }
+
+    /// A `SCALARS`, `VECTORS` or `NORMALS` attribute into `table`.
+    fn attribute(&mut self, attribute: &str, table: &mut Table) -> Result<(), ReadError> {
+        let header = self.rest_of_line();
+        let name = header.first().copied().unwrap_or("unnamed").to_string();
+        let comps = match attribute {
+            "SCALARS" => header.get(2).and_then(|c| c.parse().ok()).unwrap_or(1),
+            _ => 3,
+        };
+        if attribute == "SCALARS" {
+            self.keyword("LOOKUP_TABLE")?;
+            self.rest_of_line();
+        }
+        let values = self.numbers(comps * table.rows(), &name)?;
+        push_components(table, &name, comps, values);
+        Ok(())
+    }
+}
+
+/// What the sections of one file have given so far.
+#[derive(Default)]
+struct Sections {
+    points: Option<Vec<f64>>,
+    /// Cells of every kind, and those of them that are faces (not vertices): a file with faces
+    /// is a mesh, one without is particles.
+    cells: usize,
+    faces: usize,
+    point_data: Option<Table>,
+    cell_data: Option<Table>,
+    /// Which data section the attributes that follow fill: `Some(true)` the cell data.
+    in_cell_data: Option<bool>,
+}
+
+impl Sections {
+    /// The data section being filled.
+    fn data(&mut self) -> Option<&mut Table> {
+        match self.in_cell_data {
+            Some(true) => self.cell_data.as_mut(),
+            Some(false) => self.point_data.as_mut(),
+            None => None,
+        }
+    }
+
+    /// A mesh's cells with their data, or the particles (the points) with theirs; `t` places
+    /// an error at the end of the file.
+    fn into_snapshot(self, t: &Tokens, step: u64) -> Result<Snapshot, ReadError> {
+        let points = self
+            .points
+            .ok_or_else(|| t.error("no POINTS section").with_field("POINTS"))?;
         let n_points = points.len() / 3;
         let mut snapshot = Snapshot {
             step,
             particles: Table::new(0),
             cells: Table::new(0),
         };
-        if polygons > 0 {
-            let table = cell_data.unwrap_or_else(|| Table::new(cells));
+        if self.faces > 0 {
+            let cells = self.cells;
+            let table = self.cell_data.unwrap_or_else(|| Table::new(cells));
             if table.rows() != cells {
                 return Err(t
                     .error(format!(
@@ -313,7 +362,7 @@ impl<'a> Parser<'a> {
             for (k, axis) in ["x", "y", "z"].iter().enumerate() {
                 table.push(*axis, points.iter().skip(k).step_by(3).copied().collect());
             }
-            if let Some(data) = point_data {
+            if let Some(data) = self.point_data {
                 if data.rows() != n_points {
                     return Err(t
                         .error(format!(
