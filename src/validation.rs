@@ -445,6 +445,22 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
          angle on each body, fixed volume, no gravity). Forces are attractive positive.\n"
     );
 
+    accuracy_section(w, &results);
+    curves_section(w, &results);
+    far_off_section(w, &cases)?;
+    rupture_section(w, &cases, &results);
+    ordering_section(w)?;
+    transfer_section(w, dir)?;
+    timing_section(w, &results)?;
+    pareto_section(w, dir)?;
+
+    let path = dir.join("report.md");
+    write_atomic(&path, |f| f.write_all(md.as_bytes()))?;
+    Ok(path)
+}
+
+/// The solver's own consistency: the force's first integral and the step halving.
+fn accuracy_section(w: &mut String, results: &[CaseResult]) {
     let _ = writeln!(w, "## Young-Laplace accuracy\n");
     let worst = results.iter().map(|r| r.yl_consistency).fold(0.0, f64::max);
     let steps = results
@@ -461,7 +477,10 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
          sphere of radius 1e6 r.\n",
         CURVE_POINTS
     );
+}
 
+/// Each case's force-gap curve with every law's errors against Young-Laplace.
+fn curves_section(w: &mut String, results: &[CaseResult]) {
     let _ = writeln!(w, "## Force-gap curves: each law against Young-Laplace\n");
     let _ = writeln!(
         w,
@@ -471,7 +490,7 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
          infinite radius) against Young-Laplace's. For Fig. 5b the same viscous force (Pitois normal, Goldman) is added \
          to each law and to Young-Laplace, so the errors there are of the total force.\n"
     );
-    for r in &results {
+    for r in results {
         let _ = writeln!(
             w,
             "### {}\n\n{}\n\n![{}]({})\n",
@@ -501,8 +520,10 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
         }
         let _ = writeln!(w);
     }
-    far_off_section(w, &cases)?;
+}
 
+/// Every rupture criterion's gap against Young-Laplace's fold, per pull case.
+fn rupture_section(w: &mut String, cases: &[Case], results: &[CaseResult]) {
     let _ = writeln!(w, "## Rupture laws against Young-Laplace\n");
     let _ = writeln!(
         w,
@@ -510,7 +531,7 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
     );
     for (c, r) in cases
         .iter()
-        .zip(&results)
+        .zip(results)
         .filter(|(c, _)| c.pull.viscous.is_none() || c.id == "fig5b-0.1mm/s")
     {
         let mut row = format!(
@@ -533,7 +554,10 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
         let _ = writeln!(w, "{row}");
     }
     let _ = writeln!(w);
+}
 
+/// Which ordering of the radii eq. 32 (willett-unequal) means, settled by Young-Laplace.
+fn ordering_section(w: &mut String) -> Result<(), ValidationError> {
     let rows = ordering_rows()?;
     let mean = |f: &dyn Fn(&OrderingRow) -> f64| {
         rows.iter().map(|r| (f(r) / r.yl - 1.0).abs()).sum::<f64>() / rows.len() as f64
@@ -576,14 +600,7 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
         100.0 * err_small,
         rows.len()
     );
-
-    transfer_section(w, dir)?;
-    timing_section(w, &results)?;
-    pareto_section(w, dir)?;
-
-    let path = dir.join("report.md");
-    write_atomic(&path, |f| f.write_all(md.as_bytes()))?;
-    Ok(path)
+    Ok(())
 }
 
 fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
