@@ -670,62 +670,7 @@ fn dump_bounds(engine: &Engine) -> (Vec3, Vec3) {
 /// What only the native engine knows, beside the post-processor's files: the liquid in bridges,
 /// the ledger and the paper's three groups over time, and the summary.
 fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunError> {
-    if let Some(first) = o.liquid.first() {
-        let names: Vec<String> = engine
-            .walls
-            .walls
-            .iter()
-            .map(|w| format!("wall_{}", w.name))
-            .collect();
-        let mut header: Vec<&str> = vec!["time_s", "particles", "bridges"];
-        header.extend(names.iter().map(String::as_str));
-        header.extend([
-            "removed",
-            "total",
-            "ledger_drift",
-            "feed_side_outlet",
-            "screen_and_material",
-            "collected_and_bin",
-        ]);
-        let initial = first.total();
-        let rows = o.liquid.iter().map(|l| {
-            let mut row = vec![l.time, l.particles, l.bridges];
-            row.extend(&l.walls);
-            row.extend([l.removed, l.total(), (l.total() - initial).abs() / initial]);
-            row.extend(l.groups);
-            row.into_iter().map(|v| format!("{v}")).collect::<Vec<_>>()
-        });
-        write_csv(&out.join("liquid_groups.csv"), &header, rows)?;
-        let labels = [
-            "feed bin, side walls, outlet",
-            "screen wires and material on it",
-            "collected material and bin",
-        ];
-        let mut series: Vec<Series> = (0..3)
-            .map(|g| {
-                Series::line(
-                    labels[g],
-                    o.liquid
-                        .iter()
-                        .map(|l| (l.time, l.groups[g] / initial))
-                        .collect(),
-                )
-            })
-            .collect();
-        series.push(Series::line(
-            "in bridges",
-            o.liquid
-                .iter()
-                .map(|l| (l.time, l.bridges / initial))
-                .collect(),
-        ));
-        let chart = Chart {
-            title: format!("Liquid distribution: {}", o.title),
-            x_label: "t [s]".into(),
-            y_label: "fraction of the liquid [-]".into(),
-        };
-        line_chart(&out.join("liquid_groups.png"), &chart, &series)?;
-    }
+    write_liquid_groups(out, o, engine)?;
     if !o.memory.is_empty() {
         let rows = o
             .memory
@@ -733,6 +678,73 @@ fn write_results(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
             .map(|&(t, bytes)| vec![format!("{t}"), format!("{bytes}")]);
         write_csv(&out.join(MEMORY_FILE), &["time_s", "resident_bytes"], rows)?;
     }
+    write_summary(out, o, engine)
+}
+
+/// `liquid_groups.csv/png` of a moist run: the liquid per wall and in the paper's groups.
+fn write_liquid_groups(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunError> {
+    let Some(first) = o.liquid.first() else {
+        return Ok(());
+    };
+    let names: Vec<String> = engine
+        .walls
+        .walls
+        .iter()
+        .map(|w| format!("wall_{}", w.name))
+        .collect();
+    let mut header: Vec<&str> = vec!["time_s", "particles", "bridges"];
+    header.extend(names.iter().map(String::as_str));
+    header.extend([
+        "removed",
+        "total",
+        "ledger_drift",
+        "feed_side_outlet",
+        "screen_and_material",
+        "collected_and_bin",
+    ]);
+    let initial = first.total();
+    let rows = o.liquid.iter().map(|l| {
+        let mut row = vec![l.time, l.particles, l.bridges];
+        row.extend(&l.walls);
+        row.extend([l.removed, l.total(), (l.total() - initial).abs() / initial]);
+        row.extend(l.groups);
+        row.into_iter().map(|v| format!("{v}")).collect::<Vec<_>>()
+    });
+    write_csv(&out.join("liquid_groups.csv"), &header, rows)?;
+    let labels = [
+        "feed bin, side walls, outlet",
+        "screen wires and material on it",
+        "collected material and bin",
+    ];
+    let mut series: Vec<Series> = (0..3)
+        .map(|g| {
+            Series::line(
+                labels[g],
+                o.liquid
+                    .iter()
+                    .map(|l| (l.time, l.groups[g] / initial))
+                    .collect(),
+            )
+        })
+        .collect();
+    series.push(Series::line(
+        "in bridges",
+        o.liquid
+            .iter()
+            .map(|l| (l.time, l.bridges / initial))
+            .collect(),
+    ));
+    let chart = Chart {
+        title: format!("Liquid distribution: {}", o.title),
+        x_label: "t [s]".into(),
+        y_label: "fraction of the liquid [-]".into(),
+    };
+    line_chart(&out.join("liquid_groups.png"), &chart, &series)?;
+    Ok(())
+}
+
+/// `summary.txt`: the run's figures in words.
+fn write_summary(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunError> {
     let last = o
         .samples
         .last()
