@@ -348,42 +348,14 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         .then(|| ((s.output.dump_interval / dt).round() as u64).max(1));
     let bounds = dump_bounds(&engine);
     let checkpoint_file = opts.out.as_ref().map(|out| out.join(checkpoint::FILE));
-    let resumed = match (&checkpoint_file, opts.resume) {
-        (Some(file), true) => checkpoint::load::<Record>(file, &scene.source)?,
-        _ => None,
-    };
-    let mut rec = match resumed {
-        Some((state, rec)) => {
-            engine.restore(state);
-            if let Some(out) = &opts.out {
-                for dir in [out.clone(), out.join("dump"), out.join("vtk")] {
-                    remove_partials(&dir)?;
-                }
-            }
-            if opts.progress != Progress::Quiet {
-                eprintln!(
-                    "{}: resuming at t = {:.4} s (step {})",
-                    opts.label, engine.time, engine.step
-                );
-            }
-            rec
-        }
-        None => {
-            let mut rec = Record::default();
-            if let Some(out) = &opts.out {
-                std::fs::create_dir_all(out)?;
-                write_atomic(&out.join("scene.toml"), |w| {
-                    w.write_all(scene.source.as_bytes())
-                })?;
-                rec.files.push(out.join("scene.toml"));
-                rec.files
-                    .extend(s.apparatus.geometry.write_stl(&out.join("stl"))?);
-            }
-            rec.sample(&engine, &settings)?;
-            write_snapshot(scene, opts, bounds, &engine, &mut rec.files)?;
-            rec
-        }
-    };
+    let mut rec = begin(
+        scene,
+        opts,
+        &mut engine,
+        &settings,
+        bounds,
+        checkpoint_file.as_deref(),
+    )?;
     let earlier = rec.earlier_seconds;
     let mut progress = Reporter::new(opts, total_steps, &engine);
     let mut last_checkpoint = Instant::now();
@@ -436,20 +408,7 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         files: rec.files,
     };
     if let Some(out) = &opts.out {
-        report::write(out, &settings, &rec.post)?;
-        write_results(out, &outcome, &engine)?;
-        outcome.files.extend(
-            report::FILES
-                .iter()
-                .chain(["summary.txt", MEMORY_FILE].iter())
-                .map(|f| out.join(f))
-                .filter(|p| p.exists()),
-        );
-        if !outcome.liquid.is_empty() {
-            outcome
-                .files
-                .extend(["liquid_groups.csv", "liquid_groups.png"].map(|f| out.join(f)));
-        }
+        write_outputs(out, &settings, &rec.post, &mut outcome, &engine)?;
     }
     if let Some(file) = &checkpoint_file {
         match std::fs::remove_file(file) {
@@ -458,6 +417,80 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
         }
     }
     Ok(outcome)
+}
+
+/// The run's record: from the checkpoint when resuming from one (the engine restored to it,
+/// any half-written files of the stopped sitting removed), or new, with the scene, the meshes
+/// and the first sample and snapshot written.
+fn begin(
+    scene: &Scene,
+    opts: &Options,
+    engine: &mut Engine,
+    settings: &Settings,
+    bounds: (Vec3, Vec3),
+    checkpoint_file: Option<&Path>,
+) -> Result<Record, RunError> {
+    let resumed = match (checkpoint_file, opts.resume) {
+        (Some(file), true) => checkpoint::load::<Record>(file, &scene.source)?,
+        _ => None,
+    };
+    match resumed {
+        Some((state, rec)) => {
+            engine.restore(state);
+            if let Some(out) = &opts.out {
+                for dir in [out.clone(), out.join("dump"), out.join("vtk")] {
+                    remove_partials(&dir)?;
+                }
+            }
+            if opts.progress != Progress::Quiet {
+                eprintln!(
+                    "{}: resuming at t = {:.4} s (step {})",
+                    opts.label, engine.time, engine.step
+                );
+            }
+            Ok(rec)
+        }
+        None => {
+            let mut rec = Record::default();
+            if let Some(out) = &opts.out {
+                std::fs::create_dir_all(out)?;
+                write_atomic(&out.join("scene.toml"), |w| {
+                    w.write_all(scene.source.as_bytes())
+                })?;
+                rec.files.push(out.join("scene.toml"));
+                rec.files
+                    .extend(scene.file.apparatus.geometry.write_stl(&out.join("stl"))?);
+            }
+            rec.sample(engine, settings)?;
+            write_snapshot(scene, opts, bounds, engine, &mut rec.files)?;
+            Ok(rec)
+        }
+    }
+}
+
+/// The post-processor's outputs and the run's own, listed in the outcome's files.
+fn write_outputs(
+    out: &Path,
+    settings: &Settings,
+    post: &PostRun,
+    outcome: &mut Outcome,
+    engine: &Engine,
+) -> Result<(), RunError> {
+    report::write(out, settings, post)?;
+    write_results(out, outcome, engine)?;
+    outcome.files.extend(
+        report::FILES
+            .iter()
+            .chain(["summary.txt", MEMORY_FILE].iter())
+            .map(|f| out.join(f))
+            .filter(|p| p.exists()),
+    );
+    if !outcome.liquid.is_empty() {
+        outcome
+            .files
+            .extend(["liquid_groups.csv", "liquid_groups.png"].map(|f| out.join(f)));
+    }
+    Ok(())
 }
 
 /// Writes the particles (and with VTK output, the walls) at the engine's step.
