@@ -24,7 +24,7 @@ mod cross {
     use super::liggghts_support::{run_ok, thermo};
     use std::path::Path;
     use wetdem::dem::contact::{contact_time, RollingModel};
-    use wetdem::dem::engine::{Engine, Particles, Settings};
+    use wetdem::dem::engine::{Engine, EngineSettings, Particles};
     use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
     use wetdem::dem::mesh::Mesh;
     use wetdem::dem::stl;
@@ -237,7 +237,7 @@ mod cross {
 
         let mut p = Particles::default();
         p.push(1, 0, r, m, x0, v0);
-        let settings = Settings {
+        let settings = EngineSettings {
             dt,
             gravity: Vec3::new(0.0, 0.0, -9.81),
             skin: 1e-3,
@@ -355,7 +355,7 @@ mod cross {
             out_of_fit_range: false,
             formation_reach: f64::INFINITY,
         };
-        let settings = Settings {
+        let settings = EngineSettings {
             dt,
             gravity,
             skin: 1e-3,

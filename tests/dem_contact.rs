@@ -6,7 +6,7 @@ mod dem_support;
 use dem_support::one_wall;
 use std::f64::consts::PI;
 use wetdem::dem::contact::{contact_time, RollingModel};
-use wetdem::dem::engine::{Engine, Particles, Settings};
+use wetdem::dem::engine::{Engine, EngineSettings, Particles};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::mesh::Mesh;
 use wetdem::dem::wall::{Shape, Walls};
@@ -35,8 +35,8 @@ fn table(it: Interaction, rolling: RollingModel, tangential_damping: bool) -> Co
     ContactTable::build(&pom(), 2, &[1], &settings, |_, _| it)
 }
 
-fn settings(dt: f64, gravity: Vec3) -> Settings {
-    Settings {
+fn settings(dt: f64, gravity: Vec3) -> EngineSettings {
+    EngineSettings {
         dt,
         gravity,
         skin: 5e-4,

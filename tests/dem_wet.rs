@@ -11,7 +11,7 @@ use wetdem::bridge::transfer::{
 use wetdem::bridge::young_laplace::Branch;
 use wetdem::bridge::{CapillaryModel, NormalViscous, Pair, Rupture, TangentialViscous, Viscous};
 use wetdem::dem::contact::RollingModel;
-use wetdem::dem::engine::{Engine, Particles, Settings};
+use wetdem::dem::engine::{Engine, EngineSettings, Particles};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::screening::{run, Options};
@@ -98,7 +98,7 @@ fn engine_of_types(
         out_of_fit_range: false,
         formation_reach: f64::INFINITY,
     };
-    let s = Settings {
+    let s = EngineSettings {
         dt: 1e-5,
         gravity: Vec3::zeros(),
         skin: 2e-4,

@@ -116,10 +116,11 @@ pub enum Overlapping {
 
 /// A step's deepest overlap past the limit: the particle's id and its partner (particles in pair
 /// order, then walls in particle order).
-type Deepest = DeepestOverlap<(u32, Partner)>;
+type Deepest = DeepestOverlap<(u32, Touched)>;
 
+/// What a particle overlaps: another particle (by id) or a wall (by index).
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Partner {
+enum Touched {
     Particle(u32),
     Wall(u32),
 }
@@ -129,7 +130,7 @@ const PAIR_CHUNK: usize = 256;
 
 /// Engine settings that are not part of the particles or walls.
 #[derive(Clone, Debug)]
-pub struct Settings {
+pub struct EngineSettings {
     pub dt: f64,
     pub gravity: Vec3,
     /// Verlet skin [m].
@@ -195,7 +196,7 @@ pub struct Engine {
     pub types: Vec<ParticleType>,
     pub table: ContactTable,
     pub walls: Walls,
-    pub settings: Settings,
+    pub settings: EngineSettings,
     pub time: f64,
     pub step: u64,
     pub collected: Vec<Collected>,
@@ -253,7 +254,7 @@ impl Engine {
         types: Vec<ParticleType>,
         table: ContactTable,
         mut walls: Walls,
-        settings: Settings,
+        settings: EngineSettings,
         wet: Option<Wet>,
     ) -> Result<Self, EngineError> {
         walls.index();
@@ -433,8 +434,8 @@ impl Engine {
             return Ok(());
         };
         let who = match partner {
-            Partner::Particle(other) => Overlapping::Particles(id, other),
-            Partner::Wall(w) => Overlapping::Wall(id, self.walls.walls[w as usize].name.clone()),
+            Touched::Particle(other) => Overlapping::Particles(id, other),
+            Touched::Wall(w) => Overlapping::Wall(id, self.walls.walls[w as usize].name.clone()),
         };
         Err(EngineError::Overlap {
             who,
@@ -797,7 +798,7 @@ impl Engine {
                                 deepest.see(
                                     touch.deltan,
                                     ri.min(rj),
-                                    (id[i], Partner::Particle(id[j])),
+                                    (id[i], Touched::Particle(id[j])),
                                 );
                                 let mut h = history[m].unwrap_or_default();
                                 let re = evaluate(
@@ -946,7 +947,7 @@ impl Engine {
                                 omega_i: omega[i],
                                 omega_j: Vec3::zeros(),
                             };
-                            deepest.see(ri - r, ri, (id[i], Partner::Wall(w as u32)));
+                            deepest.see(ri - r, ri, (id[i], Touched::Wall(w as u32)));
                             let mut h = book.take(e as u32);
                             let re = evaluate(
                                 &touch,

@@ -6,7 +6,7 @@ use crate::apparatus::Build;
 use crate::bridge::film::liquid_for_thickness;
 use crate::bridge::tables::{families, YoungLaplace};
 use crate::dem::contact::contact_time;
-use crate::dem::engine::{Engine, EngineError, Particles, Settings};
+use crate::dem::engine::{Engine, EngineError, EngineSettings, Particles};
 use crate::dem::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
 use crate::dem::start::{self, StartError};
 use crate::dem::wall::{Motion, Walls};
@@ -272,7 +272,7 @@ impl Scene {
             motion: self.motion(),
             release_at: self.file.run.release,
         };
-        let settings = Settings {
+        let settings = EngineSettings {
             dt: self.time_step(),
             gravity: Vec3::from(self.file.run.gravity),
             skin: self.file.run.skin,
