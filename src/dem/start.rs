@@ -95,18 +95,17 @@ pub fn write(
 /// Reads a data file written by [`write`] (or by hand in that layout). Each atom's type must be
 /// one of `types` (1-based) and its diameter that type's; its mass comes from its density.
 pub fn read(path: &Path, types: &[ParticleType]) -> Result<Particles, StartError> {
-    let error = |line: Option<usize>, message: String| StartError {
-        file: path.to_path_buf(),
-        line,
-        message,
+    let mut reader = Reader {
+        path,
+        types,
+        particles: Particles::default(),
+        index_of: std::collections::HashMap::new(),
+        velocities: 0,
     };
-    let text =
-        std::fs::read_to_string(path).map_err(|e| error(None, format!("cannot read: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| reader.error(None, format!("cannot read: {e}")))?;
     let mut atoms: Option<usize> = None;
     let mut section = "";
-    let mut particles = Particles::default();
-    let mut velocities = 0usize;
-    let mut index_of = std::collections::HashMap::new();
     for (n, raw) in text.lines().enumerate().skip(1) {
         let line_no = n + 1;
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -121,7 +120,7 @@ pub fn read(path: &Path, types: &[ParticleType]) -> Result<Particles, StartError
             }
             [count, "atoms"] if section.is_empty() => {
                 atoms = Some(count.parse().map_err(|_| {
-                    error(
+                    reader.error(
                         Some(line_no),
                         format!("`{count} atoms`: not a whole number"),
                     )
@@ -131,103 +130,146 @@ pub fn read(path: &Path, types: &[ParticleType]) -> Result<Particles, StartError
             _ if section.is_empty() => continue,
             _ => {}
         }
+        let (id, numbers) = reader.row(line_no, section, line, &words)?;
+        if section == "Atoms" {
+            reader.atom(line_no, id, &numbers)?;
+        } else {
+            reader.velocity(line_no, id, &numbers)?;
+        }
+    }
+    reader.finish(atoms)
+}
+
+/// The particles read so far from one start file.
+struct Reader<'a> {
+    path: &'a Path,
+    types: &'a [ParticleType],
+    particles: Particles,
+    index_of: std::collections::HashMap<u32, usize>,
+    velocities: usize,
+}
+
+impl Reader<'_> {
+    fn error(&self, line: Option<usize>, message: String) -> StartError {
+        StartError {
+            file: self.path.to_path_buf(),
+            line,
+            message,
+        }
+    }
+
+    /// A row of either section: seven finite numbers, the first an atom id.
+    fn row(
+        &self,
+        line_no: usize,
+        section: &str,
+        line: &str,
+        words: &[&str],
+    ) -> Result<(u32, Vec<f64>), StartError> {
         let numbers: Vec<f64> = words
             .iter()
             .map(|w| w.parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| {
-                error(
+                self.error(
                     Some(line_no),
                     format!("{section}: `{line}` is not all numbers"),
                 )
             })?;
         if numbers.len() != 7 || numbers.iter().any(|v| !v.is_finite()) {
-            return Err(error(
+            return Err(self.error(
                 Some(line_no),
                 format!("{section}: expected 7 finite numbers, got `{line}`"),
             ));
         }
         let id = numbers[0];
         if id < 1.0 || id.fract() != 0.0 || id > u32::MAX as f64 {
-            return Err(error(
+            return Err(self.error(
                 Some(line_no),
                 format!("atom id {id} is not a positive whole number"),
             ));
         }
-        let id = id as u32;
-        if section == "Atoms" {
-            let kind = numbers[1];
-            let Some(t) = (kind.fract() == 0.0 && kind >= 1.0)
-                .then(|| types.get(kind as usize - 1))
-                .flatten()
-            else {
-                return Err(error(
-                    Some(line_no),
-                    format!(
-                        "atom {id}: type {kind} is not a particle class (1 to {})",
-                        types.len()
-                    ),
-                ));
-            };
-            let (d, rho) = (numbers[2], numbers[3]);
-            if (0.5 * d - t.radius).abs() > 1e-12 * t.radius {
-                return Err(error(
-                    Some(line_no),
-                    format!(
-                        "atom {id}: diameter {d} differs from class `{}`'s {}",
-                        t.name,
-                        2.0 * t.radius
-                    ),
-                ));
-            }
-            // NaN is refused too.
-            if rho.is_nan() || rho <= 0.0 {
-                return Err(error(
-                    Some(line_no),
-                    format!("atom {id}: density must be positive, got {rho}"),
-                ));
-            }
-            if index_of.insert(id, particles.len()).is_some() {
-                return Err(error(Some(line_no), format!("atom {id} appears twice")));
-            }
-            let x = Vec3::new(numbers[4], numbers[5], numbers[6]);
-            particles.push(
-                id,
-                kind as u16 - 1,
-                t.radius,
-                rho * sphere_volume(t.radius),
-                x,
-                Vec3::zeros(),
-            );
-        } else {
-            let Some(&i) = index_of.get(&id) else {
-                return Err(error(
-                    Some(line_no),
-                    format!("velocities of atom {id}, which Atoms does not list"),
-                ));
-            };
-            particles.v[i] = Vec3::new(numbers[1], numbers[2], numbers[3]);
-            particles.omega[i] = Vec3::new(numbers[4], numbers[5], numbers[6]);
-            velocities += 1;
-        }
+        Ok((id as u32, numbers))
     }
-    match atoms {
-        None => Err(error(None, "no `N atoms` line in the header".into())),
-        Some(n) if n != particles.len() => Err(error(
-            None,
-            format!(
-                "the header says {n} atoms, the Atoms section has {}",
-                particles.len()
-            ),
-        )),
-        Some(_) if velocities != 0 && velocities != particles.len() => Err(error(
-            None,
-            format!(
-                "Velocities lists {velocities} of the {} atoms",
-                particles.len()
-            ),
-        )),
-        Some(_) => Ok(particles),
+
+    /// An Atoms row: `id type diameter density x y z`, of a class of the scene.
+    fn atom(&mut self, line_no: usize, id: u32, numbers: &[f64]) -> Result<(), StartError> {
+        let kind = numbers[1];
+        let Some(t) = (kind.fract() == 0.0 && kind >= 1.0)
+            .then(|| self.types.get(kind as usize - 1))
+            .flatten()
+        else {
+            return Err(self.error(
+                Some(line_no),
+                format!(
+                    "atom {id}: type {kind} is not a particle class (1 to {})",
+                    self.types.len()
+                ),
+            ));
+        };
+        let (d, rho) = (numbers[2], numbers[3]);
+        if (0.5 * d - t.radius).abs() > 1e-12 * t.radius {
+            return Err(self.error(
+                Some(line_no),
+                format!(
+                    "atom {id}: diameter {d} differs from class `{}`'s {}",
+                    t.name,
+                    2.0 * t.radius
+                ),
+            ));
+        }
+        // NaN is refused too.
+        if rho.is_nan() || rho <= 0.0 {
+            return Err(self.error(
+                Some(line_no),
+                format!("atom {id}: density must be positive, got {rho}"),
+            ));
+        }
+        if self.index_of.insert(id, self.particles.len()).is_some() {
+            return Err(self.error(Some(line_no), format!("atom {id} appears twice")));
+        }
+        let x = Vec3::new(numbers[4], numbers[5], numbers[6]);
+        let radius = t.radius;
+        self.particles.push(
+            id,
+            kind as u16 - 1,
+            radius,
+            rho * sphere_volume(radius),
+            x,
+            Vec3::zeros(),
+        );
+        Ok(())
+    }
+
+    /// A Velocities row: `id vx vy vz wx wy wz`, of an atom listed before.
+    fn velocity(&mut self, line_no: usize, id: u32, numbers: &[f64]) -> Result<(), StartError> {
+        let Some(&i) = self.index_of.get(&id) else {
+            return Err(self.error(
+                Some(line_no),
+                format!("velocities of atom {id}, which Atoms does not list"),
+            ));
+        };
+        self.particles.v[i] = Vec3::new(numbers[1], numbers[2], numbers[3]);
+        self.particles.omega[i] = Vec3::new(numbers[4], numbers[5], numbers[6]);
+        self.velocities += 1;
+        Ok(())
+    }
+
+    /// The particles, when the header's count and the Velocities section agree with them.
+    fn finish(self, atoms: Option<usize>) -> Result<Particles, StartError> {
+        let n = self.particles.len();
+        match atoms {
+            None => Err(self.error(None, "no `N atoms` line in the header".into())),
+            Some(header) if header != n => Err(self.error(
+                None,
+                format!("the header says {header} atoms, the Atoms section has {n}"),
+            )),
+            Some(_) if self.velocities != 0 && self.velocities != n => Err(self.error(
+                None,
+                format!("Velocities lists {} of the {n} atoms", self.velocities),
+            )),
+            Some(_) => Ok(self.particles),
+        }
     }
 }
 
