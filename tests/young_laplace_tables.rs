@@ -74,8 +74,8 @@ fn every_table_states_its_error_and_all_but_the_two_wall_ones_meet_the_target() 
 
 /// Where the law has no table for a bridge it gives Rabinovich's force and reports the bridge
 /// outside its fit (engines warn): past a table's largest volume, for a family it was not built
-/// for, and for a family the solver cannot tabulate. Equal spheres of 40 and 45 deg are one: the
-/// fold search loses the meniscus near V* = 2.4e-3 (validation/models.md, section 2).
+/// for, and for a family the solver cannot tabulate. Equal spheres of 89.5 deg are one: their
+/// bridges have no neck between the bodies even at V* = 1e-7 (validation/models.md, section 2).
 #[test]
 fn without_a_table_the_law_falls_back_to_rabinovich_and_says_so() {
     let rabinovich = Rabinovich { small_gap: false };
@@ -103,14 +103,15 @@ fn without_a_table_the_law_falls_back_to_rabinovich_and_says_so() {
         Pair::spheres(2.5e-3, 2.5e-3, 30f64.to_radians(), 30f64.to_radians()),
         volume,
     ));
-    let mixed = Pair::spheres(2.5e-3, 2.5e-3, pom, 45f64.to_radians());
-    let untabulated = YoungLaplace::build_in(&[Family::of(&mixed).0], None);
+    let convex = 89.5f64.to_radians();
+    let convex = Pair::spheres(2.5e-3, 2.5e-3, convex, convex);
+    let untabulated = YoungLaplace::build_in(&[Family::of(&convex).0], None);
     assert_eq!(untabulated.failures().len(), 1);
     assert!(untabulated.tables().is_empty());
-    assert!(!untabulated.in_fit_range(&mixed, volume));
+    assert!(!untabulated.in_fit_range(&convex, volume));
     assert_eq!(
-        untabulated.force(&mixed, volume, 1e-5, SIGMA),
-        rabinovich.force(&mixed, volume, 1e-5, SIGMA)
+        untabulated.force(&convex, volume, 1e-5, SIGMA),
+        rabinovich.force(&convex, volume, 1e-5, SIGMA)
     );
     for (pair, volume) in outside {
         assert!(!law().in_fit_range(&pair, volume));

@@ -39,7 +39,7 @@ use std::sync::Arc;
 
 /// Changes whenever the solver's results or a table's construction change, so that tables
 /// cached by another version are not read.
-pub const TABLE_VERSION: u32 = 2;
+pub const TABLE_VERSION: u32 = 3;
 
 /// Where tables are kept between runs: `$WETDEM_CACHE`, else `$XDG_CACHE_HOME/wetdem`, else
 /// `$HOME/.cache/wetdem`.

@@ -617,8 +617,15 @@ impl Problem {
                 return Err(fail("no meniscus near the fold"));
             }
             // The minimiser's last pressure belongs to a neck next to the optimum: a warm start.
+            // Where it is not close enough, the trail's pressures, nearest the fold first, are.
             return self
                 .with_neck(neck, pm)
+                .or_else(|| {
+                    trail
+                        .iter()
+                        .rev()
+                        .find_map(|&(_, _, p)| self.with_neck(neck, p))
+                })
                 .ok_or_else(|| fail("fold not verified"));
         }
     }
@@ -877,6 +884,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// At a few isolated volumes the pressure the fold's minimiser ends with is too far from
+    /// the fold's own for the final solve (POM spheres of 2.5 mm, V* = 0.2262, found by the
+    /// tables' property test): the fold is solved from the search's trail instead, and lies
+    /// where its neighbours' do.
+    #[test]
+    fn the_fold_is_found_where_the_warm_start_alone_missed_it() {
+        let theta = 40f64.to_radians();
+        let pair = Pair::spheres(2.5e-3, 2.5e-3, theta, theta);
+        let v_star = 0.22615592487621305;
+        let gap = |v: f64| rupture_gap(&pair, v * 2.5e-3f64.powi(3)).unwrap();
+        let (below, at, above) = (gap(v_star * 0.999), gap(v_star), gap(v_star * 1.001));
+        assert!(below < at && at < above, "{below:e} {at:e} {above:e}");
+        // S_rup grows as V^(1/3) and slower: a step of 0.1 % in V moves it by less than 0.04 %.
+        assert!(rel(above, below) < 8e-4, "{below:e} {above:e}");
     }
 
     #[test]
