@@ -1,7 +1,7 @@
-// The `liquidbridge` fix: LIGGGHTS's side of wetdem's liquid bridges. It gathers each contact's
-// geometry and velocities, hands them to the Rust core (wetdem_ffi.h) and applies the returned
-// forces and liquid transfers; per-atom liquid lives in LIGGGHTS arrays (migrating, restartable),
-// the bridges in the core's per-rank store keyed by atom tags.
+// The `liquidbridge` fix: LIGGGHTS's side of wetdem's liquid bridges. It adapts LIGGGHTS to the
+// Rust core (wetdem_ffi.h): views of its arrays, neighbour lists and meshes, its collectives, and
+// one call into the core per hook. Per-atom liquid lives in LIGGGHTS arrays (migrating,
+// restartable), the bridges in the core's per-rank store keyed by atom tags.
 #ifndef WETDEM_FIX_LIQUID_BRIDGE_H
 #define WETDEM_FIX_LIQUID_BRIDGE_H
 
@@ -47,7 +47,7 @@ class FixLiquidBridge : public Fix {
   void unpack_comm(int n, int first, double *buf);
   double memory_usage();
 
- // One wall as the core's wall pass reads it.
+  // One wall as the core's wall pass reads it.
   struct MeshLists {
     class TriMesh *mesh;
     class FixNeighlistMesh *candidates;  // LIGGGHTS's wall neighbour list
@@ -56,61 +56,41 @@ class FixLiquidBridge : public Fix {
   };
 
  private:
-  // One element's area, gathered from all ranks and summed in element-id order.
-  struct WallEvent {
-    double tag, wall, gain, demand;
-    bool operator<(const WallEvent &o) const { return wall < o.wall || (wall == o.wall && tag < o.tag); }
-  };
-
+  static void allreduce(void *ctx, double *values, int n, int op);
+  static void allgather(void *ctx, const double *mine, int n, double *all, int total);
+  static void forward(void *ctx, int what);
   void reserve_exchange(int bridges);
-  void parse(int narg, char **arg);
   void find_walls();
-  void decide_charge_film();
-  void initialise_new_liquid();
-  void check_tags_kept();
-  WetdemAtoms atom_view(void *context);
-  void pair_contacts();
-  void wall_contacts();
-  void list_films();
-  void check_films_listed();
-  void check_overlaps();
-  double thickest_wall_film() const;
-  std::vector<WallEvent> gather_sorted(const std::vector<WallEvent> &events);
-  std::vector<double> gather(const std::vector<double> &mine);
-  void compute_wall_areas();
-  void sync_walls();
+  WetdemAtoms atom_view();
+  WetdemRanks ranks();
+  std::vector<WetdemWall> wall_views();
+  void set_wall_areas();
+  void refresh_wall_films();
+  void arrived(int i);
   void unpack_bridges(const double *buf, int n);
-  void finish_step();
-  void refresh_outputs();
-  void update_totals();
 
   WetdemFix *core;
-  char message[512];
+  int forwarding;  // which per-atom arrays pack_comm sends (WETDEM_FORWARD_*)
+  char message[1024];
   double reach;
-  int comm_mode;  // which per-atom value pack_comm sends
 
   class NeighList *list;
   std::vector<std::string> wall_ids;
   std::vector<class FixMeshSurface *> walls;
-  std::vector<double> wall_liquid, wall_area;  // wall_liquid: the core's, kept for restarts
-  double liquid_added;  // initial plus inserted liquid: what the ledger must add up to
 
-  double *liquid;  // per-atom liquid volume (ghosts: forwarded each step)
-  double *scale;   // per-atom share of requested liquid granted this step (ghosts: forwarded)
+  double *liquid;    // per-atom liquid volume (ghosts: forwarded each step)
+  double *scale;     // per-atom share of requested liquid granted this step (ghosts: forwarded)
   double *film;      // film thickness of that liquid (ghosts: forwarded)
   double *nbridges;  // bridges held at the start of the step (ghosts: forwarded)
   int *own_tag;      // the atom's ID when its liquid was set: tells a renumbering apart
-  double **outputs;  // liquid, film thickness, bridges, liquid in them, their liquid as if ruptured
+  double **outputs;  // the core's per-atom outputs (WETDEM_OUTPUT_COLUMNS)
 
   std::vector<MeshLists> mesh_lists;  // per wall, set every step
 
-  int exported;                      // the atom pack_exchange packed last (it leaves next)
-  std::vector<int> removed_tags;     // atoms deleted here since the last step
-  std::vector<double> removed_liquid;  // and their liquid
+  int exported;        // the atom pack_exchange packed last (it leaves next)
+  bool outputs_stale;  // an atom arrived or was created since the last step
+  bool atoms_left;     // an atom left this rank (exchange) since the last step
   bigint totals_step;
-  double atoms_last_step;
-  bool outputs_stale;           // an atom arrived or was created since
-  bool atoms_left;              // an atom left this rank (exchange) since the last step
   double totals[7];
   // Bridges per atom the exchange buffer holds (comm->maxexchange_fix counts them): grows
   // before an exchange to the most any atom here holds.

@@ -2,12 +2,14 @@
 //! the particle passes (every bridge in key order, every neighbour pair that may form one) run
 //! here in one call each, not one call per pair.
 
-use crate::bridge::{Relative, Vec3};
+use crate::bridge::{film, Relative, Vec3};
 use crate::liquid::{Body, Tag};
 use std::ffi::{c_int, c_void};
 
 /// The atoms of one rank, local then ghost (`WetdemAtoms` in wetdem_ffi.h). Per-atom arrays are
-/// LIGGGHTS's own (`x[i][k]` style for vectors); `liquid`, `film` and `nbridges` are the fix's.
+/// LIGGGHTS's own (`x[i][k]` style for vectors); `liquid`, `film`, `nbridges`, `own_tag` and
+/// `scale` are the fix's (a liquid below 0: an atom whose liquid is not given yet; `own_tag`:
+/// the tag the fix first saw the atom with).
 #[repr(C)]
 pub struct WetdemAtoms {
     pub nlocal: c_int,
@@ -21,9 +23,12 @@ pub struct WetdemAtoms {
     pub f: *const *mut f64,
     pub torque: *const *mut f64,
     pub radius: *const f64,
-    pub liquid: *const f64,
-    pub film: *const f64,
-    pub nbridges: *const f64,
+    pub rmass: *const f64,
+    pub liquid: *mut f64,
+    pub film: *mut f64,
+    pub nbridges: *mut f64,
+    pub own_tag: *mut c_int,
+    pub scale: *mut f64,
     /// `atom->map(tag)`: the local or ghost index of a tag, or -1.
     pub map: extern "C" fn(*mut c_void, c_int) -> c_int,
     /// `domain->closest_image(i, j)`, or NULL in a box without periodic boundaries.
@@ -80,9 +85,19 @@ impl<'a> Atoms<'a> {
         }
     }
 
+    /// Whether `tag` is one of this rank's own atoms.
+    pub fn is_local(&self, tag: Tag) -> bool {
+        self.index(tag).is_some_and(|i| i < self.nlocal())
+    }
+
     fn scalar(p: *const f64, i: usize) -> f64 {
         // SAFETY: `new`'s contract covers every atom index the passes use.
         unsafe { *p.add(i) }
+    }
+
+    fn set(p: *mut f64, i: usize, value: f64) {
+        // SAFETY: as for `scalar`; the fix's own arrays are written by nothing else meanwhile.
+        unsafe { *p.add(i) = value }
     }
 
     fn int(p: *const c_int, i: usize) -> c_int {
@@ -122,8 +137,46 @@ impl<'a> Atoms<'a> {
         Atoms::scalar(self.raw.radius, i)
     }
 
+    pub fn mass(&self, i: usize) -> f64 {
+        Atoms::scalar(self.raw.rmass, i)
+    }
+
     pub fn film(&self, i: usize) -> f64 {
         Atoms::scalar(self.raw.film, i)
+    }
+
+    /// The atom's liquid, `None` while it is not given yet.
+    pub fn liquid(&self, i: usize) -> Option<f64> {
+        Some(Atoms::scalar(self.raw.liquid, i)).filter(|&l| l >= 0.0)
+    }
+
+    /// Sets the atom's liquid and the film thickness it makes.
+    pub fn set_liquid(&self, i: usize, liquid: f64) {
+        Atoms::set(self.raw.liquid, i, liquid);
+        Atoms::set(self.raw.film, i, film::thickness(self.radius(i), liquid));
+    }
+
+    pub fn set_bridge_count(&self, i: usize, count: f64) {
+        Atoms::set(self.raw.nbridges, i, count);
+    }
+
+    pub fn scale(&self, i: usize) -> f64 {
+        Atoms::scalar(self.raw.scale, i)
+    }
+
+    pub fn set_scale(&self, i: usize, scale: f64) {
+        Atoms::set(self.raw.scale, i, scale);
+    }
+
+    /// The tag the fix first saw atom `i` with, `None` before.
+    pub fn own_tag(&self, i: usize) -> Option<Tag> {
+        let tag = Atoms::int(self.raw.own_tag, i);
+        (tag >= 0).then_some(tag as Tag)
+    }
+
+    pub fn keep_own_tag(&self, i: usize) {
+        // SAFETY: as for `set`.
+        unsafe { *self.raw.own_tag.add(i) = self.tag(i) as c_int }
     }
 
     pub fn has_bridges(&self, i: usize) -> bool {

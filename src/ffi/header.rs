@@ -13,7 +13,7 @@
 
 /// The header's functions, declared over this crate's types.
 mod declared {
-    use super::super::{WetdemAtoms, WetdemFix, WetdemNeighbours, WetdemWall};
+    use super::super::{WetdemAtoms, WetdemFix, WetdemRanks, WetdemStep};
     include!(concat!(env!("OUT_DIR"), "/wetdem_ffi_functions.rs"));
 }
 
@@ -33,6 +33,10 @@ const fn field_size<S, F>(_project: fn(&S) -> &F) -> usize {
 }
 
 const _: () = assert!(header::WETDEM_OUTPUT_COLUMNS as usize == super::OUTPUT_COLUMNS);
+const _: () = assert!(header::WETDEM_STOP_ONE as i32 == super::STOP_ONE);
+const _: () = assert!(header::WETDEM_STOP_ALL as i32 == super::STOP_ALL);
+const _: () = assert!(header::WETDEM_FORWARD_LIQUID as i32 == super::ranks::Forward::Liquid as i32);
+const _: () = assert!(header::WETDEM_FORWARD_SCALES as i32 == super::ranks::Forward::Scales as i32);
 
 macro_rules! same_layout {
     ($t:ident { $($ours:ident = $c:ident),* $(,)? }) => {
@@ -55,8 +59,18 @@ same_layout!(WetdemWall {
 });
 same_layout!(WetdemAtoms {
     nlocal = nlocal, tag = tag, atom_type = type_, mask = mask, groupbit = groupbit, x = x,
-    v = v, omega = omega, f = f, torque = torque, radius = radius, liquid = liquid,
-    film = film, nbridges = nbridges, map = map, closest_image = closest_image, ctx = ctx,
+    v = v, omega = omega, f = f, torque = torque, radius = radius, rmass = rmass,
+    liquid = liquid, film = film, nbridges = nbridges, own_tag = own_tag, scale = scale,
+    map = map, closest_image = closest_image, ctx = ctx,
+});
+same_layout!(WetdemRanks {
+    allreduce = allreduce, allgather = allgather, forward = forward, ctx = ctx,
+});
+same_layout!(WetdemStep {
+    advance = advance, recount = recount, rebuilt = rebuilt, atoms_left = atoms_left,
+    step = step, dt = dt, cutoff = cutoff, skin = skin,
+    contact_distance_factor = contact_distance_factor, neighbours = neighbours, walls = walls,
+    nwalls = nwalls, outputs = outputs,
 });
 same_layout!(WetdemNeighbours {
     inum = inum, ilist = ilist, numneigh = numneigh, firstneigh = firstneigh,

@@ -1,7 +1,9 @@
 //! The C ABI that the LIGGGHTS shim (`cpp_bridge/`) calls; its C declarations are in
-//! `cpp_bridge/wetdem_ffi.h`. Thin: it converts LIGGGHTS's view of a contact into
-//! [`crate::liquid`]'s types and hands the bookkeeping to it, following the multi-rank recipe
-//! documented there (newton off, walls shared by all ranks).
+//! `cpp_bridge/wetdem_ffi.h`. The fix's logic is here, the shim only adapts LIGGGHTS: it passes
+//! views of LIGGGHTS's arrays, lists and meshes and its collectives ([`WetdemRanks`]), one call
+//! per hook (a whole step is [`wetdem_fix_post_force`]). This side converts LIGGGHTS's view of
+//! a contact into [`crate::liquid`]'s types and hands the bookkeeping to it, following the
+//! multi-rank recipe documented there (newton off, walls shared by all ranks).
 //!
 //! The fix's state on one MPI rank is a [`WetdemFix`]: the laws, the per-type contact angles,
 //! and the rank's [`Liquid`] (the bridges with one of its own atoms, keyed by atom tags, and a
@@ -13,21 +15,28 @@ mod atoms;
 mod boundary;
 #[cfg(wetdem_liggghts)]
 mod header;
+mod ledger;
+mod ranks;
+mod step;
 mod walls;
 
 pub use atoms::{WetdemAtoms, WetdemNeighbours};
+pub use ranks::WetdemRanks;
+pub use step::WetdemStep;
 
-use crate::bridge::transfer::{TransferTables, TABLE_V_STAR_MAX};
+use crate::bridge::transfer::TransferTables;
 use crate::bridge::{film, CapillaryLaw};
-use crate::dem::contact::{DeepestOverlap, OVERLAP_LIMIT};
+use crate::dem::contact::DeepestOverlap;
 use crate::liquid::{
-    formation_scale, BridgeKey, Giver, LawSet, LawSetVisitor, Laws, Liquid, LiquidSettings,
-    StepEvents, StepOutcome, Tag, Unvisited, WallChange, WallId, PACKED_BRIDGE_LEN,
+    BridgeKey, LawSet, LawSetVisitor, Laws, Liquid, LiquidSettings, StepEvents, StepOutcome, Tag,
+    WallId, PACKED_BRIDGE_LEN,
 };
 use atoms::{Atoms, Neighbours};
 use boundary::guarded;
 pub use boundary::{wetdem_on_failure, FailureHandler};
-use std::ffi::{c_char, c_int, c_long, c_void, CStr, CString};
+use ranks::Ranks;
+use std::ffi::{c_char, c_int, CStr, CString};
+use step::Stop;
 use walls::WallPass;
 pub use walls::WetdemWall;
 
@@ -99,6 +108,14 @@ pub struct WetdemFix {
     wall_pass: WallPass,
     /// This step's deepest pair overlap past [`OVERLAP_LIMIT`], with the two tags.
     deepest: DeepestOverlap<(Tag, Tag)>,
+    /// All the liquid put in, on every rank: the ledger's reference.
+    liquid_added: f64,
+    /// Atoms over all ranks at the last advancing step: fewer now means atoms were deleted.
+    atoms_last_step: f64,
+    /// The atoms this rank deleted since the last step, with their liquid.
+    deleted: Vec<(Tag, f64)>,
+    /// Whether the walls hold liquid already (their initial film, or a restart's).
+    walls_wetted: bool,
 }
 
 impl Default for WetdemFix {
@@ -124,6 +141,10 @@ impl Default for WetdemFix {
             outputs_generation: None,
             wall_pass: WallPass::default(),
             deepest: DeepestOverlap::default(),
+            liquid_added: 0.0,
+            atoms_last_step: 0.0,
+            deleted: Vec::new(),
+            walls_wetted: false,
         }
     }
 }
@@ -259,119 +280,6 @@ impl WetdemFix {
         deepest
     }
 
-    /// Recounts the bridge columns of `rows` (2 to 4) and `nbridges` when the store changed
-    /// since the last count or when `recount` says the rows moved; `local` finds a tag's row.
-    fn atom_outputs(
-        &mut self,
-        rows: &mut [&mut [f64; OUTPUT_COLUMNS]],
-        local: impl Fn(Tag) -> Option<usize>,
-        recount: bool,
-        nbridges: &mut [f64],
-    ) {
-        let generation = self.liquid.bridges.generation();
-        if !recount && self.outputs_generation == Some(generation) {
-            return;
-        }
-        for row in rows.iter_mut() {
-            row[2..].fill(0.0);
-        }
-        for part in self.liquid.bridges.particle_parts() {
-            if let Some(i) = local(part.tag) {
-                rows[i][2] += 1.0;
-                rows[i][3] += part.held;
-                rows[i][4] += part.share;
-            }
-        }
-        for (count, row) in nbridges.iter_mut().zip(rows.iter()) {
-            *count = row[2];
-        }
-        self.outputs_generation = Some(generation);
-    }
-
-    /// A new step: books the atoms this rank deleted since the last step (`removed`, with their
-    /// liquid), forgets the bridges with no atom of this rank when atoms have left it
-    /// (`left_rank`: whether a tag is still local) and ends those of atoms deleted anywhere
-    /// (`exists` is false for them).
-    fn begin_step(
-        &mut self,
-        removed: &[(Tag, f64)],
-        left_rank: Option<impl Fn(Tag) -> bool>,
-        deleted: Option<impl Fn(Tag) -> bool>,
-    ) {
-        self.events = StepEvents::default();
-        // First, so that a deleted atom found again among its partners' bridges keeps its liquid.
-        for &(tag, liquid) in removed {
-            self.events.remove_particle(tag, liquid);
-        }
-        if let Some(is_local) = left_rank {
-            self.liquid.bridges.retain_particles(is_local);
-        }
-        if let Some(exists) = deleted {
-            let mut gone: Vec<Tag> = Vec::new();
-            for key in self.liquid.bridges.keys() {
-                match *key {
-                    BridgeKey::Particles(a, b) => {
-                        gone.extend([a, b].into_iter().filter(|&t| !exists(t)))
-                    }
-                    BridgeKey::Wall(a, _) if !exists(a) => gone.push(a),
-                    BridgeKey::Wall(..) => {}
-                }
-            }
-            for tag in gone {
-                self.events.remove_particle(tag, 0.0);
-            }
-        }
-    }
-
-    /// Applies the step with the owners' scales (`scale_of(tag)`, for every atom of this rank,
-    /// ghosts included) and the wall scales; returns how many bridges no contact presented.
-    fn finish_step(&mut self, scale_of: impl Fn(Tag) -> f64) -> usize {
-        let events = std::mem::take(&mut self.events);
-        let walls = std::mem::take(&mut self.wall_scales);
-        let scale = |giver: Giver| match giver {
-            Giver::Particle(tag) => Some(scale_of(tag)),
-            Giver::Wall(w) => Some(walls.iter().find(|s| s.0 == w).map_or(1.0, |s| s.1)),
-        };
-        self.outcome =
-            self.liquid
-                .finish_step_shared(events, &self.transfer, Unvisited::Keep, scale);
-        if self.outcome.out_of_fit_range && !self.outside_fit {
-            self.outside_fit = true;
-            eprintln!(
-                "WARNING: fix liquidbridge: a bridge volume lies outside the fit range of capillary law `{}`; \
-                 its force is extrapolated (reported once)",
-                self.laws.capillary
-            );
-        }
-        if self.outcome.transfer_clamped > 0 {
-            eprintln!(
-                "WARNING: fix liquidbridge: {} transfer ratio(s) had no solution (liquid split equally) or fell outside [0, 1] (clamped)",
-                self.outcome.transfer_clamped
-            );
-        }
-        if self.transfer.beyond_range() > 0 && !self.beyond_table {
-            self.beyond_table = true;
-            eprintln!(
-                "WARNING: fix liquidbridge: a bridge with V* beyond the transfer table (V* <= {TABLE_V_STAR_MAX}) ruptured; \
-                 its ratio is the table's end value (reported once)"
-            );
-        }
-        if self.outcome.unvisited > 0 {
-            // The run stops on these: say which bridges they were.
-            for key in self.liquid.unvisited().into_iter().take(5) {
-                let partner = match key {
-                    BridgeKey::Particles(_, b) => format!("atom {b}"),
-                    BridgeKey::Wall(_, w) => format!("wall {} of the fix's list", w + 1),
-                };
-                eprintln!(
-                    "ERROR: fix liquidbridge: the bridge of atom {} and {partner} was not presented this step",
-                    key.first()
-                );
-            }
-        }
-        self.outcome.unvisited
-    }
-
     fn initial_liquid(&self, radius: f64, mass: f64) -> f64 {
         match self.initial {
             InitialLiquid::FilmThickness(h) => film::liquid_for_thickness(radius, h),
@@ -418,11 +326,6 @@ fn theta_of(theta: &[f64], atom_type: c_int) -> f64 {
         .copied()
         .unwrap_or(0.0)
 }
-
-/// `int f(void *ctx, int tag)`: what the shim answers about an atom tag (wetdem_ffi.h).
-type TagQuery = Option<unsafe extern "C" fn(*mut c_void, c_int) -> c_int>;
-/// `double f(void *ctx, int tag)`.
-type TagValue = Option<unsafe extern "C" fn(*mut c_void, c_int) -> f64>;
 
 /// A callback the shim must pass.
 fn callback<F>(f: Option<F>, name: &str) -> F {
@@ -518,46 +421,6 @@ pub unsafe extern "C" fn wetdem_fix_wall_id(fix: *const WetdemFix, wall: c_int) 
     guarded(|| (&(*fix).walls)[wall as usize].as_ptr())
 }
 
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_initial_liquid(
-    fix: *const WetdemFix,
-    radius: f64,
-    mass: f64,
-) -> f64 {
-    guarded(|| (*fix).initial_liquid(radius, mass))
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_charge_pending(fix: *const WetdemFix) -> c_int {
-    guarded(|| (*fix).charge_pending() as c_int)
-}
-
-/// # Safety
-/// `fix` is live; `particles` holds `n` (radius, mass) pairs, `2 n` doubles.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_charge(
-    fix: *mut WetdemFix,
-    particles: *const f64,
-    n: c_int,
-) {
-    guarded(|| {
-        let flat = std::slice::from_raw_parts(particles, 2 * n.max(0) as usize);
-        let mut pairs: Vec<[f64; 2]> = flat.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
-        (*fix).set_charge(&mut pairs);
-    })
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_initial_wall_film(fix: *const WetdemFix) -> f64 {
-    guarded(|| (*fix).wall_film)
-}
-
 #[no_mangle]
 pub extern "C" fn wetdem_fix_film_thickness(radius: f64, liquid: f64) -> f64 {
     guarded(|| film::thickness(radius, liquid))
@@ -566,325 +429,8 @@ pub extern "C" fn wetdem_fix_film_thickness(radius: f64, liquid: f64) -> f64 {
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_wall(
-    fix: *mut WetdemFix,
-    wall: c_int,
-    area: f64,
-    liquid: f64,
-) {
-    guarded(|| {
-        (*fix).liquid.set_wall(wall.max(0) as WallId, area, liquid);
-    })
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall_liquid(fix: *const WetdemFix, wall: c_int) -> f64 {
-    guarded(|| (*fix).liquid.wall_liquid(wall.max(0) as WallId))
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_film(fix: *const WetdemFix, wall: c_int) -> f64 {
     guarded(|| (*fix).liquid.wall_film(wall.max(0) as WallId))
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_removed(fix: *const WetdemFix) -> f64 {
-    guarded(|| (*fix).liquid.removed())
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_restore_removed(fix: *mut WetdemFix, volume: f64) {
-    guarded(|| (*fix).liquid.restore_removed(volume))
-}
-
-/// # Safety
-/// `fix` is live; `removed_tags` and `removed_liquid` hold `n_removed` values; the callbacks may
-/// be called with `ctx` for any tag.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_step_begin(
-    fix: *mut WetdemFix,
-    removed_tags: *const c_int,
-    removed_liquid: *const f64,
-    n_removed: c_int,
-    is_local: TagQuery,
-    exists: TagQuery,
-    ctx: *mut c_void,
-    atoms_left: c_int,
-    atoms_deleted: c_int,
-) {
-    guarded(|| {
-        let is_local = callback(is_local, "is_local");
-        let local = |tag: Tag| is_local(ctx, tag as c_int) != 0;
-        // Without deletions a partner missing from this rank can only be one the ghost cutoff did
-        // not bring here: that bridge is lost (an error at the step's end), not ended.
-        let exists = callback(exists, "exists");
-        let exists = |tag: Tag| exists(ctx, tag as c_int) != 0;
-        let removed: Vec<(Tag, f64)> = if n_removed > 0 {
-            let n = n_removed as usize;
-            let (tags, liquid) = (
-                std::slice::from_raw_parts(removed_tags, n),
-                std::slice::from_raw_parts(removed_liquid, n),
-            );
-            tags.iter()
-                .zip(liquid)
-                .map(|(&t, &l)| (t as Tag, l))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        (*fix).begin_step(
-            &removed,
-            (atoms_left != 0).then_some(local),
-            (atoms_deleted != 0).then_some(exists),
-        );
-    })
-}
-
-/// # Safety
-/// `fix` is live; `atoms` describes this rank's atoms as wetdem_ffi.h says, valid for the call.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_pair_bridges(fix: *mut WetdemFix, atoms: *const WetdemAtoms) {
-    guarded(|| {
-        (*fix).run(&Atoms::new(&*atoms), Pass::PairBridges);
-    })
-}
-
-/// # Safety
-/// As [`wetdem_fix_pair_bridges`]; `neighbours` is LIGGGHTS's current list for this fix.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_pair_formations(
-    fix: *mut WetdemFix,
-    atoms: *const WetdemAtoms,
-    neighbours: *const WetdemNeighbours,
-) {
-    guarded(|| {
-        let neighbours = Neighbours::new(&*neighbours);
-        (*fix).run(&Atoms::new(&*atoms), Pass::PairFormations(&neighbours));
-    })
-}
-
-/// The deepest overlap of two of the fix's atoms found by the last
-/// [`wetdem_fix_pair_formations`] beyond [`OVERLAP_LIMIT`]: returns 1 and writes the fraction
-/// of the smaller radius and the two tags, or returns 0.
-///
-/// # Safety
-/// `fix` is live; the outputs are writable.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_deepest_overlap(
-    fix: *const WetdemFix,
-    fraction: *mut f64,
-    tag_i: *mut c_int,
-    tag_j: *mut c_int,
-) -> c_int {
-    guarded(|| match (*fix).deepest.found() {
-        Some((f, (i, j))) => {
-            *fraction = f;
-            *tag_i = i as c_int;
-            *tag_j = j as c_int;
-            1
-        }
-        None => 0,
-    })
-}
-
-/// The limit [`wetdem_fix_deepest_overlap`] applies (a fraction of the smaller radius).
-#[no_mangle]
-pub extern "C" fn wetdem_overlap_limit() -> f64 {
-    guarded(|| OVERLAP_LIMIT)
-}
-
-/// # Safety
-/// `fix` is live; `atoms` as for [`wetdem_fix_pair_bridges`]; `walls` holds `nwalls` views, each
-/// valid for the call.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall_pass(
-    fix: *mut WetdemFix,
-    atoms: *const WetdemAtoms,
-    walls: *const WetdemWall,
-    nwalls: c_int,
-    rebuilt: c_int,
-    cutoff: f64,
-    skin: f64,
-) {
-    guarded(|| {
-        let atoms = Atoms::new(&*atoms);
-        let walls: &[WetdemWall] = if nwalls > 0 {
-            std::slice::from_raw_parts(walls, nwalls as usize)
-        } else {
-            &[]
-        };
-        let rebuilt = rebuilt != 0;
-        (*fix).run(
-            &atoms,
-            Pass::Walls {
-                walls,
-                rebuilt,
-                cutoff,
-                skin,
-            },
-        );
-    })
-}
-
-/// # Safety
-/// `fix` is live; `tags`, `holdings` and `scales` hold `n` values.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_owner_scales(
-    fix: *const WetdemFix,
-    tags: *const c_int,
-    holdings: *const f64,
-    n: c_int,
-    scales: *mut f64,
-) {
-    guarded(|| {
-        let n = n.max(0) as usize;
-        let (tags, holdings) = (
-            std::slice::from_raw_parts(tags, n),
-            std::slice::from_raw_parts(holdings, n),
-        );
-        let scales = std::slice::from_raw_parts_mut(scales, n);
-        let requests = (*fix).events.requests();
-        for k in 0..n {
-            scales[k] = match requests.binary_search_by_key(&(tags[k] as Tag), |r| r.0) {
-                Ok(at) => formation_scale(requests[at].1, holdings[k]),
-                Err(_) => 1.0,
-            };
-        }
-    })
-}
-
-fn write_walls(changes: &[WallChange], buf: *mut f64) {
-    if changes.is_empty() {
-        return;
-    }
-    // SAFETY: the caller sized `buf` from the matching count (wetdem_ffi.h).
-    let out = unsafe { std::slice::from_raw_parts_mut(buf, changes.len() * WALL_RECORD_LEN) };
-    for (record, c) in out.chunks_exact_mut(WALL_RECORD_LEN).zip(changes) {
-        record.copy_from_slice(&[c.wall as f64, c.tag as f64, c.withdrawn, c.returned]);
-    }
-}
-
-fn read_walls(buf: *const f64, n: c_int) -> Vec<WallChange> {
-    if buf.is_null() || n <= 0 {
-        return Vec::new();
-    }
-    // SAFETY: the caller passes `n` records (wetdem_ffi.h).
-    let values = unsafe { std::slice::from_raw_parts(buf, n.max(0) as usize * WALL_RECORD_LEN) };
-    values
-        .chunks_exact(WALL_RECORD_LEN)
-        .map(|r| WallChange {
-            wall: r[0] as WallId,
-            tag: r[1] as Tag,
-            withdrawn: r[2],
-            returned: r[3],
-        })
-        .collect()
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall_request_count(fix: *const WetdemFix) -> c_int {
-    guarded(|| (*fix).events.wall_requests().len() as c_int)
-}
-
-/// # Safety
-/// `fix` is live; `buf` holds 4 doubles per request (wetdem_fix_wall_request_count).
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall_requests(fix: *const WetdemFix, buf: *mut f64) {
-    guarded(|| {
-        write_walls(&(*fix).events.wall_requests(), buf);
-    })
-}
-
-/// # Safety
-/// `fix` is live; `all` holds `n` records from every rank's wetdem_fix_wall_requests.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_set_wall_requests(
-    fix: *mut WetdemFix,
-    all: *const f64,
-    n: c_int,
-) {
-    guarded(|| {
-        let fix = &mut *fix;
-        fix.wall_scales = fix.liquid.wall_scales(read_walls(all, n));
-    })
-}
-
-/// # Safety
-/// `fix` is live; `scale_of` may be called with `ctx` for any tag this rank holds.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_finish_step(
-    fix: *mut WetdemFix,
-    scale_of: TagValue,
-    ctx: *mut c_void,
-) -> c_long {
-    guarded(|| {
-        let scale_of = callback(scale_of, "scale_of");
-        (*fix).finish_step(|tag| scale_of(ctx, tag as c_int)) as c_long
-    })
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_change_count(fix: *const WetdemFix) -> c_int {
-    guarded(|| (*fix).outcome.particles.len() as c_int)
-}
-
-/// # Safety
-/// `fix` is live; `k` < wetdem_fix_change_count.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_change_tag(fix: *const WetdemFix, k: c_int) -> c_int {
-    guarded(|| (&(*fix).outcome.particles)[k as usize].tag as c_int)
-}
-
-/// # Safety
-/// `fix` is live; `k` < wetdem_fix_change_count.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_change_apply(
-    fix: *const WetdemFix,
-    k: c_int,
-    liquid: f64,
-) -> f64 {
-    guarded(|| (&(*fix).outcome.particles)[k as usize].apply(liquid))
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall_change_count(fix: *const WetdemFix) -> c_int {
-    guarded(|| (*fix).outcome.walls.len() as c_int)
-}
-
-/// # Safety
-/// `fix` is live; `buf` holds 4 doubles per change (wetdem_fix_wall_change_count).
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_wall_changes(fix: *const WetdemFix, buf: *mut f64) {
-    guarded(|| {
-        write_walls(&(*fix).outcome.walls, buf);
-    })
-}
-
-/// # Safety
-/// `fix` is live; `all` holds `n` records from every rank's wetdem_fix_wall_changes.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_apply_wall_changes(
-    fix: *mut WetdemFix,
-    all: *const f64,
-    n: c_int,
-) {
-    guarded(|| {
-        (*fix).liquid.apply_wall_changes(read_walls(all, n));
-    })
 }
 
 /// # Safety
@@ -964,71 +510,116 @@ pub unsafe extern "C" fn wetdem_fix_unpack_bridges(
 pub const OUTPUT_COLUMNS: usize = 5;
 
 /// # Safety
-/// `fix` is live; `liquid`, `film` and `nbridges` hold `nlocal` values, `outputs` `nlocal` rows
-/// of [`OUTPUT_COLUMNS`].
+/// `fix` is live; `atoms` describes this rank's atoms as wetdem_ffi.h says and `ranks` its
+/// collectives, both valid for the call.
 #[no_mangle]
-#[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn wetdem_fix_atom_outputs(
+pub unsafe extern "C" fn wetdem_fix_start(
     fix: *mut WetdemFix,
-    index_of: TagQuery,
-    ctx: *mut c_void,
-    nlocal: c_int,
-    recount: c_int,
-    liquid: *const f64,
-    film: *const f64,
-    outputs: *const *mut f64,
-    nbridges: *mut f64,
+    atoms: *const WetdemAtoms,
+    ranks: *const WetdemRanks,
+) -> f64 {
+    guarded(|| (*fix).start(&Atoms::new(&*atoms), &Ranks::new(&*ranks)))
+}
+
+/// # Safety
+/// As [`wetdem_fix_start`]; `step` as wetdem_ffi.h says; `msg` holds `len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_post_force(
+    fix: *mut WetdemFix,
+    atoms: *const WetdemAtoms,
+    step: *const WetdemStep,
+    ranks: *const WetdemRanks,
+    msg: *mut c_char,
+    len: usize,
+) -> c_int {
+    guarded(
+        || match (*fix).post_force(&Atoms::new(&*atoms), &*step, &Ranks::new(&*ranks)) {
+            Ok(()) => 0,
+            Err(Stop::One(text)) => {
+                report(&text, msg, len);
+                STOP_ONE
+            }
+            Err(Stop::All(text)) => {
+                report(&text, msg, len);
+                STOP_ALL
+            }
+        },
+    )
+}
+
+/// Return values of [`wetdem_fix_post_force`] (wetdem_ffi.h).
+const STOP_ONE: c_int = 1;
+const STOP_ALL: c_int = 2;
+
+/// # Safety
+/// `fix` is live.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_atom_deleted(fix: *mut WetdemFix, tag: c_int, liquid: f64) {
+    guarded(|| (*fix).deleted.push((tag as Tag, liquid)))
+}
+
+/// # Safety
+/// `fix` is live; `elements` holds `n` records of (id, wall, area), `present` one flag per wall
+/// of the fix; `ranks` as for [`wetdem_fix_start`].
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_set_wall_areas(
+    fix: *mut WetdemFix,
+    elements: *const f64,
+    n: c_int,
+    present: *const c_int,
+    ranks: *const WetdemRanks,
 ) {
     guarded(|| {
-        let index_of = callback(index_of, "index_of");
-        let n = nlocal.max(0) as usize;
-        let mut rows: Vec<&mut [f64; OUTPUT_COLUMNS]> = (0..n)
-            .map(|i| &mut *(*outputs.add(i) as *mut [f64; OUTPUT_COLUMNS]))
-            .collect();
-        let local = |tag: Tag| {
-            usize::try_from(index_of(ctx, tag as c_int))
-                .ok()
-                .filter(|&i| i < n)
+        let fix = &mut *fix;
+        let elements = match n {
+            1.. => std::slice::from_raw_parts(elements, n as usize * ledger::ELEMENT_RECORD_LEN),
+            _ => &[],
         };
-        let nbridges = std::slice::from_raw_parts_mut(nbridges, n);
-        (*fix).atom_outputs(&mut rows, local, recount != 0, nbridges);
-        for (i, row) in rows.iter_mut().enumerate() {
-            row[0] = *liquid.add(i);
-            row[1] = *film.add(i);
-        }
+        let present: Vec<bool> = (0..fix.walls.len()).map(|w| *present.add(w) != 0).collect();
+        fix.set_wall_areas(elements, &present, &Ranks::new(&*ranks));
     })
 }
 
 /// # Safety
-/// `fix` is live; `out4` holds 4 doubles; `is_local` may be called with `ctx` for any tag.
+/// As [`wetdem_fix_start`]; `out` holds [`ledger::TOTALS`] doubles.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_totals(
     fix: *const WetdemFix,
-    is_local: TagQuery,
-    ctx: *mut c_void,
-    out4: *mut f64,
+    atoms: *const WetdemAtoms,
+    ranks: *const WetdemRanks,
+    out: *mut f64,
 ) {
     guarded(|| {
-        let is_local = callback(is_local, "is_local");
-        // A bridge across a processor boundary is held by both ranks: each counts its half.
-        let (mut pairs, mut walls, mut liquid) = (0.0, 0.0, 0.0);
-        for (key, b) in (*fix).liquid.bridges.sorted() {
-            match key {
-                BridgeKey::Particles(a, c) => {
-                    let share = 0.5
-                        * ((is_local(ctx, a as c_int) != 0) as u8
-                            + (is_local(ctx, c as c_int) != 0) as u8)
-                            as f64;
-                    pairs += share;
-                    liquid += share * b.volume;
-                }
-                BridgeKey::Wall(..) => {
-                    walls += 1.0;
-                    liquid += b.volume;
-                }
-            }
-        }
-        let out = std::slice::from_raw_parts_mut(out4, 4);
-        out.copy_from_slice(&[pairs, walls, liquid, (*fix).liquid.removed()]);
+        let totals = (*fix).totals(&Atoms::new(&*atoms), &Ranks::new(&*ranks));
+        std::slice::from_raw_parts_mut(out, totals.len()).copy_from_slice(&totals);
     })
+}
+
+/// # Safety
+/// `fix` is live; `ranks` as for [`wetdem_fix_start`]; `out` holds 4 doubles and one per wall.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_restart_record(
+    fix: *const WetdemFix,
+    ranks: *const WetdemRanks,
+    out: *mut f64,
+) -> c_int {
+    guarded(|| {
+        let record = (*fix).restart_record(&Ranks::new(&*ranks));
+        std::slice::from_raw_parts_mut(out, record.len()).copy_from_slice(&record);
+        record.len() as c_int
+    })
+}
+
+/// # Safety
+/// `fix` is live; `record` is a record [`wetdem_fix_restart_record`] (or an earlier wetdem)
+/// wrote; `msg` holds `len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_restart(
+    fix: *mut WetdemFix,
+    record: *const f64,
+    rank: c_int,
+    msg: *mut c_char,
+    len: usize,
+) -> c_int {
+    guarded(|| outcome((*fix).restart(|k| *record.add(k), rank), msg, len))
 }

@@ -1,0 +1,82 @@
+//! What the fix asks of the other MPI ranks, through the shim (`WetdemRanks` in wetdem_ffi.h):
+//! sums and maxima, every rank's records in rank order, and LIGGGHTS's forward communication of
+//! the fix's per-atom arrays to ghosts. Every rank makes the same calls in the same order.
+
+use std::ffi::{c_int, c_void};
+
+/// `op` of `allreduce`.
+const SUM: c_int = 0;
+const MAX: c_int = 1;
+
+/// `what` of `forward`.
+#[repr(i32)]
+#[derive(Clone, Copy)]
+pub enum Forward {
+    /// Liquid, film thickness and bridge count.
+    Liquid = 0,
+    /// The formation scales the owners decided.
+    Scales = 1,
+}
+
+#[repr(C)]
+pub struct WetdemRanks {
+    /// `n` values summed (`op` 0) or maximised (`op` 1) over all ranks, in place.
+    pub allreduce: extern "C" fn(*mut c_void, *mut f64, c_int, c_int),
+    /// Every rank's `n` values concatenated in rank order into `all`, which holds `total`, the
+    /// sum of `n` over the ranks.
+    pub allgather: extern "C" fn(*mut c_void, *const f64, c_int, *mut f64, c_int),
+    /// LIGGGHTS's forward communication of the arrays `what` names.
+    pub forward: extern "C" fn(*mut c_void, c_int),
+    pub ctx: *mut c_void,
+}
+
+/// Safe calls over [`WetdemRanks`].
+pub struct Ranks<'a> {
+    raw: &'a WetdemRanks,
+}
+
+impl<'a> Ranks<'a> {
+    /// # Safety
+    /// The callbacks are valid with `ctx` for the lifetime `'a`, and every rank calls the same
+    /// collectives in the same order.
+    pub unsafe fn new(raw: &'a WetdemRanks) -> Self {
+        Ranks { raw }
+    }
+
+    fn reduce<const N: usize>(&self, mut values: [f64; N], op: c_int) -> [f64; N] {
+        (self.raw.allreduce)(self.raw.ctx, values.as_mut_ptr(), N as c_int, op);
+        values
+    }
+
+    pub fn sums<const N: usize>(&self, values: [f64; N]) -> [f64; N] {
+        self.reduce(values, SUM)
+    }
+
+    pub fn sum(&self, value: f64) -> f64 {
+        self.sums([value])[0]
+    }
+
+    pub fn max(&self, value: f64) -> f64 {
+        self.reduce([value], MAX)[0]
+    }
+
+    /// Every rank's records of `width` values, in rank order.
+    pub fn gather(&self, mine: &[f64], width: usize) -> Vec<Vec<f64>> {
+        let total = self.sum(mine.len() as f64) as usize;
+        let mut all = vec![0.0; total];
+        if total > 0 {
+            (self.raw.allgather)(
+                self.raw.ctx,
+                mine.as_ptr(),
+                mine.len() as c_int,
+                all.as_mut_ptr(),
+                total as c_int,
+            );
+        }
+        all.chunks_exact(width).map(<[f64]>::to_vec).collect()
+    }
+
+    pub fn forward(&self, what: Forward) {
+        (self.raw.forward)(self.raw.ctx, what as c_int)
+    }
+}
