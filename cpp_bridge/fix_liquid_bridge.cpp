@@ -265,14 +265,15 @@ void FixLiquidBridge::allreduce(void *ctx, double *values, int n, int op) {
   MPI_Allreduce(MPI_IN_PLACE, values, n, MPI_DOUBLE, op == 0 ? MPI_SUM : MPI_MAX, static_cast<FixLiquidBridge *>(ctx)->world);
 }
 
-void FixLiquidBridge::allgather(void *ctx, const double *mine, int n, double *all, int) {
+void FixLiquidBridge::allgather_counts(void *ctx, int n, int *counts) {
+  MPI_Allgather(&n, 1, MPI_INT, counts, 1, MPI_INT, static_cast<FixLiquidBridge *>(ctx)->world);
+}
+
+void FixLiquidBridge::allgatherv(void *ctx, const double *mine, int n, const int *counts, double *all) {
   FixLiquidBridge *fix = static_cast<FixLiquidBridge *>(ctx);
-  const int nprocs = fix->comm->nprocs;
-  std::vector<int> counts(nprocs), offsets(nprocs, 0);
-  MPI_Allgather(&n, 1, MPI_INT, &counts[0], 1, MPI_INT, fix->world);
-  for (int p = 1; p < nprocs; p++) offsets[p] = offsets[p - 1] + counts[p - 1];
-  double none = 0.0;  // a valid send buffer when this rank has nothing
-  MPI_Allgatherv(n ? const_cast<double *>(mine) : &none, n, MPI_DOUBLE, all, &counts[0], &offsets[0], MPI_DOUBLE,
+  std::vector<int> offsets(fix->comm->nprocs, 0);
+  for (size_t p = 1; p < offsets.size(); p++) offsets[p] = offsets[p - 1] + counts[p - 1];
+  MPI_Allgatherv(const_cast<double *>(mine), n, MPI_DOUBLE, all, const_cast<int *>(counts), &offsets[0], MPI_DOUBLE,
                  fix->world);
 }
 
@@ -284,8 +285,10 @@ void FixLiquidBridge::forward(void *ctx, int what) {
 
 WetdemRanks FixLiquidBridge::ranks() {
   WetdemRanks all;
+  all.nprocs = comm->nprocs;
   all.allreduce = &allreduce;
-  all.allgather = &allgather;
+  all.allgather_counts = &allgather_counts;
+  all.allgatherv = &allgatherv;
   all.forward = &forward;
   all.ctx = this;
   return all;

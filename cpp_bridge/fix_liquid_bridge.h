@@ -57,7 +57,8 @@ class FixLiquidBridge : public Fix {
 
  private:
   static void allreduce(void *ctx, double *values, int n, int op);
-  static void allgather(void *ctx, const double *mine, int n, double *all, int total);
+  static void allgather_counts(void *ctx, int n, int *counts);
+  static void allgatherv(void *ctx, const double *mine, int n, const int *counts, double *all);
   static void forward(void *ctx, int what);
   void reserve_exchange(int bridges);
   void find_walls();

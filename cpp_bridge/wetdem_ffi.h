@@ -60,10 +60,13 @@ typedef struct {
 #define WETDEM_FORWARD_LIQUID 0 /* liquid, film, nbridges */
 #define WETDEM_FORWARD_SCALES 1 /* scale */
 typedef struct {
+  int nprocs;
   /* n values summed (op 0) or maximised (op 1) over all ranks, in place */
   void (*allreduce)(void *ctx, double *values, int n, int op);
-  /* every rank's n values concatenated in rank order into all, which holds total (the sum of n) */
-  void (*allgather)(void *ctx, const double *mine, int n, double *all, int total);
+  /* every rank's n into counts (nprocs of them), in rank order */
+  void (*allgather_counts)(void *ctx, int n, int *counts);
+  /* every rank's n values concatenated in rank order into all, counts[p] from rank p */
+  void (*allgatherv)(void *ctx, const double *mine, int n, const int *counts, double *all);
   /* LIGGGHTS's forward communication of the per-atom arrays WETDEM_FORWARD_* names */
   void (*forward)(void *ctx, int what);
   void *ctx;

@@ -64,7 +64,8 @@ same_layout!(WetdemAtoms {
     map = map, closest_image = closest_image, ctx = ctx,
 });
 same_layout!(WetdemRanks {
-    allreduce = allreduce, allgather = allgather, forward = forward, ctx = ctx,
+    nprocs = nprocs, allreduce = allreduce, allgather_counts = allgather_counts,
+    allgatherv = allgatherv, forward = forward, ctx = ctx,
 });
 same_layout!(WetdemStep {
     advance = advance, recount = recount, rebuilt = rebuilt, atoms_left = atoms_left,

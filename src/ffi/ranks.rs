@@ -20,11 +20,13 @@ pub enum Forward {
 
 #[repr(C)]
 pub struct WetdemRanks {
+    pub nprocs: c_int,
     /// `n` values summed (`op` 0) or maximised (`op` 1) over all ranks, in place.
     pub allreduce: extern "C" fn(*mut c_void, *mut f64, c_int, c_int),
-    /// Every rank's `n` values concatenated in rank order into `all`, which holds `total`, the
-    /// sum of `n` over the ranks.
-    pub allgather: extern "C" fn(*mut c_void, *const f64, c_int, *mut f64, c_int),
+    /// Every rank's `n` into `counts` (`nprocs` of them), in rank order.
+    pub allgather_counts: extern "C" fn(*mut c_void, c_int, *mut c_int),
+    /// Every rank's `n` values concatenated in rank order into `all`, as `counts` says.
+    pub allgatherv: extern "C" fn(*mut c_void, *const f64, c_int, *const c_int, *mut f64),
     /// LIGGGHTS's forward communication of the arrays `what` names.
     pub forward: extern "C" fn(*mut c_void, c_int),
     pub ctx: *mut c_void,
@@ -62,16 +64,17 @@ impl<'a> Ranks<'a> {
 
     /// Every rank's records of `width` values, in rank order.
     pub fn gather(&self, mine: &[f64], width: usize) -> Vec<Vec<f64>> {
-        let total = self.sum(mine.len() as f64) as usize;
+        let mut counts: Vec<c_int> = vec![0; self.raw.nprocs.max(1) as usize];
+        let n = mine.len() as c_int;
+        (self.raw.allgather_counts)(self.raw.ctx, n, counts.as_mut_ptr());
+        let total: usize = counts.iter().map(|&c| c.max(0) as usize).sum();
         let mut all = vec![0.0; total];
         if total > 0 {
-            (self.raw.allgather)(
-                self.raw.ctx,
-                mine.as_ptr(),
-                mine.len() as c_int,
-                all.as_mut_ptr(),
-                total as c_int,
-            );
+            // A valid send buffer when this rank has nothing.
+            let none = [0.0];
+            let send = if mine.is_empty() { &none[..] } else { mine };
+            let send = send.as_ptr();
+            (self.raw.allgatherv)(self.raw.ctx, send, n, counts.as_ptr(), all.as_mut_ptr());
         }
         all.chunks_exact(width).map(<[f64]>::to_vec).collect()
     }

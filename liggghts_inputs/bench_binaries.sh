@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Two wetdem binaries on the same LIGGGHTS case, interleaved: the built-in scene's case over its
+# first DURATION seconds (default 0.3, no dumps), REPEATS rounds (default 3) on NP ranks (default 1).
+# Prints each run's wall time, then whether the two runs' outputs (every sample and wall file the
+# case writes) are byte-identical.
+# Usage: [DURATION=S REPEATS=N NP=N] liggghts_inputs/bench_binaries.sh WETDEM_A WETDEM_B
+set -euo pipefail
+[ $# -eq 2 ] || { echo "usage: $0 WETDEM_A WETDEM_B" >&2; exit 2; }
+bins=("$(realpath "$1")" "$(realpath "$2")")
+for b in "${bins[@]}"; do [ -x "$b" ] || { echo "no wetdem binary at $b" >&2; exit 1; }; done
+np="${NP:-1}"
+repeats="${REPEATS:-3}"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+
+"${bins[0]}" screen --write-scene "$work/scene.toml" > /dev/null 2>&1
+sed -i -e "s/^duration = .*/duration = ${DURATION:-0.3}/" -e "s/^vtk = .*/vtk = false/" \
+    -e "s/^dump_interval = .*/dump_interval = 0.0/" "$work/scene.toml"
+"${bins[0]}" screen "$work/scene.toml" --write-case "$work/case" > /dev/null 2>&1
+for ((r = 0; r < repeats; r++)); do
+    for k in 0 1; do
+        run="$work/run$k"
+        rm -rf "$run" && cp -r "$work/case" "$run"
+        start=$(date +%s.%N)
+        if [ "$np" -gt 1 ]; then
+            (cd "$run" && mpirun --oversubscribe -np "$np" "${bins[$k]}" liggghts in.screen > log 2>&1)
+        else
+            (cd "$run" && "${bins[$k]}" liggghts in.screen > log 2>&1)
+        fi
+        end=$(date +%s.%N)
+        printf 'round %d  %s  np %d  %.2f s\n' "$r" "${bins[$k]}" "$np" "$(echo "$end - $start" | bc)"
+    done
+done
+if diff -r -q "$work/run0/post" "$work/run1/post" > /dev/null; then
+    echo "outputs byte-identical ($(find "$work/run0/post" -type f | wc -l) files)"
+else
+    echo "outputs differ:"
+    diff -r -q "$work/run0/post" "$work/run1/post" | head
+fi
