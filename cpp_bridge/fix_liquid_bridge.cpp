@@ -121,15 +121,14 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
   const WetdemAtoms atoms = atom_view();
   const WetdemRanks all = ranks();
   neighbor->register_contact_dist_factor(wetdem_fix_start(core, &atoms, &all));
-  // An atom's exchange record: its liquid, then its packed bridges.
-  comm->maxexchange_fix += 1 + wetdem_fix_packed_size_max(0);
+  comm->maxexchange_fix += wetdem_fix_atom_record_size(0);
   reserve_exchange(EXCHANGE_BRIDGES_AT_START);
 }
 
 // LIGGGHTS sizes its exchange buffer from comm->maxexchange_fix at the start of every exchange.
 void FixLiquidBridge::reserve_exchange(int bridges) {
   if (bridges <= exchange_bridges) return;
-  comm->maxexchange_fix += wetdem_fix_packed_size_max(bridges) - wetdem_fix_packed_size_max(exchange_bridges);
+  comm->maxexchange_fix += wetdem_fix_atom_record_size(bridges) - wetdem_fix_atom_record_size(exchange_bridges);
   exchange_bridges = bridges;
 }
 
@@ -138,7 +137,7 @@ void FixLiquidBridge::setup_pre_exchange() { pre_exchange(); }
 void FixLiquidBridge::pre_exchange() { reserve_exchange(wetdem_fix_most_bridges_per_atom(core)); }
 
 FixLiquidBridge::~FixLiquidBridge() {
-  comm->maxexchange_fix -= 1 + wetdem_fix_packed_size_max(exchange_bridges);
+  comm->maxexchange_fix -= wetdem_fix_atom_record_size(exchange_bridges);
   atom->delete_callback(id, 0);
   atom->delete_callback(id, 1);
   memory->destroy(liquid);
@@ -423,62 +422,45 @@ void FixLiquidBridge::set_arrays(int i) {
 int FixLiquidBridge::pack_exchange(int i, double *buf) {
   exported = i;
   atoms_left = true;
-  buf[0] = liquid[i];
   // The bridges stay here too: a partner of this rank still needs them; the next step forgets
   // those left with no atom here.
-  const int n = wetdem_fix_pack_bridges(core, atom->tag[i], buf + 1, wetdem_fix_packed_size_max(exchange_bridges));
+  const WetdemAtoms atoms = atom_view();
+  const int n = wetdem_fix_pack_atom(core, &atoms, i, buf, wetdem_fix_atom_record_size(exchange_bridges));
   if (n < 0) error->one(FLERR, "Fix liquidbridge: an atom holds more bridges than the exchange buffer was grown for");
-  return 1 + n;
+  return n;
 }
 
-void FixLiquidBridge::unpack_bridges(const double *buf, int n) {
-  char reason[512];
-  if (wetdem_fix_unpack_bridges(core, buf, n, reason, sizeof(reason)) != 0) {
-    snprintf(message, sizeof(message), "Fix liquidbridge: bad bridge record: %s", reason);
-    error->one(FLERR, message);
-  }
-}
-
-// Atom i came with its liquid (exchange, restart): the rest follows from it and the store.
-void FixLiquidBridge::arrived(int i) {
+int FixLiquidBridge::unpack_atom(int i, const double *buf) {
   outputs_stale = true;
-  film[i] = wetdem_fix_film_thickness(atom->radius[i], liquid[i]);
-  nbridges[i] = wetdem_fix_bridge_count(core, atom->tag[i]);
-  own_tag[i] = atom->tag[i];
+  const WetdemAtoms atoms = atom_view();
+  const int n = wetdem_fix_unpack_atom(core, &atoms, i, buf, message, sizeof(message));
+  if (n < 0) error->one(FLERR, message);
+  return n;
 }
 
-int FixLiquidBridge::unpack_exchange(int nlocal, double *buf) {
-  liquid[nlocal] = buf[0];
-  const int n = wetdem_fix_packed_size_max(static_cast<int>(buf[1]));
-  unpack_bridges(buf + 1, n);
-  arrived(nlocal);
-  return 1 + n;
-}
+int FixLiquidBridge::unpack_exchange(int nlocal, double *buf) { return unpack_atom(nlocal, buf); }
 
+// A restart record is its size, then the atom's record; LIGGGHTS sized it by size_restart(i).
 int FixLiquidBridge::pack_restart(int i, double *buf) {
-  // LIGGGHTS sized the record by size_restart(i).
-  const int n = wetdem_fix_pack_bridges(core, atom->tag[i], buf + 2, wetdem_fix_packed_size(core, atom->tag[i]));
+  const WetdemAtoms atoms = atom_view();
+  const int n = wetdem_fix_pack_atom(core, &atoms, i, buf + 1, size_restart(i) - 1);
   if (n < 0) error->one(FLERR, "Fix liquidbridge: an atom's bridges changed while LIGGGHTS wrote the restart file");
-  buf[0] = 2 + n;
-  buf[1] = liquid[i];
-  return 2 + n;
+  buf[0] = 1 + n;
+  return 1 + n;
 }
 
 void FixLiquidBridge::unpack_restart(int nlocal, int nth) {
-  double **extra = atom->extra;
+  double *extra = atom->extra[nlocal];
   int m = 0;
-  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
-  const int size = static_cast<int>(extra[nlocal][m]);
-  liquid[nlocal] = extra[nlocal][m + 1];
-  unpack_bridges(&extra[nlocal][m + 2], size - 2);
-  arrived(nlocal);
+  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[m]);
+  unpack_atom(nlocal, extra + m + 1);
 }
 
-int FixLiquidBridge::size_restart(int i) { return 2 + wetdem_fix_packed_size(core, atom->tag[i]); }
+int FixLiquidBridge::size_restart(int i) { return 1 + wetdem_fix_atom_record_size_of(core, atom->tag[i]); }
 
 // The largest record of any atom on any rank (rank 0 writes it into the file's header).
 int FixLiquidBridge::maxsize_restart() {
-  int mine = 2 + wetdem_fix_packed_size_max(wetdem_fix_most_bridges_per_atom(core)), most = 0;
+  int mine = 1 + wetdem_fix_atom_record_size(wetdem_fix_most_bridges_per_atom(core)), most = 0;
   MPI_Allreduce(&mine, &most, 1, MPI_INT, MPI_MAX, world);
   return most;
 }

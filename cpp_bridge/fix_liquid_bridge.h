@@ -67,8 +67,7 @@ class FixLiquidBridge : public Fix {
   std::vector<WetdemWall> wall_views();
   void set_wall_areas();
   void refresh_wall_films();
-  void arrived(int i);
-  void unpack_bridges(const double *buf, int n);
+  int unpack_atom(int i, const double *buf);
 
   WetdemFix *core;
   int forwarding;  // which per-atom arrays pack_comm sends (WETDEM_FORWARD_*)

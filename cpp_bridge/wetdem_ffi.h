@@ -131,16 +131,16 @@ void wetdem_fix_totals(const WetdemFix *fix, const WetdemAtoms *atoms, const Wet
 int wetdem_fix_restart_record(const WetdemFix *fix, const WetdemRanks *ranks, double *out);
 int wetdem_fix_restart(WetdemFix *fix, const double *record, int rank, char *msg, size_t len);
 
-double wetdem_fix_film_thickness(double radius, double liquid);
 double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
-int wetdem_fix_bridge_count(const WetdemFix *fix, int tag);
-/* One atom's bridges as a flat f64 buffer (count first), for exchange and restart; the store
-   keeps them. pack returns the doubles written, or -1 if over cap. */
+/* An atom's record for exchange and restart: its liquid, then its bridges (count first); the
+   store keeps them. record_size: the doubles of a record of that many bridges; pack returns the
+   doubles written, or -1 past cap; unpack gives atom i its liquid, film, bridges and their count
+   and returns the doubles read, or -1 with a message. */
 int wetdem_fix_most_bridges_per_atom(const WetdemFix *fix);
-int wetdem_fix_packed_size(const WetdemFix *fix, int tag);
-int wetdem_fix_packed_size_max(int bridges);
-int wetdem_fix_pack_bridges(const WetdemFix *fix, int tag, double *buf, int cap);
-int wetdem_fix_unpack_bridges(WetdemFix *fix, const double *buf, int n, char *msg, size_t len);
+int wetdem_fix_atom_record_size(int bridges);
+int wetdem_fix_atom_record_size_of(const WetdemFix *fix, int tag);
+int wetdem_fix_pack_atom(const WetdemFix *fix, const WetdemAtoms *atoms, int i, double *buf, int cap);
+int wetdem_fix_unpack_atom(WetdemFix *fix, const WetdemAtoms *atoms, int i, const double *buf, char *msg, size_t len);
 
 #ifdef __cplusplus
 }

@@ -421,11 +421,6 @@ pub unsafe extern "C" fn wetdem_fix_wall_id(fix: *const WetdemFix, wall: c_int) 
     guarded(|| (&(*fix).walls)[wall as usize].as_ptr())
 }
 
-#[no_mangle]
-pub extern "C" fn wetdem_fix_film_thickness(radius: f64, liquid: f64) -> f64 {
-    guarded(|| film::thickness(radius, liquid))
-}
-
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
@@ -436,41 +431,47 @@ pub unsafe extern "C" fn wetdem_fix_wall_film(fix: *const WetdemFix, wall: c_int
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_bridge_count(fix: *const WetdemFix, tag: c_int) -> c_int {
-    guarded(|| (*fix).liquid.bridges.count_of(tag as Tag) as c_int)
-}
-
-/// # Safety
-/// `fix` is live.
-#[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_most_bridges_per_atom(fix: *const WetdemFix) -> c_int {
     guarded(|| (*fix).liquid.bridges.most_per_particle() as c_int)
 }
 
+/// The doubles of an atom's record ([`wetdem_fix_pack_atom`]) with `bridges` bridges.
+#[no_mangle]
+pub extern "C" fn wetdem_fix_atom_record_size(bridges: c_int) -> c_int {
+    guarded(|| (2 + bridges.max(0) as usize * PACKED_BRIDGE_LEN) as c_int)
+}
+
 /// # Safety
 /// `fix` is live.
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_packed_size(fix: *const WetdemFix, tag: c_int) -> c_int {
-    guarded(|| (1 + (*fix).liquid.bridges.count_of(tag as Tag) * PACKED_BRIDGE_LEN) as c_int)
-}
-
-#[no_mangle]
-pub extern "C" fn wetdem_fix_packed_size_max(bridges: c_int) -> c_int {
-    guarded(|| (1 + bridges.max(0) as usize * PACKED_BRIDGE_LEN) as c_int)
-}
-
-/// # Safety
-/// `fix` is live; `buf` holds `cap` doubles.
-#[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_pack_bridges(
+pub unsafe extern "C" fn wetdem_fix_atom_record_size_of(
     fix: *const WetdemFix,
     tag: c_int,
+) -> c_int {
+    guarded(|| wetdem_fix_atom_record_size((*fix).liquid.bridges.count_of(tag as Tag) as c_int))
+}
+
+/// Atom `i`'s record for exchange and restart: its liquid, then its bridges (count first);
+/// the store keeps them. Returns the doubles written, or -1 past `cap`.
+///
+/// # Safety
+/// `fix` is live; `atoms` as for [`wetdem_fix_start`]; `buf` holds `cap` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_pack_atom(
+    fix: *const WetdemFix,
+    atoms: *const WetdemAtoms,
+    i: c_int,
     buf: *mut f64,
     cap: c_int,
 ) -> c_int {
     guarded(|| {
-        let mut packed = Vec::new();
-        (*fix).liquid.bridges.pack_particle(tag as Tag, &mut packed);
+        let atoms = Atoms::new(&*atoms);
+        let i = i as usize;
+        let mut packed = vec![atoms.liquid(i).unwrap_or(-1.0)];
+        (*fix)
+            .liquid
+            .bridges
+            .pack_particle(atoms.tag(i), &mut packed);
         if packed.len() > cap.max(0) as usize {
             return -1;
         }
@@ -479,29 +480,37 @@ pub unsafe extern "C" fn wetdem_fix_pack_bridges(
     })
 }
 
+/// Atom `i` arrived with its record (exchange, restart): its liquid and film, its bridges into
+/// the store, their count. Returns the doubles read, or -1 with a message in `msg`.
+///
 /// # Safety
-/// `fix` is live; `buf` holds `n` doubles written by wetdem_fix_pack_bridges; `msg` holds `len`
-/// bytes.
+/// As [`wetdem_fix_pack_atom`]; `buf` holds a record it wrote; `msg` holds `len` bytes.
 #[no_mangle]
-pub unsafe extern "C" fn wetdem_fix_unpack_bridges(
+pub unsafe extern "C" fn wetdem_fix_unpack_atom(
     fix: *mut WetdemFix,
+    atoms: *const WetdemAtoms,
+    i: c_int,
     buf: *const f64,
-    n: c_int,
     msg: *mut c_char,
     len: usize,
 ) -> c_int {
     guarded(|| {
-        let values = std::slice::from_raw_parts(buf, n.max(0) as usize);
-        outcome(
-            (*fix)
-                .liquid
-                .bridges
-                .insert_packed(values)
-                .map(|_| ())
-                .map_err(|e| e.to_string()),
-            msg,
-            len,
-        )
+        let (fix, atoms, i) = (&mut *fix, Atoms::new(&*atoms), i as usize);
+        let count = (*buf.add(1)).max(0.0) as c_int;
+        let n = wetdem_fix_atom_record_size(count) as usize;
+        let values = std::slice::from_raw_parts(buf.add(1), n - 1);
+        if let Err(e) = fix.liquid.bridges.insert_packed(values) {
+            report(
+                &format!("Fix liquidbridge: bad bridge record: {e}"),
+                msg,
+                len,
+            );
+            return -1;
+        }
+        atoms.set_liquid(i, *buf);
+        atoms.set_bridge_count(i, fix.liquid.bridges.count_of(atoms.tag(i)) as f64);
+        atoms.keep_own_tag(i);
+        n as c_int
     })
 }
 
