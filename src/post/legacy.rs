@@ -36,14 +36,15 @@ pub fn read(path: &Path, bytes: &[u8], step: u64) -> Result<Snapshot, ReadError>
             )
         })?;
     if major >= 5 {
-        Parser::new(path, bytes)?.snapshot(step)
+        Tokens::new(path, bytes)?.snapshot(step)
     } else {
         let vtk = vtk_model::guarded(path, || vtkio::Vtk::parse_legacy_be(bytes))?;
         vtk_model::snapshot(path, vtk, step)
     }
 }
 
-/// Whitespace-separated tokens with their line numbers.
+/// A version 5 file as whitespace-separated tokens with their line numbers, read section by
+/// section.
 struct Tokens<'a> {
     path: &'a Path,
     lines: std::iter::Peekable<std::iter::Enumerate<std::str::Lines<'a>>>,
@@ -118,11 +119,7 @@ impl<'a> Tokens<'a> {
     }
 }
 
-struct Parser<'a> {
-    tokens: Tokens<'a>,
-}
-
-impl<'a> Parser<'a> {
+impl<'a> Tokens<'a> {
     fn new(path: &'a Path, bytes: &'a [u8]) -> Result<Self, ReadError> {
         let text = std::str::from_utf8(bytes).map_err(|e| {
             let line = bytes[..e.valid_up_to()]
@@ -140,25 +137,23 @@ impl<'a> Parser<'a> {
         // Header: version line, title line, then the format.
         lines.next();
         lines.next();
-        let tokens = Tokens {
+        Ok(Tokens {
             path,
             lines,
             current: "".split_ascii_whitespace(),
             line_no: 2,
-        };
-        Ok(Self { tokens })
+        })
     }
 
     fn snapshot(mut self, step: u64) -> Result<Snapshot, ReadError> {
         self.header()?;
         let mut sections = Sections::default();
-        while let Some(word) = self.tokens.next() {
-            let t = &mut self.tokens;
+        while let Some(word) = self.next() {
             match word.to_ascii_uppercase().as_str() {
                 "POINTS" => {
-                    let n = t.count("POINTS")?;
-                    t.next(); // the data type: float or double
-                    sections.points = Some(t.numbers(3 * n, "POINTS")?);
+                    let n = self.count("POINTS")?;
+                    self.next(); // the data type: float or double
+                    sections.points = Some(self.numbers(3 * n, "POINTS")?);
                 }
                 section @ ("VERTICES" | "LINES" | "POLYGONS" | "TRIANGLE_STRIPS" | "CELLS") => {
                     let n = self.cells(section)?;
@@ -168,61 +163,60 @@ impl<'a> Parser<'a> {
                     }
                 }
                 "CELL_TYPES" => {
-                    let n = t.count("CELL_TYPES")?;
-                    t.numbers(n, "CELL_TYPES")?;
+                    let n = self.count("CELL_TYPES")?;
+                    self.numbers(n, "CELL_TYPES")?;
                 }
                 "POINT_DATA" => {
-                    let n = t.count("POINT_DATA")?;
+                    let n = self.count("POINT_DATA")?;
                     sections.point_data = Some(Table::new(n));
-                    sections.in_cell_data = Some(false);
+                    sections.filling = Filling::PointData;
                 }
                 "CELL_DATA" => {
-                    let n = t.count("CELL_DATA")?;
+                    let n = self.count("CELL_DATA")?;
                     sections.cell_data = Some(Table::new(n));
-                    sections.in_cell_data = Some(true);
+                    sections.filling = Filling::CellData;
                 }
                 "METADATA" => {
                     // VTK 9 writes information keys here; they carry no data.
-                    while t.lines.peek().is_some_and(|(_, l)| !l.trim().is_empty()) {
-                        t.lines.next();
+                    while self.lines.peek().is_some_and(|(_, l)| !l.trim().is_empty()) {
+                        self.lines.next();
                     }
-                    t.rest_of_line();
+                    self.rest_of_line();
                 }
                 attribute @ ("FIELD" | "SCALARS" | "VECTORS" | "NORMALS") => {
                     let Some(table) = sections.data() else {
                         return Err(
-                            t.error(format!("`{attribute}` before POINT_DATA or CELL_DATA"))
+                            self.error(format!("`{attribute}` before POINT_DATA or CELL_DATA"))
                         );
                     };
                     if attribute == "FIELD" {
-                        self.tokens.field_arrays(table)?;
+                        self.field_arrays(table)?;
                     } else {
-                        self.tokens.attribute(attribute, table)?;
+                        self.attribute(attribute, table)?;
                     }
                 }
-                other => return Err(t.error(format!("unexpected `{other}`"))),
+                other => return Err(self.error(format!("unexpected `{other}`"))),
             }
         }
-        sections.into_snapshot(&self.tokens, step)
+        sections.into_snapshot(&self, step)
     }
 
     /// The format line and the dataset: ASCII, and particles or a mesh.
     fn header(&mut self) -> Result<(), ReadError> {
-        let t = &mut self.tokens;
-        match t.next() {
+        match self.next() {
             Some(f) if f.eq_ignore_ascii_case("ASCII") => {}
             Some(f) if f.eq_ignore_ascii_case("BINARY") => {
                 return Err(
-                    t.error("binary legacy VTK 5.x is not supported (LIGGGHTS writes ASCII)")
+                    self.error("binary legacy VTK 5.x is not supported (LIGGGHTS writes ASCII)")
                 );
             }
-            Some(f) => return Err(t.error(format!("expected ASCII or BINARY, found `{f}`"))),
-            None => return Err(t.error("file ends after the header (truncated?)")),
+            Some(f) => return Err(self.error(format!("expected ASCII or BINARY, found `{f}`"))),
+            None => return Err(self.error("file ends after the header (truncated?)")),
         }
-        t.keyword("DATASET")?;
-        let kind = t.next().unwrap_or_default().to_ascii_uppercase();
+        self.keyword("DATASET")?;
+        let kind = self.next().unwrap_or_default().to_ascii_uppercase();
         if kind != "POLYDATA" && kind != "UNSTRUCTURED_GRID" {
-            return Err(t
+            return Err(self
                 .error(format!(
                     "dataset `{kind}` holds neither particles nor a mesh (a bounding-box file?)"
                 ))
@@ -234,32 +228,29 @@ impl<'a> Parser<'a> {
     /// One cell section of version 5 (`OFFSETS` and `CONNECTIVITY` arrays), checked and
     /// skipped: its number of cells.
     fn cells(&mut self, section: &str) -> Result<usize, ReadError> {
-        let t = &mut self.tokens;
-        let offsets = t.count(section)?;
-        let size = t.count(section)?;
+        let offsets = self.count(section)?;
+        let size = self.count(section)?;
         let n = offsets.checked_sub(1).ok_or_else(|| {
-            t.error("offset count must be at least 1")
+            self.error("offset count must be at least 1")
                 .with_field(section)
         })?;
-        t.keyword("OFFSETS")?;
-        t.next();
-        let off = t.numbers(offsets, &format!("{section} OFFSETS"))?;
+        self.keyword("OFFSETS")?;
+        self.next();
+        let off = self.numbers(offsets, &format!("{section} OFFSETS"))?;
         if off.last().copied() != Some(size as f64) {
-            return Err(t
+            return Err(self
                 .error(format!(
                     "last offset {:?} differs from the connectivity size {size}",
                     off.last()
                 ))
                 .with_field(section));
         }
-        t.keyword("CONNECTIVITY")?;
-        t.next();
-        t.numbers(size, &format!("{section} CONNECTIVITY"))?;
+        self.keyword("CONNECTIVITY")?;
+        self.next();
+        self.numbers(size, &format!("{section} CONNECTIVITY"))?;
         Ok(n)
     }
-}
 
-impl Tokens<'_> {
     /// A `FIELD` section's arrays into `table`, each with as many tuples as it has rows.
     fn field_arrays(&mut self, table: &mut Table) -> Result<(), ReadError> {
         let rows = table.rows();
@@ -319,17 +310,25 @@ struct Sections {
     faces: usize,
     point_data: Option<Table>,
     cell_data: Option<Table>,
-    /// Which data section the attributes that follow fill: `Some(true)` the cell data.
-    in_cell_data: Option<bool>,
+    /// The data section the attributes that follow fill.
+    filling: Filling,
+}
+
+#[derive(Default)]
+enum Filling {
+    #[default]
+    Nothing,
+    PointData,
+    CellData,
 }
 
 impl Sections {
     /// The data section being filled.
     fn data(&mut self) -> Option<&mut Table> {
-        match self.in_cell_data {
-            Some(true) => self.cell_data.as_mut(),
-            Some(false) => self.point_data.as_mut(),
-            None => None,
+        match self.filling {
+            Filling::CellData => self.cell_data.as_mut(),
+            Filling::PointData => self.point_data.as_mut(),
+            Filling::Nothing => None,
         }
     }
 
