@@ -3,7 +3,7 @@
 # steps per contact time, three seeds each, every setting's seed band compared with the band of
 # the finest step (the reference) by `wetdem compare`. Writes validation/timestep.md.
 #
-# Usage: [SEEDS="1 2 3"] [STEPS="10 15 20 30 50"] validation/timestep.sh [WORK_DIR]
+# Usage: [SEEDS="1 2 3"] [STEPS="2 3 5 10 15 20 30 50"] validation/timestep.sh [WORK_DIR]
 # (default work dir target/timestep). Resumable: a run whose summary.txt exists is kept. Runs
 # one at a time on one thread, so that the run times compare; run it alone on the machine.
 set -euo pipefail
@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 work=${1:-target/timestep}
 wetdem=${WETDEM:-target/release/wetdem}
 seeds=${SEEDS:-"1 2 3"}
-steps=${STEPS:-"10 15 20 30 50"}
+steps=${STEPS:-"2 3 5 10 15 20 30 50"}
 reference=${steps##* }
 mkdir -p "$work"
 "$wetdem" screen --write-scene "$work/builtin.toml" 2>/dev/null
