@@ -189,6 +189,67 @@ pub enum TableError {
     },
 }
 
+/// A table's nodes: volumes uniform in ln V* from [`V_STAR_MIN`], gaps uniform in g.
+struct Axes {
+    family: Family,
+    pair: Pair,
+    ln_first: f64,
+    per_ln_v: f64,
+    volumes: usize,
+    gaps: usize,
+}
+
+impl Axes {
+    fn new(family: Family, v_star_max: f64, volumes: usize, gaps: usize) -> Axes {
+        let (ln_first, ln_last) = (V_STAR_MIN.ln(), v_star_max.ln());
+        Axes {
+            family,
+            pair: family.unit_pair(),
+            ln_first,
+            per_ln_v: (volumes - 1) as f64 / (ln_last - ln_first),
+            volumes,
+            gaps,
+        }
+    }
+
+    /// V* at volume node `u` (fractional between nodes).
+    fn v_at(&self, u: f64) -> f64 {
+        (self.ln_first + u / self.per_ln_v).exp()
+    }
+
+    /// g at gap node `y`.
+    fn g_at(&self, y: f64) -> f64 {
+        y / (self.gaps - 1) as f64
+    }
+
+    /// The solver's rupture gap and forces of volume node `u` at the g nodes (or between them,
+    /// at `offset` 0.5).
+    fn column(&self, u: f64, offset: f64) -> Result<(f64, Vec<f64>), TableError> {
+        let v_star = self.v_at(u);
+        let failed = |s_star: f64| {
+            move |error| TableError::Solve {
+                v_star,
+                s_star,
+                error,
+            }
+        };
+        let branch = Branch::solve(&self.pair, v_star).map_err(failed(0.0))?;
+        let s_rup = branch.rupture_gap();
+        let count = if offset == 0.0 {
+            self.gaps
+        } else {
+            self.gaps - 1
+        };
+        let forces = (0..count)
+            .map(|k| {
+                let s_star = gap_at(self.g_at(k as f64 + offset), s_rup, depth(v_star));
+                branch.force(s_star, 1.0).map_err(failed(s_star))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((s_rup, forces))
+    }
+}
+
 /// The immersion depth that scales the gap axis near contact, in units of r_1.
 #[inline]
 fn depth(v_star: f64) -> f64 {
@@ -320,47 +381,31 @@ impl ForceTable {
         volumes: usize,
         gaps: usize,
     ) -> Result<ForceTable, TableError> {
-        let (ln_first, ln_last) = (V_STAR_MIN.ln(), v_star_max.ln());
-        let per_ln_v = (volumes - 1) as f64 / (ln_last - ln_first);
-        let v_at = |u: f64| (ln_first + u / per_ln_v).exp();
-        let g_at = |y: f64| y / (gaps - 1) as f64;
-        let pair = family.unit_pair();
-        // One volume's rupture gap and forces at the g nodes (or between them, at offset 0.5).
-        let column = |u: f64, offset: f64| -> Result<(f64, Vec<f64>), TableError> {
-            let v_star = v_at(u);
-            let failed = |s_star: f64| {
-                move |error| TableError::Solve {
-                    v_star,
-                    s_star,
-                    error,
-                }
-            };
-            let branch = Branch::solve(&pair, v_star).map_err(failed(0.0))?;
-            let s_rup = branch.rupture_gap();
-            let count = if offset == 0.0 { gaps } else { gaps - 1 };
-            let forces = (0..count)
-                .map(|k| {
-                    let s_star = gap_at(g_at(k as f64 + offset), s_rup, depth(v_star));
-                    branch.force(s_star, 1.0).map_err(failed(s_star))
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok((s_rup, forces))
-        };
+        let axes = Axes::new(family, v_star_max, volumes, gaps);
         let nodes = (0..volumes)
             .into_par_iter()
-            .map(|i| column(i as f64, 0.0))
+            .map(|i| axes.column(i as f64, 0.0))
             .collect::<Result<Vec<_>, _>>()?;
+        let mut table = ForceTable::from_nodes(&axes, v_star_max, &nodes);
+        table.bound(&axes)?;
+        Ok(table)
+    }
+
+    /// The table of the solver's `nodes` (one column per volume): each axis padded with its
+    /// ghost nodes, the forces stored volume-major.
+    fn from_nodes(axes: &Axes, v_star_max: f64, nodes: &[(f64, Vec<f64>)]) -> ForceTable {
+        let (volumes, gaps) = (axes.volumes, axes.gaps);
         let rupture = padded(&nodes.iter().map(|(s, _)| *s).collect::<Vec<_>>());
         let inv_depth = padded(
             &(0..volumes)
-                .map(|i| 1.0 / depth(v_at(i as f64)))
+                .map(|i| 1.0 / depth(axes.v_at(i as f64)))
                 .collect::<Vec<_>>(),
         );
         let inv_span = padded(
             &nodes
                 .iter()
                 .enumerate()
-                .map(|(i, (s, _))| 1.0 / (s / depth(v_at(i as f64))).ln_1p())
+                .map(|(i, (s, _))| 1.0 / (s / depth(axes.v_at(i as f64))).ln_1p())
                 .collect::<Vec<_>>(),
         );
         let padded_columns: Vec<Vec<f64>> = nodes.iter().map(|(_, f)| padded(f)).collect();
@@ -376,10 +421,10 @@ impl ForceTable {
                 by_volume[i * (gaps + 2) + k] = force[k * (volumes + 2) + i];
             }
         }
-        let mut table = ForceTable {
-            family,
-            ln_v_first: ln_first,
-            per_ln_v,
+        ForceTable {
+            family: axes.family,
+            ln_v_first: axes.ln_first,
+            per_ln_v: axes.per_ln_v,
             volumes,
             gaps,
             rupture,
@@ -390,21 +435,26 @@ impl ForceTable {
             error: 0.0,
             worst: (0.0, 0.0),
             off_target: Vec::new(),
-        };
-        // The bound: every cell's centre, against the solver.
+        }
+    }
+
+    /// The error bound against the solver: the force and the rupture gap at every cell's
+    /// centre, and the rupture gap at the quarters of the volume cells too (where the solver's
+    /// fold jumps, a POM sphere on steel near V* = 1.5e-3, the worst of a cell lies off its
+    /// centre). Marks the cells off the target.
+    fn bound(&mut self, axes: &Axes) -> Result<(), TableError> {
+        let volumes = axes.volumes;
         let centres = (0..volumes - 1)
             .into_par_iter()
-            .map(|i| column(i as f64 + 0.5, 0.5))
+            .map(|i| axes.column(i as f64 + 0.5, 0.5))
             .collect::<Result<Vec<_>, _>>()?;
-        // The rupture gap also at the quarters: where the solver's fold jumps (a POM sphere on
-        // steel near V* = 1.5e-3) the worst of a cell lies off its centre. A quarter the solver
-        // does not resolve has no reference to compare with and is left out.
+        // A quarter the solver does not resolve has no reference to compare with: left out.
         let quarters: Vec<(usize, f64, f64)> = (0..2 * (volumes - 1))
             .into_par_iter()
             .filter_map(|q| {
                 let cell = q / 2;
-                let v_star = v_at(cell as f64 + if q % 2 == 0 { 0.25 } else { 0.75 });
-                Branch::solve(&pair, v_star)
+                let v_star = axes.v_at(cell as f64 + if q % 2 == 0 { 0.25 } else { 0.75 });
+                Branch::solve(&axes.pair, v_star)
                     .ok()
                     .map(|b| (cell, v_star, b.rupture_gap()))
             })
@@ -424,27 +474,27 @@ impl ForceTable {
         for &(cell, v_star, s_rup) in &quarters {
             see(
                 cell,
-                relative(table.rupture_gap(v_star), s_rup),
+                relative(self.rupture_gap(v_star), s_rup),
                 v_star,
                 s_rup,
             );
         }
         for (i, (s_rup, forces)) in centres.iter().enumerate() {
-            let v_star = v_at(i as f64 + 0.5);
+            let v_star = axes.v_at(i as f64 + 0.5);
             see(
                 i,
-                relative(table.rupture_gap(v_star), *s_rup),
+                relative(self.rupture_gap(v_star), *s_rup),
                 v_star,
                 *s_rup,
             );
             for (k, f) in forces.iter().enumerate() {
-                let s_star = gap_at(g_at(k as f64 + 0.5), *s_rup, depth(v_star));
-                see(i, relative(table.force(v_star, s_star), *f), v_star, s_star);
+                let s_star = gap_at(axes.g_at(k as f64 + 0.5), *s_rup, depth(v_star));
+                see(i, relative(self.force(v_star, s_star), *f), v_star, s_star);
             }
         }
-        (table.error, table.worst) = (worst.0, (worst.1, worst.2));
-        table.off_target = off_target;
-        Ok(table)
+        (self.error, self.worst) = (worst.0, (worst.1, worst.2));
+        self.off_target = off_target;
+        Ok(())
     }
 
     /// The volume cell of `v_star` and the weights within it, `None` outside the table.

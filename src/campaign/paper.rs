@@ -260,128 +260,160 @@ pub fn judge(test: &Test, bands: &dyn Fn(Window) -> Option<Band>) -> Verdict {
     if !missing.is_empty() {
         return Verdict::NotRun(format!("case {} not run", missing.join(", ")));
     }
-    let pair = |a: Window, b: Window, from: f64, to: f64| -> Result<(Band, Band), Verdict> {
-        let (Some(ba), Some(bb)) = (bands(a), bands(b)) else {
-            return Err(Verdict::NotRun(format!(
-                "no curve {} or {}",
-                a.curve, b.curve
-            )));
-        };
-        if !covers(&ba, from, to) || !covers(&bb, from, to) {
-            return Err(Verdict::NotRun(format!(
-                "the runs end before t = {to} s after the release"
-            )));
-        }
-        Ok((ba, bb))
-    };
-    let name = |x: Window| format!("case {} {}", x.case, x.curve);
-    let verdict = |pass: bool, text: String| {
-        if pass {
-            Verdict::Pass(text)
-        } else {
-            Verdict::Fail(text)
-        }
-    };
-    match *test {
-        Test::Above { a, b, from, to } | Test::NotAbove { a, b, from, to } => {
-            let (ba, bb) = match pair(a, b, from, to) {
-                Ok(p) => p,
-                Err(v) => return v,
-            };
-            let d = differences(&ba, &bb, from, to);
-            let n = d.len().max(1) as f64;
-            let mean = d.iter().map(|x| x.1).sum::<f64>() / n;
-            let se = (d.iter().map(|x| x.2 * x.2).sum::<f64>() / n).sqrt();
-            let above = mean > 2.0 * se && mean > 0.0;
-            let text = format!(
-                "{} - {} over t = {from}-{to} s: mean {mean:+.4}, 2 SE {:.4}{}",
-                name(a),
-                name(b),
-                2.0 * se,
-                seeds_note(&ba, &bb)
-            );
-            verdict(above == matches!(test, Test::Above { .. }), text)
-        }
+    let judged = match *test {
+        Test::Above { a, b, from, to } => above(bands, a, b, from, to, true),
+        Test::NotAbove { a, b, from, to } => above(bands, a, b, from, to, false),
         Test::Within {
             a,
             b,
             from,
             to,
             tolerance,
-        } => {
-            let (ba, bb) = match pair(a, b, from, to) {
-                Ok(p) => p,
-                Err(v) => return v,
-            };
-            let (t, worst) = differences(&ba, &bb, from, to)
-                .into_iter()
-                .map(|x| (x.0, x.1.abs()))
-                .fold((from, 0.0), |m, x| if x.1 > m.1 { x } else { m });
-            verdict(
-                worst <= tolerance,
-                format!(
-                    "|{} - {}| over t = {from}-{to} s: at most {worst:.4} (at {t:.2} s), tolerance {tolerance}",
-                    name(a),
-                    name(b)
-                ),
-            )
-        }
-        Test::AboveSomewhere { a, b, from, to } => {
-            let (ba, bb) = match pair(a, b, from, to) {
-                Ok(p) => p,
-                Err(v) => return v,
-            };
-            let (t, d, se) = differences(&ba, &bb, from, to).into_iter().fold(
-                (from, f64::NEG_INFINITY, 0.0),
-                |m, x| {
-                    if x.1 - 2.0 * x.2 > m.1 - 2.0 * m.2 {
-                        x
-                    } else {
-                        m
-                    }
-                },
-            );
-            verdict(
-                d > 2.0 * se,
-                format!(
-                    "{} - {}: largest {d:+.4} at {t:.2} s, 2 SE there {:.4}{}",
-                    name(a),
-                    name(b),
-                    2.0 * se,
-                    seeds_note(&ba, &bb)
-                ),
-            )
-        }
-        Test::Emptied { a, level, from, to } => {
-            let Some(ba) = bands(a) else {
-                return Verdict::NotRun(format!("no curve {}", a.curve));
-            };
-            let reached = ba
-                .times
-                .iter()
-                .zip(&ba.mean)
-                .find(|(_, &y)| y <= level)
-                .map(|(&t, _)| t);
-            match reached {
-                Some(t) => verdict(
-                    (from..=to).contains(&t),
-                    format!(
-                        "{} first at {level} or below at t = {t:.2} s ({from}-{to} s asked)",
-                        name(a)
-                    ),
-                ),
-                None if ba.times.last().is_some_and(|&t| t >= to) => Verdict::Fail(format!(
-                    "{} stays above {level}: {:.4} at the end (t = {:.2} s)",
-                    name(a),
-                    ba.mean.last().copied().unwrap_or(f64::NAN),
-                    ba.times.last().copied().unwrap_or(f64::NAN)
-                )),
-                None => {
-                    Verdict::NotRun(format!("the runs end before t = {to} s after the release"))
-                }
-            }
-        }
+        } => within(bands, a, b, from, to, tolerance),
+        Test::AboveSomewhere { a, b, from, to } => above_somewhere(bands, a, b, from, to),
+        Test::Emptied { a, level, from, to } => emptied(bands, a, level, from, to),
+    };
+    judged.unwrap_or_else(|not_run| not_run)
+}
+
+type Bands<'a> = &'a dyn Fn(Window) -> Option<Band>;
+
+fn verdict(pass: bool, text: String) -> Verdict {
+    if pass {
+        Verdict::Pass(text)
+    } else {
+        Verdict::Fail(text)
     }
+}
+
+fn name(x: Window) -> String {
+    format!("case {} {}", x.case, x.curve)
+}
+
+/// The bands of `a` and `b`, both covering the window; else why the test was not run.
+fn pair(bands: Bands, a: Window, b: Window, from: f64, to: f64) -> Result<(Band, Band), Verdict> {
+    let (Some(ba), Some(bb)) = (bands(a), bands(b)) else {
+        return Err(Verdict::NotRun(format!(
+            "no curve {} or {}",
+            a.curve, b.curve
+        )));
+    };
+    if !covers(&ba, from, to) || !covers(&bb, from, to) {
+        return Err(Verdict::NotRun(format!(
+            "the runs end before t = {to} s after the release"
+        )));
+    }
+    Ok((ba, bb))
+}
+
+/// Whether `a` lies above `b` over the window: the mean difference beyond twice its standard
+/// error; passes when that is what `expected` says.
+fn above(
+    bands: Bands,
+    a: Window,
+    b: Window,
+    from: f64,
+    to: f64,
+    expected: bool,
+) -> Result<Verdict, Verdict> {
+    let (ba, bb) = pair(bands, a, b, from, to)?;
+    let d = differences(&ba, &bb, from, to);
+    let n = d.len().max(1) as f64;
+    let mean = d.iter().map(|x| x.1).sum::<f64>() / n;
+    let se = (d.iter().map(|x| x.2 * x.2).sum::<f64>() / n).sqrt();
+    let is_above = mean > 2.0 * se && mean > 0.0;
+    let text = format!(
+        "{} - {} over t = {from}-{to} s: mean {mean:+.4}, 2 SE {:.4}{}",
+        name(a),
+        name(b),
+        2.0 * se,
+        seeds_note(&ba, &bb)
+    );
+    Ok(verdict(is_above == expected, text))
+}
+
+/// Whether `a` and `b` stay within `tolerance` of each other over the window.
+fn within(
+    bands: Bands,
+    a: Window,
+    b: Window,
+    from: f64,
+    to: f64,
+    tolerance: f64,
+) -> Result<Verdict, Verdict> {
+    let (ba, bb) = pair(bands, a, b, from, to)?;
+    let (t, worst) = differences(&ba, &bb, from, to)
+        .into_iter()
+        .map(|x| (x.0, x.1.abs()))
+        .fold((from, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+    Ok(verdict(
+        worst <= tolerance,
+        format!(
+            "|{} - {}| over t = {from}-{to} s: at most {worst:.4} (at {t:.2} s), tolerance {tolerance}",
+            name(a),
+            name(b)
+        ),
+    ))
+}
+
+/// Whether `a` lies above `b` beyond twice the standard error at some time of the window.
+fn above_somewhere(
+    bands: Bands,
+    a: Window,
+    b: Window,
+    from: f64,
+    to: f64,
+) -> Result<Verdict, Verdict> {
+    let (ba, bb) = pair(bands, a, b, from, to)?;
+    let (t, d, se) =
+        differences(&ba, &bb, from, to)
+            .into_iter()
+            .fold((from, f64::NEG_INFINITY, 0.0), |m, x| {
+                if x.1 - 2.0 * x.2 > m.1 - 2.0 * m.2 {
+                    x
+                } else {
+                    m
+                }
+            });
+    Ok(verdict(
+        d > 2.0 * se,
+        format!(
+            "{} - {}: largest {d:+.4} at {t:.2} s, 2 SE there {:.4}{}",
+            name(a),
+            name(b),
+            2.0 * se,
+            seeds_note(&ba, &bb)
+        ),
+    ))
+}
+
+/// Whether the mean of `a` first falls to `level` within the window.
+fn emptied(bands: Bands, a: Window, level: f64, from: f64, to: f64) -> Result<Verdict, Verdict> {
+    let Some(ba) = bands(a) else {
+        return Err(Verdict::NotRun(format!("no curve {}", a.curve)));
+    };
+    let reached = ba
+        .times
+        .iter()
+        .zip(&ba.mean)
+        .find(|(_, &y)| y <= level)
+        .map(|(&t, _)| t);
+    Ok(match reached {
+        Some(t) => verdict(
+            (from..=to).contains(&t),
+            format!(
+                "{} first at {level} or below at t = {t:.2} s ({from}-{to} s asked)",
+                name(a)
+            ),
+        ),
+        None if ba.times.last().is_some_and(|&t| t >= to) => Verdict::Fail(format!(
+            "{} stays above {level}: {:.4} at the end (t = {:.2} s)",
+            name(a),
+            ba.mean.last().copied().unwrap_or(f64::NAN),
+            ba.times.last().copied().unwrap_or(f64::NAN)
+        )),
+        None => Verdict::NotRun(format!("the runs end before t = {to} s after the release")),
+    })
 }
 
 /// Every check judged on a campaign's cases, as a Markdown report.
