@@ -137,6 +137,94 @@ struct Closest {
     point: Vec3,
 }
 
+/// The closest element of one wall for each local atom, as found so far.
+struct Search<'p> {
+    closest: &'p mut [Option<Closest>],
+    /// The atoms given a closest element, in the order found.
+    touched: &'p mut Vec<usize>,
+}
+
+impl Search<'_> {
+    /// Element `e` for atom `i`, kept when closer than the one found. An element that cannot be
+    /// closer (its gap is at least `below`) is skipped; an exact tie (an atom on a shared edge)
+    /// goes to the lower element id, whatever the element order.
+    #[inline]
+    fn consider(&mut self, e: Element, i: usize, below: f64, atoms: &Atoms) {
+        let seen = &mut self.closest[i];
+        if seen.is_some_and(|c| below > c.gap + BOUND_MARGIN) {
+            return;
+        }
+        let x = atoms.position(i);
+        let (point, _) = closest_on_triangle(&x, &e.nodes);
+        let gap = (x - point).norm() - atoms.radius(i);
+        if let Some(c) = seen {
+            if gap > c.gap || (gap == c.gap && e.id > c.element.id) {
+                return;
+            }
+        } else {
+            self.touched.push(i);
+        }
+        *seen = Some(Closest {
+            gap,
+            element: e,
+            point,
+        });
+    }
+
+    /// The elements LIGGGHTS's wall neighbour list gives the local atoms of the group that are
+    /// not bridged with the wall, within the reach of their film and the wall's (`film_w`).
+    fn listed(&mut self, mesh: &Mesh, atoms: &Atoms, is_bridged: &[bool], film_w: f64) {
+        let nlocal = atoms.nlocal();
+        for &t in mesh.listed_elements() {
+            let t = t as usize;
+            let listed = mesh.listed(t);
+            if listed.is_empty() {
+                continue;
+            }
+            let e = mesh.element(t);
+            for &i in listed {
+                let i = i as usize;
+                if i >= nlocal || !atoms.in_group(i) || is_bridged[i] {
+                    continue;
+                }
+                let below = e.gap_below(&atoms.position(i), atoms.radius(i));
+                if below > atoms.film(i) + film_w {
+                    continue;
+                }
+                self.consider(e, i, below, atoms);
+            }
+        }
+    }
+
+    /// The elements within `reach` radii (plus the skin twice) of each atom bridged with the
+    /// wall, from the wall's grid; kept per atom until the next list build.
+    fn bridged(
+        &mut self,
+        mesh: &Mesh,
+        index: &mut WallIndex,
+        atoms: &Atoms,
+        bridged: &[usize],
+        reach: f64,
+        skin: f64,
+    ) {
+        for &i in bridged {
+            let x = atoms.position(i);
+            let radius = atoms.radius(i);
+            let within = reach * radius + 2.0 * skin;
+            let near = index.near.entry(i).or_insert_with(|| {
+                let mut found = Vec::new();
+                index.grid.near(&x, within, &mut found);
+                found
+            });
+            for &t in near.iter() {
+                let e = mesh.element(t as usize);
+                let below = e.gap_below(&x, radius);
+                self.consider(e, i, below, atoms);
+            }
+        }
+    }
+}
+
 /// One wall's elements on this rank from their boxes at the last neighbour-list build, and
 /// what each atom asked of it since: until the next build neither the atom nor the wall moves
 /// more than half the skin, which the search radius allows for.
@@ -215,88 +303,50 @@ impl WetdemFix {
             }
             let film_w = self.liquid.wall_film(w as WallId);
             touched.clear();
-            // An element that cannot be closer than the one found is skipped; an exact tie (an
-            // atom on a shared edge) goes to the lower element id, whatever the element order.
-            let mut consider = |e: Element, i: usize, below: f64| {
-                let seen = &mut closest[i];
-                if seen.is_some_and(|c| below > c.gap + BOUND_MARGIN) {
-                    return;
-                }
-                let x = atoms.position(i);
-                let (point, _) = closest_on_triangle(&x, &e.nodes);
-                let gap = (x - point).norm() - atoms.radius(i);
-                if let Some(c) = seen {
-                    if gap > c.gap || (gap == c.gap && e.id > c.element.id) {
-                        return;
-                    }
-                } else {
-                    touched.push(i);
-                }
-                *seen = Some(Closest {
-                    gap,
-                    element: e,
-                    point,
-                });
-            };
-            for &t in mesh.listed_elements() {
-                let t = t as usize;
-                let listed = mesh.listed(t);
-                if listed.is_empty() {
-                    continue;
-                }
-                let e = mesh.element(t);
-                for &i in listed {
-                    let i = i as usize;
-                    if i >= nlocal || !atoms.in_group(i) || is_bridged[i] {
-                        continue;
-                    }
-                    let below = e.gap_below(&atoms.position(i), atoms.radius(i));
-                    if below > atoms.film(i) + film_w {
-                        continue;
-                    }
-                    consider(e, i, below);
-                }
-            }
-            for &i in &bridged[w] {
-                let x = atoms.position(i);
-                let radius = atoms.radius(i);
-                let reach = self.reach * radius + 2.0 * skin;
-                let near = index.near.entry(i).or_insert_with(|| {
-                    let mut found = Vec::new();
-                    index.grid.near(&x, reach, &mut found);
-                    found
-                });
-                for &t in near.iter() {
-                    let e = mesh.element(t as usize);
-                    let below = e.gap_below(&x, radius);
-                    consider(e, i, below);
-                }
-            }
-            for &i in touched.iter() {
-                let c = closest[i]
-                    .take()
-                    .expect("touched atoms have a closest element");
-                let x = atoms.position(i);
-                let d = c.point - x;
-                let dist = d.norm();
-                if dist <= 0.0 || (!is_bridged[i] && c.gap > atoms.film(i) + film_w) {
-                    continue;
-                }
-                let body = atoms.body(i, &|t| super::theta_of(&self.theta, t));
-                let rel = Relative {
-                    n: d / dist,
-                    v: atoms.velocity(i) - mesh.velocity_at(&c.element, &c.point),
-                    w_s: atoms.spin(i) * body.radius,
-                };
-                if let Some(f) = self.wall_bridge(laws, &body, w, c.element.id, c.gap, &rel) {
-                    atoms.add(i, &f.force_a, &f.torque_a);
-                }
-            }
+            let mut search = Search { closest, touched };
+            search.listed(&mesh, atoms, is_bridged, film_w);
+            search.bridged(&mesh, index, atoms, &bridged[w], self.reach, skin);
+            self.closest_bridges(laws, atoms, &mesh, w, &mut search, is_bridged, film_w);
             for &i in &bridged[w] {
                 is_bridged[i] = false;
             }
         }
         self.wall_pass = pass;
+    }
+
+    /// The bridges of the atoms `search` gave an element of wall `w`, at their closest point:
+    /// those bridged with the wall, and those whose film reaches it.
+    #[allow(clippy::too_many_arguments)]
+    fn closest_bridges<C: CapillaryLaw>(
+        &mut self,
+        laws: &LawSet<C>,
+        atoms: &Atoms,
+        mesh: &Mesh,
+        w: usize,
+        search: &mut Search,
+        is_bridged: &[bool],
+        film_w: f64,
+    ) {
+        for &i in search.touched.iter() {
+            let c = search.closest[i]
+                .take()
+                .expect("touched atoms have a closest element");
+            let x = atoms.position(i);
+            let d = c.point - x;
+            let dist = d.norm();
+            if dist <= 0.0 || (!is_bridged[i] && c.gap > atoms.film(i) + film_w) {
+                continue;
+            }
+            let body = atoms.body(i, &|t| super::theta_of(&self.theta, t));
+            let rel = Relative {
+                n: d / dist,
+                v: atoms.velocity(i) - mesh.velocity_at(&c.element, &c.point),
+                w_s: atoms.spin(i) * body.radius,
+            };
+            if let Some(f) = self.wall_bridge(laws, &body, w, c.element.id, c.gap, &rel) {
+                atoms.add(i, &f.force_a, &f.torque_a);
+            }
+        }
     }
 
     /// Presents each local atom's bridge with removed wall `w` beyond any rupture gap.
