@@ -23,11 +23,12 @@ impl WetdemFix {
     /// (its fix mesh/surface removed) keeps the area its liquid was spread over. The first call
     /// (without a restart) wets every wall with the initial film.
     pub(super) fn set_wall_areas(&mut self, elements: &[f64], present: &[bool], ranks: &Ranks) {
-        let mut all = ranks.gather(elements, ELEMENT_RECORD_LEN);
+        let gathered = ranks.gather(elements);
+        let mut all: Vec<&[f64]> = gathered.chunks_exact(ELEMENT_RECORD_LEN).collect();
         all.sort_by(|a, b| (a[1], a[0]).partial_cmp(&(b[1], b[0])).expect("finite ids"));
         all.dedup_by(|a, b| a[0] == b[0] && a[1] == b[1]);
         let mut areas: Vec<f64> = (0..present.len())
-            .map(|w| self.liquid.walls().get(w).map_or(0.0, |l| l.area))
+            .map(|w| self.liquid.wall_area(w as WallId))
             .collect();
         for (w, area) in areas.iter_mut().enumerate() {
             if present[w] {
@@ -141,8 +142,8 @@ impl WetdemFix {
         }
         for w in 0..nwalls {
             let id = w as WallId;
-            let area = self.liquid.walls().get(w).map_or(0.0, |l| l.area);
-            self.liquid.set_wall(id, area, at(first_wall + w));
+            self.liquid
+                .set_wall(id, self.liquid.wall_area(id), at(first_wall + w));
         }
         self.walls_wetted = true;
         Ok(())

@@ -40,9 +40,6 @@ use step::Stop;
 use walls::WallPass;
 pub use walls::WetdemWall;
 
-/// Values per wall record (wall, tag, withdrawn, returned) in the buffers the shim gathers.
-const WALL_RECORD_LEN: usize = 4;
-
 /// Initial liquid of a particle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum InitialLiquid {

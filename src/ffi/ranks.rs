@@ -62,8 +62,8 @@ impl<'a> Ranks<'a> {
         self.reduce([value], MAX)[0]
     }
 
-    /// Every rank's records of `width` values, in rank order.
-    pub fn gather(&self, mine: &[f64], width: usize) -> Vec<Vec<f64>> {
+    /// Every rank's values, concatenated in rank order.
+    pub fn gather(&self, mine: &[f64]) -> Vec<f64> {
         let mut counts: Vec<c_int> = vec![0; self.raw.nprocs.max(1) as usize];
         let n = mine.len() as c_int;
         (self.raw.allgather_counts)(self.raw.ctx, n, counts.as_mut_ptr());
@@ -76,7 +76,7 @@ impl<'a> Ranks<'a> {
             let send = send.as_ptr();
             (self.raw.allgatherv)(self.raw.ctx, send, n, counts.as_ptr(), all.as_mut_ptr());
         }
-        all.chunks_exact(width).map(<[f64]>::to_vec).collect()
+        all
     }
 
     pub fn forward(&self, what: Forward) {

@@ -6,12 +6,16 @@
 use super::atoms::{Atoms, Neighbours};
 use super::ranks::{Forward, Ranks};
 use super::walls::WetdemWall;
-use super::{Pass, WetdemFix, WetdemNeighbours, OUTPUT_COLUMNS, WALL_RECORD_LEN};
+use super::{Pass, WetdemFix, WetdemNeighbours, OUTPUT_COLUMNS};
 use crate::bridge::transfer::TABLE_V_STAR_MAX;
 use crate::dem::contact::OVERLAP_LIMIT;
-use crate::liquid::WallId;
-use crate::liquid::{formation_scale, BridgeKey, Giver, StepEvents, Tag, Unvisited, WallChange};
+use crate::liquid::{
+    formation_scale, BridgeKey, Giver, StepEvents, Tag, Unvisited, WallChange, WallId,
+};
 use std::ffi::c_int;
+
+/// Values per wall record (wall, tag, withdrawn, returned) gathered from every rank.
+const WALL_RECORD_LEN: usize = 4;
 
 /// How much thicker than at the start of a run the films may grow before the neighbour lists no
 /// longer cover them ([`WetdemFix::contact_distance_factor`]).
@@ -89,8 +93,8 @@ impl WetdemFix {
             .flat_map(|i| [atoms.radius(i), atoms.mass(i)])
             .collect();
         let mut all: Vec<[f64; 2]> = ranks
-            .gather(&mine, 2)
-            .into_iter()
+            .gather(&mine)
+            .chunks_exact(2)
             .map(|p| [p[0], p[1]])
             .collect();
         self.set_charge(&mut all);
@@ -397,8 +401,8 @@ fn gather_walls(ranks: &Ranks, mine: &[WallChange]) -> Vec<WallChange> {
         .flat_map(|c| [c.wall as f64, c.tag as f64, c.withdrawn, c.returned])
         .collect();
     ranks
-        .gather(&flat, WALL_RECORD_LEN)
-        .into_iter()
+        .gather(&flat)
+        .chunks_exact(WALL_RECORD_LEN)
         .map(|r| WallChange {
             wall: r[0] as WallId,
             tag: r[1] as Tag,

@@ -170,6 +170,10 @@ impl Liquid {
         self.walls.get(wall as usize).map_or(0.0, |w| w.liquid)
     }
 
+    pub fn wall_area(&self, wall: WallId) -> f64 {
+        self.walls.get(wall as usize).map_or(0.0, |w| w.area)
+    }
+
     pub fn wall_film(&self, wall: WallId) -> f64 {
         self.walls.get(wall as usize).map_or(0.0, WallLiquid::film)
     }
