@@ -91,7 +91,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
     error->all(FLERR, "Fix liquidbridge needs an atom map (atom_modify map array)");
   wetdem_on_failure(&core_failed, error);
 
-  // The arguments after the style name are the core's to parse and check (src/ffi/arguments.rs).
+  // The arguments after the style name are the core's to parse and check (src/liggghts/ffi/arguments.rs).
   if (wetdem_fix_configure(core, arg + 3, narg - 3, atom->ntypes, message, sizeof(message)) != 0)
     error->all(FLERR, (std::string("Illegal fix liquidbridge command: ") + message).c_str());
   // The reach widens no neighbour list: bridged pairs are found through the atom map and bridged

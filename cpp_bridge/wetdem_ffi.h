@@ -1,4 +1,4 @@
-/* The Rust C ABI (src/ffi) that the liquid-bridge fix calls: the laws, the bridge store and the
+/* The Rust C ABI (src/liggghts/ffi) that the liquid-bridge fix calls: the laws, the bridge store and the
    per-contact kernel, the fix's policies. C++ only adapts LIGGGHTS: views of its arrays, lists and
    meshes, its collectives, one call per hook. */
 #ifndef WETDEM_FFI_H

@@ -1,7 +1,7 @@
 //! Whole screening runs of the native engine: thread-count independence and outputs.
 
 use wetdem::dem::scene::{Scene, BUILTIN};
-use wetdem::dem::screening::{run, Options};
+use wetdem::screening::{run, Options};
 
 /// The built-in scene shrunk to a few dozen particles and a short time.
 fn small_scene(moisture: f64, natural: bool) -> Scene {
@@ -119,7 +119,7 @@ fn dumps_and_vtk_read_back_through_the_liggghts_readers() {
 }
 
 /// The built-in scene at `steps_per_contact` time steps per contact time, its first 20 ms.
-fn run_at(steps_per_contact: f64) -> Result<(), wetdem::dem::screening::RunError> {
+fn run_at(steps_per_contact: f64) -> Result<(), wetdem::screening::RunError> {
     let text = BUILTIN
         .replace("duration = 1.2", "duration = 0.02")
         .replace(
@@ -138,7 +138,7 @@ fn run_at(steps_per_contact: f64) -> Result<(), wetdem::dem::screening::RunError
 #[test]
 fn a_time_step_past_the_stable_limit_stops_the_run_at_the_first_deep_overlap() {
     use wetdem::dem::engine::{EngineError, OVERLAP_LIMIT};
-    use wetdem::dem::screening::RunError;
+    use wetdem::screening::RunError;
     // Velocity Verlet on a linear spring is stable for dt < 2 / omega, i.e. more than pi / 2
     // steps per contact time: half a step per contact time is far past it.
     let err = run_at(0.5).expect_err("a time step of twice the contact time must not run");

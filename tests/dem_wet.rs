@@ -14,11 +14,11 @@ use wetdem::dem::contact::RollingModel;
 use wetdem::dem::engine::{Engine, EngineSettings, Particles};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::scene::{Scene, BUILTIN};
-use wetdem::dem::screening::{run, Options};
 use wetdem::dem::wall::{Shape, Walls};
 use wetdem::dem::wet::{register_walls, Wet};
 use wetdem::dem::Vec3;
 use wetdem::liquid::{Laws, Liquid};
+use wetdem::screening::{run, Options};
 
 const R: f64 = 0.0025;
 /// Heavy, so that the bridge barely changes the pulling speed.

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use wetdem::dem::scene::Scene;
-use wetdem::liggghts::case::Case;
+use wetdem::liggghts_case::Case;
 
 fn example() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("liggghts_inputs/screen")
@@ -88,7 +88,7 @@ mod in_liggghts {
     use std::path::Path;
     use std::process::Command;
     use wetdem::dem::scene::{Scene, BUILTIN};
-    use wetdem::liggghts::case::Case;
+    use wetdem::liggghts_case::Case;
 
     /// The built-in scene shortened to its first 0.03 s, the plate pulled out at 0.01 s.
     fn short_scene(dir: &std::path::Path) -> std::path::PathBuf {

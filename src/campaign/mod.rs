@@ -1,6 +1,6 @@
 //! The Table 4 campaign: which runs it holds (cases by seeds), the scene of each, where its
 //! outputs go, and the campaign's summary, one row per finished run. Running them is the
-//! engines' business ([`crate::dem::screening`], [`crate::liggghts`]); a campaign is resumable
+//! engines' business ([`crate::screening`], [`crate::liggghts`]); a campaign is resumable
 //! because every run is: a finished run is kept, a stopped one resumes from its checkpoint.
 
 pub mod figures;

@@ -5,8 +5,8 @@ use super::CliResult;
 use std::io::Write;
 use std::time::{Duration, Instant};
 use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
-use wetdem::dem::screening::{memory_growth, run as run_native, Options, Outcome, Progress};
 use wetdem::output::write_atomic;
+use wetdem::screening::{memory_growth, run as run_native, Options, Outcome, Progress};
 
 #[derive(clap::Args)]
 pub struct Args {

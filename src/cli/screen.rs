@@ -3,8 +3,8 @@
 use super::CliResult;
 use std::path::{Path, PathBuf};
 use wetdem::dem::scene::Scene;
-use wetdem::dem::screening::{post_settings, run as run_scene, Options, Progress};
-use wetdem::liggghts::case::{Case, RESUME_SCRIPT, SAMPLES, SCRIPT, WALL_DUMPS};
+use wetdem::liggghts_case::{Case, RESUME_SCRIPT, SAMPLES, SCRIPT, WALL_DUMPS};
+use wetdem::screening::{post_settings, run as run_scene, Options, Progress};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(super) enum Engine {

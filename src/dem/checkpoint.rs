@@ -4,10 +4,10 @@
 //! writes, bit for bit (same build, any number of threads).
 
 use super::engine::{Engine, State};
-use crate::output::write_atomic;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use wetdem_core::output::write_atomic;
 
 /// The checkpoint's name in a run's output directory.
 pub const FILE: &str = "checkpoint.bin";
@@ -139,7 +139,7 @@ fn unusable(path: &Path, reason: String) -> CheckpointError {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dem::scene::Scene;
+    use crate::scene::Scene;
 
     #[test]
     fn a_checkpoint_names_its_scene_and_a_file_that_is_none_is_refused_by_path() {

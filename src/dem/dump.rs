@@ -4,10 +4,10 @@
 use super::engine::Particles;
 use super::wall::Walls;
 use super::Vec3;
-use crate::liquid::{Bridge, BridgeKey};
-use crate::output::write_atomic;
 use std::io::{self, Write};
 use std::path::Path;
+use wetdem_core::liquid::{Bridge, BridgeKey};
+use wetdem_core::output::write_atomic;
 
 /// Columns of the particle dumps, in order.
 pub const DUMP_COLUMNS: &str = "id type x y z vx vy vz radius mass liquid omegax omegay omegaz";

@@ -6,22 +6,23 @@
 //! (elements in ascending index) itself, so no cross-thread reduction exists and the result is
 //! bit-identical for any number of threads.
 
-pub use super::contact::OVERLAP_LIMIT;
-use super::contact::{evaluate, DeepestOverlap, History, Touch};
+use super::contact::{evaluate, History, Touch};
 use super::material::{ContactTable, ParticleType};
 use super::pairs::{Carried, PairList, PairLoad};
 use super::wall::Walls;
 use super::wet::Wet;
 use super::Vec3;
-use crate::bridge::{CapillaryLaw, Relative};
-use crate::hashing::KeyMap;
-use crate::liquid::{
-    Body, BridgeForce, BridgeHint, BridgeKey, FormationBound, Held, LawSet, LawSetVisitor,
-    StepEvents, Unvisited, WallSite,
-};
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use wetdem_core::bridge::{CapillaryLaw, Relative};
+use wetdem_core::hashing::KeyMap;
+use wetdem_core::liquid::{
+    Body, BridgeForce, BridgeHint, BridgeKey, FormationBound, Held, LawSet, LawSetVisitor,
+    StepEvents, Unvisited, WallSite,
+};
+use wetdem_core::overlap::DeepestOverlap;
+pub use wetdem_core::overlap::OVERLAP_LIMIT;
 
 /// Particles per parallel job in loops of a few operations per particle (integration): below
 /// this, waking a second thread costs more than it saves.
@@ -481,13 +482,7 @@ impl Engine {
             for &i in &gone {
                 events.remove_particle(p.id[i] as u64, wet.particle_liquid[i]);
             }
-            new_wall_bridges.extend(
-                events
-                    .formed
-                    .iter()
-                    .map(|f| f.key)
-                    .filter(|k| matches!(k, BridgeKey::Wall(..))),
-            );
+            new_wall_bridges.extend(events.proposed_wall_bridges());
             let outcome = wet
                 .liquid
                 .finish_step(events, &wet.transfer, Unvisited::Rupture);

@@ -5,7 +5,7 @@
 
 use super::contact::History;
 use super::Vec3;
-use crate::liquid::BridgeHint;
+use wetdem_core::liquid::BridgeHint;
 
 /// What one pair's evaluation puts on its particles: `force` on the first (the second gets
 /// `-force`) and a torque on each.

@@ -10,11 +10,11 @@
 use super::engine::Particles;
 use super::material::ParticleType;
 use super::Vec3;
-use crate::output::write_atomic;
 use std::f64::consts::PI;
 use std::fmt;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use wetdem_core::output::write_atomic;
 
 /// A data-file error with its place.
 #[derive(Debug, Clone, PartialEq)]

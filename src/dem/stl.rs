@@ -2,9 +2,9 @@
 //! (ASCII) or byte offset (binary) at fault.
 
 use super::Vec3;
-use crate::output::write_atomic;
 use std::io::{self, Write};
 use std::path::Path;
+use wetdem_core::output::write_atomic;
 
 #[derive(Debug, thiserror::Error)]
 pub enum StlError {

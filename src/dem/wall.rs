@@ -3,8 +3,8 @@
 
 use super::mesh::Mesh;
 use super::Vec3;
-use crate::spatial::BoxGrid;
 use std::f64::consts::PI;
+use wetdem_core::spatial::BoxGrid;
 
 /// Sinusoidal translation per axis, shared by every wall of a group:
 /// d_k(t) = A_k [sin(2 pi f (t - start) + phi_k) - sin(phi_k)] for t >= start, so the motion starts
@@ -62,7 +62,7 @@ pub enum Shape {
 
 /// Whether a wall is a large wall or a wire thinner than the particles: what its bridges'
 /// laws need of it.
-pub use crate::liquid::WallSize;
+pub use wetdem_core::liquid::WallSize;
 
 #[derive(Clone, Debug)]
 pub struct Wall {

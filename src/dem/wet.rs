@@ -1,10 +1,10 @@
 //! Liquid in the native engine: per-particle liquid, the bridge store and wall liquid of
-//! [`crate::liquid`], the transfer-ratio tables of [`crate::bridge::transfer`], and the liquid
+//! [`wetdem_core::liquid`], the transfer-ratio tables of [`wetdem_core::bridge::transfer`], and the liquid
 //! distribution. Only a moist scene builds any of this.
 
 use super::wall::Walls;
-use crate::bridge::transfer::TransferTables;
-use crate::liquid::{Laws, Liquid, WallSize};
+use wetdem_core::bridge::transfer::TransferTables;
+use wetdem_core::liquid::{Laws, Liquid, WallSize};
 
 /// The liquid state of a moist run.
 #[derive(Clone, Debug)]
@@ -35,30 +35,6 @@ pub struct WetState {
     particle_liquid: Vec<f64>,
     transfer_faults: usize,
     out_of_fit_range: bool,
-}
-
-/// The film thickness that puts `total` liquid volume on particles of these radii (one
-/// thickness for all, validation/models.md section 5), by bisection on the monotone film volume.
-pub fn uniform_film(radii: &[f64], total: f64) -> f64 {
-    let volume = |h: f64| {
-        radii
-            .iter()
-            .map(|&r| crate::bridge::film::liquid_for_thickness(r, h))
-            .sum::<f64>()
-    };
-    let (mut lo, mut hi) = (0.0, radii.iter().copied().fold(0.0, f64::max).max(1e-6));
-    while volume(hi) < total {
-        hi *= 2.0;
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if volume(mid) < total {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 impl Wet {
@@ -105,7 +81,7 @@ impl Wet {
         let wall_share = wall_film * std::f64::consts::PI * r_max * r_max;
         let volume = (2.0 * (l_max + wall_share)).max(bridge_max);
         let rupture = self.laws.rupture_gap_bound(r_max, theta, volume);
-        let film = crate::bridge::film::thickness(r_max, 2.0 * l_max);
+        let film = wetdem_core::bridge::film::thickness(r_max, 2.0 * l_max);
         let dynamic = if self.laws.rupture.dynamic { 2.0 } else { 1.0 };
         (dynamic * rupture).max(2.0 * film + wall_film)
     }
@@ -122,8 +98,8 @@ impl Wet {
     /// build: its film (half of [`Wet::formation_reach`]'s two) plus the thickest wall film.
     pub fn wall_formation_reach(&self) -> f64 {
         match self.laws.formation {
-            crate::bridge::FormationCriterion::Contact => 0.0,
-            crate::bridge::FormationCriterion::Film => {
+            wetdem_core::bridge::FormationCriterion::Contact => 0.0,
+            wetdem_core::bridge::FormationCriterion::Film => {
                 0.5 * self.formation_reach + self.thickest_wall_film()
             }
         }
@@ -133,12 +109,12 @@ impl Wet {
     /// of twice the largest holding, as in [`Wet::reach`]); contact formation needs gap <= 0.
     pub fn formation_reach(&self, radii: &[f64]) -> f64 {
         match self.laws.formation {
-            crate::bridge::FormationCriterion::Contact => 0.0,
-            crate::bridge::FormationCriterion::Film => {
+            wetdem_core::bridge::FormationCriterion::Contact => 0.0,
+            wetdem_core::bridge::FormationCriterion::Film => {
                 let l_max = self.particle_liquid.iter().copied().fold(0.0, f64::max);
                 let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
                 // A thinner sphere carries a thicker film for the same liquid.
-                2.0 * crate::bridge::film::thickness(r_min, 2.0 * l_max)
+                2.0 * wetdem_core::bridge::film::thickness(r_min, 2.0 * l_max)
             }
         }
     }

@@ -196,7 +196,7 @@ impl Ensembles {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::post::analysis::Characteristics;
+    use crate::analysis::Characteristics;
     use std::collections::BTreeMap;
 
     fn run(name: &str, y: impl Fn(f64) -> f64) -> RunCurves {

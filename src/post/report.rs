@@ -7,14 +7,14 @@
 //!   settings give a liquid density (the dumps' volumes times it), else in the dumps' unit;
 //! - `fraction_retained.png`, `liquid.png`;
 //! - `summary.json`: the settings, the classes with their initial mass and final Y, t50, t90,
-//!   final Y. [`crate::post::compare`] reads the CSV and this file back.
+//!   final Y. [`crate::compare`] reads the CSV and this file back.
 
 use super::analysis::{Bin, Characteristics, ClassKey, Curve, Mass, Run, Settings, Tally};
-use crate::output::{remove_partials, write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};
 use serde::Serialize;
 use std::io::{self, Write};
 use std::path::Path;
+use wetdem_core::output::{remove_partials, write_atomic, write_csv};
 
 pub const RETAINED_CSV: &str = "fraction_retained.csv";
 pub const SUMMARY_JSON: &str = "summary.json";

@@ -3,18 +3,19 @@
 
 use super::Scene;
 use crate::apparatus::Build;
-use crate::bridge::film::liquid_for_thickness;
-use crate::bridge::tables::{families, YoungLaplace};
-use crate::dem::contact::contact_time;
-use crate::dem::engine::{Engine, EngineError, EngineSettings, Particles};
-use crate::dem::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
-use crate::dem::start::{self, StartError};
-use crate::dem::wall::{Motion, Walls};
-use crate::dem::wet::{register_walls, uniform_film, Wet};
-use crate::dem::Vec3;
-use crate::liquid::{Liquid, WallSize};
+use crate::contact::contact_time;
+use crate::engine::{Engine, EngineError, EngineSettings, Particles};
+use crate::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
+use crate::start::{self, StartError};
+use crate::wall::{Motion, Walls};
+use crate::wet::{register_walls, Wet};
+use crate::Vec3;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use wetdem_core::bridge::film::liquid_for_thickness;
+use wetdem_core::bridge::film::uniform_film;
+use wetdem_core::bridge::tables::{families, YoungLaplace};
+use wetdem_core::liquid::{Liquid, WallSize};
 
 impl Scene {
     /// Materials, with the index of each name.

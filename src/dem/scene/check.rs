@@ -107,7 +107,7 @@ fn known(s: &SceneFile, path: Vec<Seg>, name: &str) -> Result<(), Fault> {
 fn check_materials(s: &SceneFile) -> Result<(), Fault> {
     for (name, m) in &s.materials {
         let at = |f: &'static str| vec![Key("materials"), Name(name.clone()), Key(f)];
-        crate::bridge::contact_angle(m.contact_angle_deg)
+        wetdem_core::bridge::contact_angle(m.contact_angle_deg)
             .map_err(|message| fault(at("contact_angle_deg"), message))?;
         if let Some(d) = m.density {
             positive(at("density"), d)?;

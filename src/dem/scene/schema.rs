@@ -2,11 +2,11 @@
 //! their fields.
 
 use crate::apparatus::Apparatus;
-use crate::dem::contact::RollingModel;
-use crate::liquid::LiquidSettings;
+use crate::contact::RollingModel;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use wetdem_core::liquid::LiquidSettings;
 
 #[derive(Clone, Debug, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]

@@ -1,18 +1,18 @@
 //! One LIGGGHTS step of the fix, in one call from the shim's `post_force`: new atoms' liquid,
 //! the step's start (deleted atoms, atoms that left the rank), the stability and reach checks,
-//! the particle and wall passes, and the two-phase liquid update across ranks (crate::liquid's
+//! the particle and wall passes, and the two-phase liquid update across ranks (wetdem_core::liquid's
 //! recipe for newton off), then the per-atom outputs.
 
 use super::atoms::{Atoms, Neighbours};
 use super::ranks::{Forward, Ranks};
 use super::walls::WetdemWall;
 use super::{Pass, WetdemFix, WetdemNeighbours, OUTPUT_COLUMNS};
-use crate::bridge::transfer::TABLE_V_STAR_MAX;
-use crate::dem::contact::OVERLAP_LIMIT;
-use crate::liquid::{
+use std::ffi::c_int;
+use wetdem_core::bridge::transfer::TABLE_V_STAR_MAX;
+use wetdem_core::liquid::{
     formation_scale, BridgeKey, Giver, StepEvents, Tag, Unvisited, WallChange, WallId,
 };
-use std::ffi::c_int;
+use wetdem_core::overlap::OVERLAP_LIMIT;
 
 /// Values per wall record (wall, tag, withdrawn, returned) gathered from every rank.
 const WALL_RECORD_LEN: usize = 4;
@@ -69,7 +69,9 @@ impl WetdemFix {
             let r = atoms.radius(i);
             let h = match atoms.liquid(i) {
                 Some(_) => atoms.film(i),
-                None => crate::bridge::film::thickness(r, self.initial_liquid(r, atoms.mass(i))),
+                None => {
+                    wetdem_core::bridge::film::thickness(r, self.initial_liquid(r, atoms.mass(i)))
+                }
             };
             ratio = ratio.max((h + self.wall_film) / r);
             count += 1.0;

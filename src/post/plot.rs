@@ -1,8 +1,8 @@
-//! Line and bar charts as PNG, for reports and run outputs. Written atomically (see [`crate::output`]).
+//! Line and bar charts as PNG, for reports and run outputs. Written atomically (see [`wetdem_core::output`]).
 
-use crate::output::temp_sibling;
 use plotters::prelude::*;
 use std::path::Path;
+use wetdem_core::output::temp_sibling;
 
 /// One curve of a chart.
 #[derive(Clone, Debug)]

@@ -5,6 +5,7 @@
 //! `rolling_friction cdt|epsd2`, `nve/sphere`), so that runs of the two engines can be compared;
 //! walls are triangle meshes or exact shapes (cylindrical wires, tubes, discs).
 
+pub mod apparatus;
 pub mod checkpoint;
 pub mod contact;
 pub mod dump;
@@ -13,11 +14,10 @@ pub mod material;
 pub mod mesh;
 mod pairs;
 pub mod scene;
-pub mod screening;
 pub mod start;
 pub mod stl;
 pub mod wall;
 pub mod wet;
 
 /// Vectors in the engine: the bridge core's.
-pub use crate::bridge::Vec3;
+pub use wetdem_core::bridge::Vec3;

@@ -4,7 +4,7 @@
 use super::atoms::Atoms;
 use super::ranks::Ranks;
 use super::WetdemFix;
-use crate::liquid::{BridgeKey, WallId};
+use wetdem_core::liquid::{BridgeKey, WallId};
 
 /// Values per wall element record (element id, wall, area) in [`WetdemFix::set_wall_areas`].
 pub const ELEMENT_RECORD_LEN: usize = 3;

@@ -2,7 +2,7 @@
 //! `cpp_bridge/wetdem_ffi.h`. The fix's logic is here, the shim only adapts LIGGGHTS: it passes
 //! views of LIGGGHTS's arrays, lists and meshes and its collectives ([`WetdemRanks`]), one call
 //! per hook (a whole step is [`wetdem_fix_post_force`]). This side converts LIGGGHTS's view of
-//! a contact into [`crate::liquid`]'s types and hands the bookkeeping to it, following the
+//! a contact into [`wetdem_core::liquid`]'s types and hands the bookkeeping to it, following the
 //! multi-rank recipe documented there (newton off, walls shared by all ranks).
 //!
 //! The fix's state on one MPI rank is a [`WetdemFix`]: the laws, the per-type contact angles,
@@ -24,13 +24,6 @@ pub use atoms::{WetdemAtoms, WetdemNeighbours};
 pub use ranks::WetdemRanks;
 pub use step::WetdemStep;
 
-use crate::bridge::transfer::TransferTables;
-use crate::bridge::{film, CapillaryLaw};
-use crate::dem::contact::DeepestOverlap;
-use crate::liquid::{
-    BridgeKey, LawSet, LawSetVisitor, Laws, Liquid, LiquidSettings, StepEvents, StepOutcome, Tag,
-    WallId, PACKED_BRIDGE_LEN,
-};
 use atoms::{Atoms, Neighbours};
 use boundary::guarded;
 pub use boundary::{wetdem_on_failure, FailureHandler};
@@ -39,6 +32,13 @@ use std::ffi::{c_char, c_int, CStr, CString};
 use step::Stop;
 use walls::WallPass;
 pub use walls::WetdemWall;
+use wetdem_core::bridge::transfer::TransferTables;
+use wetdem_core::bridge::{film, CapillaryLaw};
+use wetdem_core::liquid::{
+    BridgeKey, LawSet, LawSetVisitor, Laws, Liquid, LiquidSettings, StepEvents, StepOutcome, Tag,
+    WallId, PACKED_BRIDGE_LEN,
+};
+use wetdem_core::overlap::DeepestOverlap;
 
 /// Initial liquid of a particle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -162,8 +162,8 @@ impl WetdemFix {
                 .iter()
                 .flat_map(|&theta| self.radii.iter().map(move |&r| (r, theta)))
                 .collect();
-            let families = crate::bridge::tables::families(&kinds, &[self.theta_wall]);
-            self.laws.tables = crate::bridge::tables::YoungLaplace::build(&families);
+            let families = wetdem_core::bridge::tables::families(&kinds, &[self.theta_wall]);
+            self.laws.tables = wetdem_core::bridge::tables::YoungLaplace::build(&families);
         }
         Ok(())
     }
@@ -311,7 +311,7 @@ impl WetdemFix {
         let mass: f64 = particles.iter().map(|p| p[1]).sum();
         let radii: Vec<f64> = particles.iter().map(|p| p[0]).collect();
         let volume = self.settings.moisture_volume(*percent, mass);
-        *film = Some(crate::dem::wet::uniform_film(&radii, volume));
+        *film = Some(wetdem_core::bridge::film::uniform_film(&radii, volume));
     }
 }
 

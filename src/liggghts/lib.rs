@@ -1,4 +1,7 @@
-//! Running LIGGGHTS in-process through its C library API, with the liquid-bridge fix registered.
+//! wetdem's LIGGGHTS side: the `liquidbridge` fix ([`ffi`], the C ABI the C++ shim in
+//! `cpp_bridge/` calls) and the host that runs LIGGGHTS in-process through its C library API with
+//! the fix registered (this module). It depends on the core alone, so the static library a
+//! LIGGGHTS built by hand links is the fix and nothing else.
 //!
 //! Debian's LIGGGHTS is a shared library; wetdem is the host program: it opens an instance
 //! (`lammps_open` on `MPI_COMM_WORLD`), adds the `liquidbridge` fix style to that instance's
@@ -6,7 +9,7 @@
 //! writes its own log and thermo output as usual. Any error in the script makes LIGGGHTS call
 //! `exit(1)` from inside the library, so what can be checked beforehand is checked here.
 
-pub mod case;
+pub mod ffi;
 
 use std::fmt;
 use std::fs;

@@ -55,6 +55,14 @@ pub struct StepEvents {
 }
 
 impl StepEvents {
+    /// The wall bridges this step proposes to form (before the finish settles which do).
+    pub fn proposed_wall_bridges(&self) -> impl Iterator<Item = BridgeKey> + '_ {
+        self.formed
+            .iter()
+            .map(|f| f.key)
+            .filter(|k| matches!(k, BridgeKey::Wall(..)))
+    }
+
     pub fn merge(&mut self, other: StepEvents) {
         self.formed.extend(other.formed);
         self.ruptured.extend(other.ruptured);

@@ -2,9 +2,9 @@
 //! the particle passes (every bridge in key order, every neighbour pair that may form one) run
 //! here in one call each, not one call per pair.
 
-use crate::bridge::{film, Relative, Vec3};
-use crate::liquid::{Body, Tag};
 use std::ffi::{c_int, c_void};
+use wetdem_core::bridge::{film, Relative, Vec3};
+use wetdem_core::liquid::{Body, Tag};
 
 /// The atoms of one rank, local then ghost (`WetdemAtoms` in wetdem_ffi.h). Per-atom arrays are
 /// LIGGGHTS's own (`x[i][k]` style for vectors); `liquid`, `film`, `nbridges`, `own_tag` and

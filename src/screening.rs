@@ -1,11 +1,11 @@
 //! A screening run of a scene on the native engine: the time loop with progress, dumps, the
 //! fraction retained over time (total and per class) and the summary, all written atomically.
 
-use super::checkpoint::{self, CheckpointError};
-use super::dump::{write_bridges_vtk, write_dump, write_particles_vtk, write_walls_vtk};
-use super::engine::{Engine, EngineError, Timings};
-use super::scene::Scene;
-use super::Vec3;
+use crate::dem::checkpoint::{self, CheckpointError};
+use crate::dem::dump::{write_bridges_vtk, write_dump, write_particles_vtk, write_walls_vtk};
+use crate::dem::engine::{Engine, EngineError, Timings};
+use crate::dem::scene::Scene;
+use crate::dem::Vec3;
 use crate::liquid::BridgeKey;
 use crate::output::{remove_partials, write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};

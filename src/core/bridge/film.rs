@@ -21,3 +21,27 @@ pub fn liquid_for_thickness(r: f64, h: f64) -> f64 {
     let h = h.max(0.0);
     4.0 * PI / 3.0 * h * (3.0 * r * r + 3.0 * r * h + h * h)
 }
+
+/// The film thickness that puts `total` liquid volume on particles of these radii (one
+/// thickness for all, validation/models.md section 5), by bisection on the monotone film volume.
+pub fn uniform_film(radii: &[f64], total: f64) -> f64 {
+    let volume = |h: f64| {
+        radii
+            .iter()
+            .map(|&r| liquid_for_thickness(r, h))
+            .sum::<f64>()
+    };
+    let (mut lo, mut hi) = (0.0, radii.iter().copied().fold(0.0, f64::max).max(1e-6));
+    while volume(hi) < total {
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if volume(mid) < total {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}

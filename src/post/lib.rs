@@ -11,6 +11,7 @@ pub mod compare;
 pub mod ensemble;
 pub mod error;
 pub mod legacy;
+pub mod plot;
 pub mod report;
 pub mod snapshot;
 pub mod source;

@@ -7,7 +7,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 /// costs more than the bridge laws themselves on the per-pair path, and the keys are not
 /// attacker-chosen.
 #[derive(Clone, Copy, Default)]
-pub(crate) struct KeyHasher(u64);
+pub struct KeyHasher(u64);
 
 impl KeyHasher {
     fn mix(&mut self, word: u64) {
@@ -47,4 +47,4 @@ impl Hasher for KeyHasher {
 }
 
 /// A hash map of integer keys with [`KeyHasher`].
-pub(crate) type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;
+pub type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;

@@ -8,9 +8,9 @@
 //! plates as discs) or, for a cross-check, their triangle form; the same triangles are written
 //! as STL for LIGGGHTS.
 
-use crate::dem::mesh::Mesh;
-use crate::dem::wall::{Motion, Shape, Wall, WallSize, Walls};
-use crate::dem::Vec3;
+use crate::mesh::Mesh;
+use crate::wall::{Motion, Shape, Wall, WallSize, Walls};
+use crate::Vec3;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -363,8 +363,7 @@ impl Apparatus {
             .iter()
             .map(|&part| {
                 let path = dir.join(format!("{}.stl", part.name()));
-                crate::dem::stl::write_ascii(&path, part.name(), &self.triangles(part))
-                    .map(|()| path)
+                crate::stl::write_ascii(&path, part.name(), &self.triangles(part)).map(|()| path)
             })
             .collect()
     }

@@ -6,12 +6,12 @@
 
 use super::atoms::Atoms;
 use super::WetdemFix;
-use crate::bridge::{CapillaryLaw, Relative, Vec3};
-use crate::dem::mesh::closest_on_triangle;
-use crate::hashing::KeyMap;
-use crate::liquid::{Body, BridgeKey, LawSet, WallId, WallSite, WallSize};
-use crate::spatial::BoxGrid;
 use std::ffi::{c_int, c_void};
+use wetdem_core::bridge::{CapillaryLaw, Relative, Vec3};
+use wetdem_core::geometry::closest_on_triangle;
+use wetdem_core::hashing::KeyMap;
+use wetdem_core::liquid::{Body, BridgeKey, LawSet, WallId, WallSite, WallSize};
+use wetdem_core::spatial::BoxGrid;
 
 /// Element `t`'s id, with its three nodes written to `out[0..9]` and its unit normal to
 /// `out[9..12]`.
@@ -377,7 +377,7 @@ impl WetdemFix {
         element: u64,
         gap: f64,
         rel: &Relative,
-    ) -> Option<crate::liquid::BridgeForce> {
+    ) -> Option<wetdem_core::liquid::BridgeForce> {
         let size = self
             .wire_radius
             .get(w)

@@ -3,9 +3,9 @@
 //! keywords fill the scenes' [`LiquidSettings`] under their names, checked by its checks.
 
 use super::{InitialLiquid, WetdemFix};
-use crate::bridge::{contact_angle, Named, UnknownName};
-use crate::liquid::LiquidSettings;
 use std::ffi::CString;
+use wetdem_core::bridge::{contact_angle, Named, UnknownName};
+use wetdem_core::liquid::LiquidSettings;
 
 /// How many values follow a keyword.
 #[derive(Clone, Copy)]
