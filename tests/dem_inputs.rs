@@ -69,6 +69,39 @@ fn line_of(text: &str, needle: &str) -> usize {
         + 1
 }
 
+/// A viscosity the time step cannot resolve at the closest gap is refused at its line, and each
+/// remedy the error offers is enough: the largest viscosity it names, or the number of steps
+/// per contact time, makes the scene valid; a viscosity 1 % above the largest stays refused.
+#[test]
+fn a_viscosity_the_time_step_cannot_resolve_names_what_would_do() {
+    let viscous = |eta: &str| BUILTIN.replace("viscosity = 0.001", &format!("viscosity = {eta}"));
+    let bad = viscous("1");
+    let e = error_of(&bad);
+    assert!(
+        e.starts_with(&format!(
+            "s.toml:{}: field `liquid.viscosity`: 1 Pa s is too viscous for the time step",
+            line_of(&bad, "viscosity = 1")
+        )),
+        "{e}"
+    );
+    let number_after = |key: &str| -> f64 {
+        let rest = &e[e.find(key).unwrap_or_else(|| panic!("`{key}` in {e}")) + key.len()..];
+        let end = rest.find([' ', ',']).unwrap_or(rest.len());
+        rest[..end].parse().unwrap()
+    };
+    let largest = number_after("take a viscosity below ");
+    assert!(Scene::parse(&viscous(&format!("{}", 0.999 * largest)), "s.toml").is_ok());
+    assert!(Scene::parse(&viscous(&format!("{}", 1.01 * largest)), "s.toml").is_err());
+    let steps = number_after("`run.steps_per_contact` at ");
+    let finer = bad.replace(
+        "steps_per_contact = 20",
+        &format!("steps_per_contact = {steps}"),
+    );
+    assert!(Scene::parse(&finer, "s.toml").is_ok(), "{steps} steps");
+    // Water, the default scene's liquid, lies far inside the limit.
+    assert!(largest > 100.0 * 0.001);
+}
+
 #[test]
 fn scene_errors_name_file_line_and_field() {
     // A type error: the line and the key.

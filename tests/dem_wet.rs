@@ -443,3 +443,69 @@ fn liquid_is_conserved_over_a_moist_screening_run() {
     let mass: f64 = scene.insert_particles().mass.iter().sum();
     assert!((first.total() * 998.2 / mass - 0.05).abs() < 1e-12);
 }
+
+/// A POM sphere (5 mm) approaching a plate through its bridge at a tenth of S_min, where the
+/// lubrication coefficient is `c = 6 pi eta R^2 / S`: the velocity Verlet step multiplies the
+/// change of its speed from one step to the next by `1 - c dt / m`, the analytic amplification
+/// of an explicit damper, so the motion decays monotonically below `q = 1`, flips sign and
+/// decays up to 2, and grows past it: what `Viscous::damping_per_step` bounds and the scene
+/// check refuses.
+#[test]
+fn lubrication_damps_by_one_minus_q_per_step_and_grows_past_two() {
+    let mass = 1410.0 * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
+    let dt = 1e-5;
+    for q in [0.5, 1.5, 2.5] {
+        let walls = one_wall(
+            vec![Shape::Disc {
+                centre: Vec3::zeros(),
+                radius: 0.05,
+            }],
+            None,
+        );
+        let s_min = 0.001 * R;
+        let gap = 0.1 * s_min;
+        let mut p = Particles::default();
+        p.push(
+            1,
+            0,
+            R,
+            mass,
+            Vec3::new(0.0, 0.0, R + gap),
+            Vec3::new(0.0, 0.0, -1e-5),
+        );
+        let l = wetdem::bridge::film::liquid_for_thickness(R, 2e-5);
+        let mut engine = engine_with(p, walls, "rabinovich", vec![l]);
+        let s = gap + s_min;
+        // The viscosity that makes `c dt / m = q` at this gap.
+        let eta = q * mass * s / (6.0 * std::f64::consts::PI * R * R * dt);
+        let viscous = Viscous {
+            eta,
+            normal: NormalViscous::AdamsPerchard,
+            tangential: TangentialViscous::Off,
+            s_min_factor: 0.001,
+        };
+        let laws = &mut engine.wet.as_mut().unwrap().laws;
+        laws.viscous = viscous;
+        // A capillary pull this weak moves the sphere too little to change the gap, so c stays
+        // the same over the steps measured.
+        laws.sigma = 1e-6 * SIGMA;
+        // The bound the scene check applies is the coefficient at the closest gap, S_min.
+        let bound = viscous.damping_per_step(R, mass, dt);
+        assert!((bound - q * s / s_min).abs() <= 1e-12 * bound, "{bound}");
+        let mut speeds = Vec::new();
+        for _ in 0..8 {
+            engine.advance().unwrap();
+            speeds.push(engine.particles.v[0].z);
+        }
+        assert!(!engine.wet.as_ref().unwrap().liquid.bridges.is_empty());
+        let changes: Vec<f64> = speeds.windows(2).map(|w| w[1] - w[0]).collect();
+        for w in changes[1..].windows(2) {
+            let factor = w[1] / w[0];
+            assert!(
+                (factor - (1.0 - q)).abs() < 2e-3,
+                "q = {q}: the change of speed grew by {factor} in a step, not 1 - q = {}; speeds {speeds:?}",
+                1.0 - q
+            );
+        }
+    }
+}

@@ -326,6 +326,41 @@ mod scene {
         assert!(ok, "an overlap of 5 % was refused:\n{text}");
     }
 
+    /// The native engine's lubrication check in LIGGGHTS: two 2 mm glass spheres 10 um apart at
+    /// a timestep of 1e-7 s lose `q = 6 pi eta r dt / (min_gap_factor m)` of their approach
+    /// speed per step at the closest gap: 1.8 at 10 Pa s, which stops the run naming the atom
+    /// and the timestep that would do; 0.18 at 1 Pa s, which runs.
+    #[test]
+    fn a_viscosity_the_timestep_cannot_resolve_stops_the_run_naming_the_limit() {
+        let pair = |eta: f64| {
+            run_after_setup(&format!(
+                "create_atoms 1 single 0.00201 0 0 units box\nset atom 2 diameter 0.002 density 2500\n\
+                 timestep 1e-7\nfix integrate all nve/sphere\n\
+                 fix wet all liquidbridge surface_tension 0.07 contact_angle 30 40 viscosity {eta}\nrun 1\n"
+            ))
+        };
+        let (r, dt) = (1e-3, 1e-7);
+        let mass = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        let q = 6.0 * std::f64::consts::PI * 10.0 * r * dt / (1e-3 * mass);
+        let (ok, text) = pair(10.0);
+        assert!(!ok, "a viscosity of 10 Pa s ran at q = {q}:\n{text}");
+        let error = text
+            .lines()
+            .find(|l| l.contains("too large for the timestep"))
+            .unwrap_or_else(|| panic!("no lubrication error in:\n{text}"));
+        assert!(
+            error.contains(&format!("would lose {q:.1} times its approach speed"))
+                && error.contains(&format!("timestep below {:.3e} s", dt / q)),
+            "{error}"
+        );
+        let (ok, text) = pair(1.0);
+        assert!(
+            ok,
+            "a viscosity of 1 Pa s (q = {}) was refused:\n{text}",
+            q / 10.0
+        );
+    }
+
     #[test]
     fn scripts_are_checked_before_liggghts_sees_them() {
         let dir = tempfile::tempdir().unwrap();

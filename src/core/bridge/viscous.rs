@@ -94,6 +94,11 @@ impl Default for Viscous {
     }
 }
 
+/// The most of its approach speed a particle may lose to lubrication in one time step
+/// ([`Viscous::damping_per_step`]): at 1 the force stops the approach within the step; beyond it,
+/// the engines' explicit step no longer follows the law.
+pub const DAMPING_PER_STEP_LIMIT: f64 = 1.0;
+
 /// Goldman's sliding coefficient `8/15 ln(R*/S) + 0.9588` from `ln(R*/S)`, clamped at zero
 /// where it would turn negative (S > 6 R*).
 fn sliding_coefficient(ln_r_over_s: f64) -> f64 {
@@ -110,6 +115,27 @@ impl Viscous {
     /// `S_min` for a pair of this R*.
     pub fn s_min(&self, r_star: f64) -> f64 {
         self.s_min_factor.max(0.0) * r_star
+    }
+
+    /// The largest share of a particle's approach speed the normal lubrication term takes in
+    /// one time step of an explicit integrator: `q = c dt / m`, with the damping coefficient
+    /// `c = 6 pi eta R*^2 / S_min` of a sphere at the closest gap to a plane (Adams and Perchard;
+    /// Pitois's is below it). No partner damps more: for two spheres `q` is a weighted mean of
+    /// their own, and a wire's smaller R* damps less. Velocity Verlet multiplies the approach
+    /// speed by `1 - q` every step, so past [`DAMPING_PER_STEP_LIMIT`] the force reverses the
+    /// motion within a step, and past 2 the motion grows without bound.
+    pub fn damping_per_step(&self, radius: f64, mass: f64, dt: f64) -> f64 {
+        if !self.is_active() || self.normal == NormalViscous::Off {
+            return 0.0;
+        }
+        6.0 * PI * self.eta * radius / self.s_min_factor * dt / mass
+    }
+
+    /// [`Viscous::damping_per_step`] when the step cannot follow the law for this particle (past
+    /// [`DAMPING_PER_STEP_LIMIT`], or not a number): what both engines refuse to run.
+    pub fn unresolved_damping(&self, radius: f64, mass: f64, dt: f64) -> Option<f64> {
+        let q = self.damping_per_step(radius, mass, dt);
+        (q.is_nan() || q > DAMPING_PER_STEP_LIMIT).then_some(q)
     }
 
     pub fn force(&self, pair: &Pair, volume: f64, gap: f64, rel: &Relative) -> ViscousForce {

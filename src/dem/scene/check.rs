@@ -7,6 +7,7 @@
 use super::errors::{fault, Fault, Seg, Seg::*};
 use super::schema::{InteractionSpec, SceneFile};
 use super::Scene;
+use wetdem_core::bridge::viscous::DAMPING_PER_STEP_LIMIT;
 
 fn positive(path: Vec<Seg>, v: f64) -> Result<(), Fault> {
     if v.is_finite() && v > 0.0 {
@@ -30,7 +31,60 @@ impl Scene {
         self.check_apparatus()?;
         check_run(s)?;
         check_liquid(s)?;
+        self.check_lubrication_step()?;
         check_output(s)
+    }
+
+    /// The time step must resolve the lubrication of the smallest gap: the explicit step that
+    /// follows the viscous law only while a particle loses at most its whole approach speed in
+    /// one step (`bridge::viscous::DAMPING_PER_STEP_LIMIT`).
+    fn check_lubrication_step(&self) -> Result<(), Fault> {
+        let Some(l) = self.file.liquid.as_ref().filter(|_| self.is_moist()) else {
+            return Ok(());
+        };
+        let viscous = l.laws().viscous;
+        let dt = self.time_step();
+        // The class that damps most, as the message's example.
+        let worst = self
+            .particle_types()
+            .iter()
+            .zip(&self.file.particles.class)
+            .filter_map(|(t, c)| {
+                viscous
+                    .unresolved_damping(t.radius, t.mass, dt)
+                    .map(|q| (q, c, t.mass))
+            })
+            .reduce(|a, b| if b.0 > a.0 { b } else { a });
+        let Some((q, class, class_mass)) = worst else {
+            return Ok(());
+        };
+        let step = match self.file.run.dt {
+            Some(_) => format!("`run.dt` below {:.3e} s", dt * DAMPING_PER_STEP_LIMIT / q),
+            None => format!(
+                "`run.steps_per_contact` at {:.0} or more (the time step is the shortest contact \
+                 time, from `contact.kn` and the restitutions, over `steps_per_contact`)",
+                (self.file.run.steps_per_contact * q / DAMPING_PER_STEP_LIMIT).ceil()
+            ),
+        };
+        Err(fault(
+            vec![Key("liquid"), Key("viscosity")],
+            format!(
+                "{} Pa s is too viscous for the time step ({dt:.3e} s): at the closest gap a sphere \
+                 of class `{}` would lose q = 6 pi viscosity r dt / (min_gap_factor mass) = {:.1} \
+                 times its approach speed in one step (diameter {} m, mass {:.3e} kg, \
+                 min_gap_factor {}), and the explicit step follows the lubrication law only up to \
+                 {DAMPING_PER_STEP_LIMIT} (past 2 the motion grows without bound); take a viscosity \
+                 below {:.3e} Pa s, `liquid.min_gap_factor` above {:.3e}, or {step}",
+                viscous.eta,
+                class.name,
+                q,
+                class.diameter,
+                class_mass,
+                viscous.s_min_factor,
+                viscous.eta * DAMPING_PER_STEP_LIMIT / q,
+                viscous.s_min_factor * q / DAMPING_PER_STEP_LIMIT,
+            ),
+        ))
     }
 
     /// The materials the particles and the walls touch each other with need an

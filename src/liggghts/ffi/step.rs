@@ -9,6 +9,7 @@ use super::walls::WetdemWall;
 use super::{Pass, WetdemFix, WetdemNeighbours, OUTPUT_COLUMNS};
 use std::ffi::c_int;
 use wetdem_core::bridge::transfer::TABLE_V_STAR_MAX;
+use wetdem_core::bridge::viscous::DAMPING_PER_STEP_LIMIT;
 use wetdem_core::liquid::{
     formation_scale, BridgeKey, Giver, StepEvents, Tag, Unvisited, WallChange, WallId,
 };
@@ -154,6 +155,10 @@ impl WetdemFix {
         );
 
         self.check_films_listed(atoms, step)?;
+        // Atoms and the timestep change only at these steps.
+        if !advance || step.recount != 0 || step.rebuilt != 0 {
+            self.check_lubrication_step(atoms, step)?;
+        }
         self.run(atoms, Pass::PairBridges);
         // SAFETY: the shim passes LIGGGHTS's current list for this fix (wetdem_ffi.h).
         let neighbours = unsafe { Neighbours::new(&*step.neighbours) };
@@ -219,6 +224,38 @@ impl WetdemFix {
             atoms.tag(i),
             covered * r,
             1.0 + FILM_GROWTH * (film + wall_film) / r
+        )))
+    }
+
+    /// As the native engine's scene check: the timestep must resolve the lubrication at the
+    /// closest gap ([`damping_per_step`](wetdem_core::bridge::Viscous::damping_per_step) within
+    /// [`DAMPING_PER_STEP_LIMIT`]).
+    fn check_lubrication_step(&self, atoms: &Atoms, step: &WetdemStep) -> Result<(), Stop> {
+        let viscous = self.laws.viscous;
+        let Some((i, q)) = (0..atoms.nlocal())
+            .filter(|&i| atoms.in_group(i))
+            .find_map(|i| {
+                viscous
+                    .unresolved_damping(atoms.radius(i), atoms.mass(i), step.dt)
+                    .map(|q| (i, q))
+            })
+        else {
+            return Ok(());
+        };
+        Err(Stop::One(format!(
+            "Fix liquidbridge: viscosity {} Pa s is too large for the timestep ({} s): at the closest gap \
+             (min_gap_factor {} of R*) atom {} (radius {} m) would lose {q:.1} times its approach speed in one \
+             step, and the explicit step follows the lubrication law only up to {DAMPING_PER_STEP_LIMIT} (past 2 \
+             the motion grows without bound); use a timestep below {:.3e} s, a viscosity below {:.3e} Pa s or \
+             min_gap_factor above {:.3e}",
+            viscous.eta,
+            step.dt,
+            viscous.s_min_factor,
+            atoms.tag(i),
+            atoms.radius(i),
+            step.dt * DAMPING_PER_STEP_LIMIT / q,
+            viscous.eta * DAMPING_PER_STEP_LIMIT / q,
+            viscous.s_min_factor * q / DAMPING_PER_STEP_LIMIT,
         )))
     }
 
