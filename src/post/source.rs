@@ -50,19 +50,24 @@ impl DumpFile {
         Self { path, format }
     }
 
-    /// The series a file belongs to: its name without the step digits and the extension
-    /// (`mesh_floor12000.vtk` -> `mesh_floor`); names the walls of mesh dumps.
-    pub fn series(&self) -> String {
+    /// The file's name up to its first dot: where the series and the step are read.
+    fn stem(&self) -> String {
         let name = self
             .path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let stem = name.split('.').next().unwrap_or(&name);
-        let (head, _) = split_last_digits(stem);
+        name.split('.').next().unwrap_or(&name).to_string()
+    }
+
+    /// The series a file belongs to: its name without the step digits and the extension
+    /// (`mesh_floor12000.vtk` -> `mesh_floor`); names the walls of mesh dumps.
+    pub fn series(&self) -> String {
+        let stem = self.stem();
+        let (head, _) = split_last_digits(&stem);
         let trimmed = head.trim_end_matches(['_', '-', '.']);
         if trimmed.is_empty() {
-            stem.to_string()
+            stem
         } else {
             trimmed.to_string()
         }
@@ -70,13 +75,8 @@ impl DumpFile {
 
     /// The step encoded in a VTK file's name.
     pub fn step_from_name(&self) -> Result<u64, ReadError> {
-        let name = self
-            .path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let stem = name.split('.').next().unwrap_or(&name);
-        let (_, digits) = split_last_digits(stem);
+        let stem = self.stem();
+        let (_, digits) = split_last_digits(&stem);
         digits.parse().map_err(|_| {
             ReadError::new(&self.path, Location::File, "a VTK dump needs its timestep in the file name (as LIGGGHTS writes dump*.vtk), and this name has no digits")
         })
