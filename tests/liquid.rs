@@ -44,6 +44,12 @@ fn laws(formation: FormationCriterion) -> Laws {
     }
 }
 
+/// The kernel over these laws: Rabinovich's capillary law, the one [`laws`] names.
+fn law_set(laws: &Laws) -> LawSet<Rabinovich> {
+    assert_eq!(laws.capillary, CapillaryModel::Rabinovich);
+    LawSet::new(Rabinovich { small_gap: false }, laws)
+}
+
 #[derive(Clone)]
 struct Scene {
     bodies: Vec<Body>,
@@ -183,332 +189,299 @@ fn particle_total(s: &Scene) -> f64 {
 
 #[test]
 fn liquid_is_conserved_over_random_formation_and_rupture() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let mut rng = Rng(0x9E3779B97F4A7C15);
-            let mut s = scene(&mut rng, 24);
-            let initial = particle_total(&s) + s.liquid.ledger(0.0).total();
-            let (mut formed, mut ruptured, mut scaled_to_zero) = (0, 0, 0);
-            for step in 0..400 {
-                let visits = random_visits(&mut rng, s.bodies.len());
-                let removed: Vec<usize> = if step % 97 == 96 {
-                    vec![rng.below(s.bodies.len())]
-                } else {
-                    vec![]
-                };
-                let order: Vec<usize> = (0..visits.len()).collect();
-                let out = run_step(
-                    &laws,
-                    &mut s,
-                    &Step {
-                        visits: &visits,
-                        removed: &removed,
-                    },
-                    &order,
-                    1,
-                    false,
-                );
-                formed += out.formed;
-                ruptured += out.ruptured;
-                assert_eq!(out.transfer_clamped, 0);
-                for b in &s.bodies {
-                    assert!(
-                        b.liquid >= 0.0,
-                        "step {step}: particle {} holds {}",
-                        b.tag,
-                        b.liquid
-                    );
-                    scaled_to_zero += (b.liquid == 0.0) as usize;
-                }
-                assert!(s.liquid.walls().iter().all(|w| w.liquid >= 0.0));
-                assert!(s
-                    .liquid
-                    .bridges
-                    .sorted()
-                    .iter()
-                    .all(|(_, b)| b.volume > 0.0));
-                let ledger = s.liquid.ledger(particle_total(&s));
-                assert!(
-                    ledger.drift(initial) < 1e-12,
-                    "step {step}: drift {}",
-                    ledger.drift(initial)
-                );
-            }
+    let laws = law_set(&laws(FormationCriterion::Film));
+    let mut rng = Rng(0x9E3779B97F4A7C15);
+    let mut s = scene(&mut rng, 24);
+    let initial = particle_total(&s) + s.liquid.ledger(0.0).total();
+    let (mut formed, mut ruptured, mut scaled_to_zero) = (0, 0, 0);
+    for step in 0..400 {
+        let visits = random_visits(&mut rng, s.bodies.len());
+        let removed: Vec<usize> = if step % 97 == 96 {
+            vec![rng.below(s.bodies.len())]
+        } else {
+            vec![]
+        };
+        let order: Vec<usize> = (0..visits.len()).collect();
+        let out = run_step(
+            &laws,
+            &mut s,
+            &Step {
+                visits: &visits,
+                removed: &removed,
+            },
+            &order,
+            1,
+            false,
+        );
+        formed += out.formed;
+        ruptured += out.ruptured;
+        assert_eq!(out.transfer_clamped, 0);
+        for b in &s.bodies {
             assert!(
-                formed > 500 && ruptured > 500,
-                "formed {formed}, ruptured {ruptured}"
+                b.liquid >= 0.0,
+                "step {step}: particle {} holds {}",
+                b.tag,
+                b.liquid
             );
-            assert!(
-                scaled_to_zero > 0,
-                "the run never exhausted a particle, so scaling went untested"
-            );
-            assert!(s.liquid.removed() > 0.0);
+            scaled_to_zero += (b.liquid == 0.0) as usize;
         }
+        assert!(s.liquid.walls().iter().all(|w| w.liquid >= 0.0));
+        assert!(s
+            .liquid
+            .bridges
+            .sorted()
+            .iter()
+            .all(|(_, b)| b.volume > 0.0));
+        let ledger = s.liquid.ledger(particle_total(&s));
+        assert!(
+            ledger.drift(initial) < 1e-12,
+            "step {step}: drift {}",
+            ledger.drift(initial)
+        );
     }
-    laws(FormationCriterion::Film).dispatch(Run);
+    assert!(
+        formed > 500 && ruptured > 500,
+        "formed {formed}, ruptured {ruptured}"
+    );
+    assert!(
+        scaled_to_zero > 0,
+        "the run never exhausted a particle, so scaling went untested"
+    );
+    assert!(s.liquid.removed() > 0.0);
 }
 
 #[test]
 fn results_do_not_depend_on_pair_order_or_thread_split() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let mut rng = Rng(42);
-            let start = scene(&mut rng, 16);
-            let steps: Vec<(Vec<Visit>, Vec<usize>)> = (0..150)
-                .map(|k| {
-                    (
-                        random_visits(&mut rng, 16),
-                        if k % 50 == 49 { vec![k % 16] } else { vec![] },
-                    )
-                })
-                .collect();
-            let mut reference = start.clone();
-            let mut shuffled = start;
-            for (visits, removed) in &steps {
-                let step = Step { visits, removed };
-                let order: Vec<usize> = (0..visits.len()).collect();
-                let mut other = order.clone();
-                for k in (1..other.len()).rev() {
-                    other.swap(k, rng.below(k + 1));
-                }
-                let a = run_step(&laws, &mut reference, &step, &order, 1, false);
-                let b = run_step(&laws, &mut shuffled, &step, &other, 3, true);
-                assert_eq!(a, b);
-                for (x, y) in reference.bodies.iter().zip(&shuffled.bodies) {
-                    assert_eq!(x.liquid.to_bits(), y.liquid.to_bits());
-                }
-                assert_eq!(
-                    reference.liquid.bridges.sorted(),
-                    shuffled.liquid.bridges.sorted()
-                );
-                assert_eq!(reference.liquid.walls(), shuffled.liquid.walls());
-            }
+    let laws = law_set(&laws(FormationCriterion::Film));
+    let mut rng = Rng(42);
+    let start = scene(&mut rng, 16);
+    let steps: Vec<(Vec<Visit>, Vec<usize>)> = (0..150)
+        .map(|k| {
+            (
+                random_visits(&mut rng, 16),
+                if k % 50 == 49 { vec![k % 16] } else { vec![] },
+            )
+        })
+        .collect();
+    let mut reference = start.clone();
+    let mut shuffled = start;
+    for (visits, removed) in &steps {
+        let step = Step { visits, removed };
+        let order: Vec<usize> = (0..visits.len()).collect();
+        let mut other = order.clone();
+        for k in (1..other.len()).rev() {
+            other.swap(k, rng.below(k + 1));
         }
+        let a = run_step(&laws, &mut reference, &step, &order, 1, false);
+        let b = run_step(&laws, &mut shuffled, &step, &other, 3, true);
+        assert_eq!(a, b);
+        for (x, y) in reference.bodies.iter().zip(&shuffled.bodies) {
+            assert_eq!(x.liquid.to_bits(), y.liquid.to_bits());
+        }
+        assert_eq!(
+            reference.liquid.bridges.sorted(),
+            shuffled.liquid.bridges.sorted()
+        );
+        assert_eq!(reference.liquid.walls(), shuffled.liquid.walls());
     }
-    laws(FormationCriterion::Film).dispatch(Run);
 }
 
 #[test]
 fn scaling_keeps_a_holding_from_going_negative() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let r = 1e-4;
-            // A centre touching 12 neighbours at once: 12 caps ask for more than it holds.
-            let mut centre = Body {
-                tag: 5,
-                radius: r,
-                theta: 0.1,
-                liquid: 4e-15,
-            };
-            let mut neighbours: Vec<Body> = (0..12)
-                .map(|k| Body {
-                    tag: 100 + k,
-                    radius: r * (1.0 + 0.1 * k as f64),
-                    theta: 0.2,
-                    liquid: 5e-14,
-                })
-                .collect();
-            let mut liquid = Liquid::new();
-            let mut events = StepEvents::default();
-            let rel = Relative {
-                n: Vec3::x(),
-                v: Vec3::zeros(),
-                w_s: Vec3::zeros(),
-            };
-            let mut requested = 0.0;
-            for nb in &neighbours {
-                requested +=
-                    sphere_sphere_volumes(centre.radius, centre.liquid, nb.radius, nb.liquid).0;
-                assert!(laws
-                    .particles(&liquid, &centre, nb, 0.0, &rel, &mut events)
-                    .is_none());
-            }
-            assert!(
-                requested > centre.liquid,
-                "{requested} vs {}",
-                centre.liquid
-            );
-            let before = centre.liquid + neighbours.iter().map(|b| b.liquid).sum::<f64>();
-            let out = liquid.finish_step(events, &transfer, Unvisited::Rupture);
-            assert_eq!(out.formed, 12);
-            for c in &out.particles {
-                if c.tag == centre.tag {
-                    centre.liquid = c.apply(centre.liquid);
-                } else {
-                    let nb = neighbours.iter_mut().find(|b| b.tag == c.tag).unwrap();
-                    nb.liquid = c.apply(nb.liquid);
-                }
-            }
-            assert_eq!(centre.liquid, 0.0);
-            assert!(neighbours.iter().all(|b| b.liquid > 0.0));
-            let after = centre.liquid
-                + neighbours.iter().map(|b| b.liquid).sum::<f64>()
-                + liquid.bridges.volume();
-            assert!((after - before).abs() <= 1e-15 * before);
+    let laws = law_set(&laws(FormationCriterion::Contact));
+    let r = 1e-4;
+    // A centre touching 12 neighbours at once: 12 caps ask for more than it holds.
+    let mut centre = Body {
+        tag: 5,
+        radius: r,
+        theta: 0.1,
+        liquid: 4e-15,
+    };
+    let mut neighbours: Vec<Body> = (0..12)
+        .map(|k| Body {
+            tag: 100 + k,
+            radius: r * (1.0 + 0.1 * k as f64),
+            theta: 0.2,
+            liquid: 5e-14,
+        })
+        .collect();
+    let mut liquid = Liquid::new();
+    let mut events = StepEvents::default();
+    let rel = Relative {
+        n: Vec3::x(),
+        v: Vec3::zeros(),
+        w_s: Vec3::zeros(),
+    };
+    let mut requested = 0.0;
+    for nb in &neighbours {
+        requested += sphere_sphere_volumes(centre.radius, centre.liquid, nb.radius, nb.liquid).0;
+        assert!(laws
+            .particles(&liquid, &centre, nb, 0.0, &rel, &mut events)
+            .is_none());
+    }
+    assert!(
+        requested > centre.liquid,
+        "{requested} vs {}",
+        centre.liquid
+    );
+    let before = centre.liquid + neighbours.iter().map(|b| b.liquid).sum::<f64>();
+    let out = liquid.finish_step(events, &transfer, Unvisited::Rupture);
+    assert_eq!(out.formed, 12);
+    for c in &out.particles {
+        if c.tag == centre.tag {
+            centre.liquid = c.apply(centre.liquid);
+        } else {
+            let nb = neighbours.iter_mut().find(|b| b.tag == c.tag).unwrap();
+            nb.liquid = c.apply(nb.liquid);
         }
     }
-    laws(FormationCriterion::Contact).dispatch(Run);
+    assert_eq!(centre.liquid, 0.0);
+    assert!(neighbours.iter().all(|b| b.liquid > 0.0));
+    let after =
+        centre.liquid + neighbours.iter().map(|b| b.liquid).sum::<f64>() + liquid.bridges.volume();
+    assert!((after - before).abs() <= 1e-15 * before);
 }
 
 #[test]
 fn kernel_forces_are_the_bridge_laws() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let a = Body {
-                tag: 2,
-                radius: 1e-4,
-                theta: 0.2,
-                liquid: 1e-13,
-            };
-            let b = Body {
-                tag: 1,
-                radius: 2e-4,
-                theta: 0.4,
-                liquid: 2e-13,
-            };
-            let mut liquid = Liquid::new();
-            let n = Vec3::new(0.0, 0.6, 0.8);
-            let rel = Relative {
-                n,
-                v: Vec3::new(0.01, -0.02, 0.005),
-                w_s: Vec3::new(1e-5, 0.0, 0.0),
-            };
-            let mut events = StepEvents::default();
-            laws.particles(&liquid, &a, &b, 1e-7, &rel, &mut events);
-            liquid.finish_step(events, &transfer, Unvisited::Rupture);
-            let bridge = *liquid
-                .bridges
-                .get(&BridgeKey::particles(1, 2))
-                .expect("formed");
-            let (ga, gb) = sphere_sphere_volumes(a.radius, a.liquid, b.radius, b.liquid);
-            assert!((bridge.volume - (ga + gb)).abs() <= 1e-15 * bridge.volume);
-            // Seen from the smaller tag (b).
-            assert_eq!(
-                bridge.shape,
-                TransferShape {
-                    partner: TransferPartner::Sphere,
-                    ratio: 0.5,
-                    theta_i: 0.4,
-                    theta_j: 0.2
-                }
-            );
-            let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
-            let mut events = StepEvents::default();
-            let f = laws
-                .particles(&liquid, &a, &b, 2e-7, &rel, &mut events)
-                .expect("holds");
-            let cap = laws.capillary.force(&pair, bridge.volume, 2e-7, 0.07);
-            let visc = Viscous {
-                eta: 0.01,
-                ..Viscous::default()
-            }
-            .force(&pair, bridge.volume, 2e-7, &rel);
-            assert_eq!(f.capillary, cap);
-            assert!((f.force_a - (cap * n + visc.force_i)).norm() <= 1e-15 * f.force_a.norm());
-            assert_eq!((f.torque_a, f.torque_b), (visc.torque_i, visc.torque_j));
-            // The other order: mirrored force, torques swapped.
-            let back = Relative {
-                n: -n,
-                v: -rel.v,
-                w_s: rel.w_s,
-            };
-            let g = laws
-                .particles(&liquid, &b, &a, 2e-7, &back, &mut events)
-                .expect("holds");
-            assert!((g.force_a + f.force_a).norm() <= 1e-15 * f.force_a.norm());
-            assert!((g.torque_a - f.torque_b).norm() <= 1e-15 * f.torque_b.norm().max(1e-300));
-            // Beyond rupture: no force, and the liquid splits T V to the smaller tag.
-            let s_rup = laws.rupture_gap(&pair, bridge.volume, &rel);
-            assert!(laws
-                .particles(&liquid, &a, &b, s_rup * 1.0001, &rel, &mut events)
-                .is_none());
-            let out = liquid.finish_step(events, &transfer, Unvisited::Rupture);
-            let t = transfer(&bridge.shape, bridge.volume / pair.r_h().powi(3));
-            assert_eq!(out.ruptured, 1);
-            let to = |tag| {
-                out.particles
-                    .iter()
-                    .find(|c| c.tag == tag)
-                    .unwrap()
-                    .returned
-            };
-            assert!((to(1) - t * bridge.volume).abs() <= 1e-15 * bridge.volume);
-            assert!((to(1) + to(2) - bridge.volume).abs() <= 1e-15 * bridge.volume);
-            assert!(liquid.bridges.is_empty());
+    let laws = law_set(&laws(FormationCriterion::Film));
+    let a = Body {
+        tag: 2,
+        radius: 1e-4,
+        theta: 0.2,
+        liquid: 1e-13,
+    };
+    let b = Body {
+        tag: 1,
+        radius: 2e-4,
+        theta: 0.4,
+        liquid: 2e-13,
+    };
+    let mut liquid = Liquid::new();
+    let n = Vec3::new(0.0, 0.6, 0.8);
+    let rel = Relative {
+        n,
+        v: Vec3::new(0.01, -0.02, 0.005),
+        w_s: Vec3::new(1e-5, 0.0, 0.0),
+    };
+    let mut events = StepEvents::default();
+    laws.particles(&liquid, &a, &b, 1e-7, &rel, &mut events);
+    liquid.finish_step(events, &transfer, Unvisited::Rupture);
+    let bridge = *liquid
+        .bridges
+        .get(&BridgeKey::particles(1, 2))
+        .expect("formed");
+    let (ga, gb) = sphere_sphere_volumes(a.radius, a.liquid, b.radius, b.liquid);
+    assert!((bridge.volume - (ga + gb)).abs() <= 1e-15 * bridge.volume);
+    // Seen from the smaller tag (b).
+    assert_eq!(
+        bridge.shape,
+        TransferShape {
+            partner: TransferPartner::Sphere,
+            ratio: 0.5,
+            theta_i: 0.4,
+            theta_j: 0.2
         }
+    );
+    let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
+    let mut events = StepEvents::default();
+    let f = laws
+        .particles(&liquid, &a, &b, 2e-7, &rel, &mut events)
+        .expect("holds");
+    let cap = laws.capillary.force(&pair, bridge.volume, 2e-7, 0.07);
+    let visc = Viscous {
+        eta: 0.01,
+        ..Viscous::default()
     }
-    laws(FormationCriterion::Film).dispatch(Run);
+    .force(&pair, bridge.volume, 2e-7, &rel);
+    assert_eq!(f.capillary, cap);
+    assert!((f.force_a - (cap * n + visc.force_i)).norm() <= 1e-15 * f.force_a.norm());
+    assert_eq!((f.torque_a, f.torque_b), (visc.torque_i, visc.torque_j));
+    // The other order: mirrored force, torques swapped.
+    let back = Relative {
+        n: -n,
+        v: -rel.v,
+        w_s: rel.w_s,
+    };
+    let g = laws
+        .particles(&liquid, &b, &a, 2e-7, &back, &mut events)
+        .expect("holds");
+    assert!((g.force_a + f.force_a).norm() <= 1e-15 * f.force_a.norm());
+    assert!((g.torque_a - f.torque_b).norm() <= 1e-15 * f.torque_b.norm().max(1e-300));
+    // Beyond rupture: no force, and the liquid splits T V to the smaller tag.
+    let s_rup = laws.rupture_gap(&pair, bridge.volume, &rel);
+    assert!(laws
+        .particles(&liquid, &a, &b, s_rup * 1.0001, &rel, &mut events)
+        .is_none());
+    let out = liquid.finish_step(events, &transfer, Unvisited::Rupture);
+    let t = transfer(&bridge.shape, bridge.volume / pair.r_h().powi(3));
+    assert_eq!(out.ruptured, 1);
+    let to = |tag| {
+        out.particles
+            .iter()
+            .find(|c| c.tag == tag)
+            .unwrap()
+            .returned
+    };
+    assert!((to(1) - t * bridge.volume).abs() <= 1e-15 * bridge.volume);
+    assert!((to(1) + to(2) - bridge.volume).abs() <= 1e-15 * bridge.volume);
+    assert!(liquid.bridges.is_empty());
 }
 
 #[test]
 fn dry_viscosity_leaves_only_capillary_and_walls_follow_the_closest_element() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let p = Body {
-                tag: 9,
-                radius: 1e-4,
-                theta: 0.0,
-                liquid: 1e-13,
-            };
-            let mut liquid = Liquid::new();
-            let wall = liquid.add_wall(2e-6, 4e-13);
-            assert!((liquid.wall_film(wall) - 2e-7).abs() < 1e-22);
-            let rel = Relative {
-                n: Vec3::z(),
-                v: Vec3::new(1.0, 0.0, 1.0),
-                w_s: Vec3::new(0.0, 1e-3, 0.0),
-            };
-            let site = |element| WallSite {
-                wall,
-                element,
-                theta: 0.2,
-                size: WallSize::Large,
-            };
-            let mut events = StepEvents::default();
-            laws.wall(&liquid, &p, &site(3), 0.0, &rel, &mut events);
-            liquid.finish_step(events, &transfer, Unvisited::Rupture);
-            let key = BridgeKey::wall(9, wall);
-            let b = *liquid.bridges.get(&key).unwrap();
-            let (vp, vw) = wetdem::bridge::formation::large_wall_volumes(1e-4, 1e-13, 2e-7);
-            assert!((b.volume - vp - vw).abs() < 1e-15 * b.volume);
-            assert!((liquid.wall_liquid(wall) - (4e-13 - vw)).abs() < 1e-27);
-            assert_eq!(b.element, 3);
-            let mut events = StepEvents::default();
-            let f = laws
-                .wall(&liquid, &p, &site(4), 1e-8, &rel, &mut events)
-                .unwrap();
-            let cap = laws
-                .capillary
-                .force(&Pair::wall(1e-4, 0.0, 0.2), b.volume, 1e-8, 0.07);
-            assert_eq!(f.force_a, cap * Vec3::z());
-            assert_eq!((f.torque_a, f.torque_b), (Vec3::zeros(), Vec3::zeros()));
-            liquid.finish_step(events, &transfer, Unvisited::Rupture);
-            assert_eq!(liquid.bridges.get(&key).unwrap().element, 4);
-            // Not presented: Keep leaves it, Rupture returns its liquid.
-            liquid.finish_step(StepEvents::default(), &transfer, Unvisited::Keep);
-            assert_eq!(liquid.bridges.len(), 1);
-            let out = liquid.finish_step(StepEvents::default(), &transfer, Unvisited::Rupture);
-            assert_eq!((out.ruptured, liquid.bridges.len()), (1, 0));
-        }
-    }
-    Laws {
+    let laws = law_set(&Laws {
         viscous: Viscous {
             eta: 0.0,
             ..Viscous::default()
         },
         ..laws(FormationCriterion::Contact)
-    }
-    .dispatch(Run);
+    });
+    let p = Body {
+        tag: 9,
+        radius: 1e-4,
+        theta: 0.0,
+        liquid: 1e-13,
+    };
+    let mut liquid = Liquid::new();
+    let wall = liquid.add_wall(2e-6, 4e-13);
+    assert!((liquid.wall_film(wall) - 2e-7).abs() < 1e-22);
+    let rel = Relative {
+        n: Vec3::z(),
+        v: Vec3::new(1.0, 0.0, 1.0),
+        w_s: Vec3::new(0.0, 1e-3, 0.0),
+    };
+    let site = |element| WallSite {
+        wall,
+        element,
+        theta: 0.2,
+        size: WallSize::Large,
+    };
+    let mut events = StepEvents::default();
+    laws.wall(&liquid, &p, &site(3), 0.0, &rel, &mut events);
+    liquid.finish_step(events, &transfer, Unvisited::Rupture);
+    let key = BridgeKey::wall(9, wall);
+    let b = *liquid.bridges.get(&key).unwrap();
+    let (vp, vw) = wetdem::bridge::formation::large_wall_volumes(1e-4, 1e-13, 2e-7);
+    assert!((b.volume - vp - vw).abs() < 1e-15 * b.volume);
+    assert!((liquid.wall_liquid(wall) - (4e-13 - vw)).abs() < 1e-27);
+    assert_eq!(b.element, 3);
+    let mut events = StepEvents::default();
+    let f = laws
+        .wall(&liquid, &p, &site(4), 1e-8, &rel, &mut events)
+        .unwrap();
+    let cap = laws
+        .capillary
+        .force(&Pair::wall(1e-4, 0.0, 0.2), b.volume, 1e-8, 0.07);
+    assert_eq!(f.force_a, cap * Vec3::z());
+    assert_eq!((f.torque_a, f.torque_b), (Vec3::zeros(), Vec3::zeros()));
+    liquid.finish_step(events, &transfer, Unvisited::Rupture);
+    assert_eq!(liquid.bridges.get(&key).unwrap().element, 4);
+    // Not presented: Keep leaves it, Rupture returns its liquid.
+    liquid.finish_step(StepEvents::default(), &transfer, Unvisited::Keep);
+    assert_eq!(liquid.bridges.len(), 1);
+    let out = liquid.finish_step(StepEvents::default(), &transfer, Unvisited::Rupture);
+    assert_eq!((out.ruptured, liquid.bridges.len()), (1, 0));
 }
 
 #[test]
@@ -620,188 +593,169 @@ fn wall_film_is_liquid_over_area() {
 /// agreed globally from the summed requests, reach the single store's result.
 #[test]
 fn ranks_with_global_scaling_match_one_store() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let mut rng = Rng(7);
-            let mut one = scene(&mut rng, 14);
-            let mut ranks = [Liquid::new(), Liquid::new()];
-            let mut bodies = one.bodies.clone();
-            let rank_of = |tag: Tag| (tag % 2) as usize;
-            let rel = Relative {
-                n: Vec3::z(),
-                v: Vec3::new(0.0, 0.01, 0.0),
-                w_s: Vec3::zeros(),
-            };
-            let initial = particle_total(&one);
-            let mut scaled_steps = 0;
-            for _ in 0..200 {
-                // Dense: every pair close, so particles get asked for more than they hold.
-                let mut visits = Vec::new();
-                for a in 0..14 {
-                    for b in a + 1..14 {
-                        visits.push(Visit::Pair(a, b, rng.uniform(-2e-6, 1.5e-5)));
-                    }
-                }
-                let order: Vec<usize> = (0..visits.len()).collect();
-                run_step(
-                    &laws,
-                    &mut one,
-                    &Step {
-                        visits: &visits,
-                        removed: &[],
-                    },
-                    &order,
-                    1,
-                    false,
-                );
-                let mut events = [StepEvents::default(), StepEvents::default()];
-                for v in &visits {
-                    if let Visit::Pair(a, b, gap) = *v {
-                        let r = rank_of(bodies[a].tag.min(bodies[b].tag));
-                        laws.particles(
-                            &ranks[r],
-                            &bodies[a],
-                            &bodies[b],
-                            gap,
-                            &rel,
-                            &mut events[r],
-                        );
-                    }
-                }
-                let mut requested: std::collections::BTreeMap<Tag, f64> = Default::default();
-                for e in &events {
-                    for (tag, amount) in e.requests() {
-                        *requested.entry(tag).or_insert(0.0) += amount;
-                    }
-                }
-                let holding = |tag: Tag| bodies.iter().find(|b| b.tag == tag).unwrap().liquid;
-                let scale = |tag: Tag| {
-                    requested.get(&tag).map(|&r| {
-                        if r > holding(tag) {
-                            holding(tag) / r
-                        } else {
-                            1.0
-                        }
-                    })
-                };
-                scaled_steps += requested.iter().any(|(&t, &r)| r > holding(t)) as usize;
-                let mut sums: std::collections::BTreeMap<Tag, (f64, f64)> = Default::default();
-                for (r, e) in events.into_iter().enumerate() {
-                    for c in ranks[r]
-                        .finish_step_scaled(e, &transfer, Unvisited::Rupture, scale)
-                        .particles
-                    {
-                        let s = sums.entry(c.tag).or_insert((0.0, 0.0));
-                        *s = (s.0 + c.withdrawn, s.1 + c.returned);
-                    }
-                }
-                for (tag, (withdrawn, returned)) in sums {
-                    let b = bodies.iter_mut().find(|b| b.tag == tag).unwrap();
-                    b.liquid = ParticleChange {
-                        tag,
-                        withdrawn,
-                        returned,
-                    }
-                    .apply(b.liquid);
-                }
-                for (x, y) in one.bodies.iter().zip(&bodies) {
-                    assert!(y.liquid >= 0.0);
-                    assert!(
-                        (x.liquid - y.liquid).abs() <= 1e-13 * initial,
-                        "{} vs {}",
-                        x.liquid,
-                        y.liquid
-                    );
-                }
-                let mut split: Vec<(BridgeKey, Bridge)> =
-                    ranks.iter().flat_map(|l| l.bridges.sorted()).collect();
-                split.sort_by_key(|(k, _)| *k);
-                let whole = one.liquid.bridges.sorted();
-                assert_eq!(split.len(), whole.len());
-                for ((ka, a), (kb, b)) in whole.iter().zip(&split) {
-                    assert_eq!(ka, kb);
-                    assert!((a.volume - b.volume).abs() <= 1e-13 * a.volume);
-                }
-                let total = bodies.iter().map(|b| b.liquid).sum::<f64>()
-                    + ranks.iter().map(|l| l.ledger(0.0).total()).sum::<f64>();
-                assert!((total - initial).abs() <= 1e-12 * initial);
+    let laws = law_set(&laws(FormationCriterion::Film));
+    let mut rng = Rng(7);
+    let mut one = scene(&mut rng, 14);
+    let mut ranks = [Liquid::new(), Liquid::new()];
+    let mut bodies = one.bodies.clone();
+    let rank_of = |tag: Tag| (tag % 2) as usize;
+    let rel = Relative {
+        n: Vec3::z(),
+        v: Vec3::new(0.0, 0.01, 0.0),
+        w_s: Vec3::zeros(),
+    };
+    let initial = particle_total(&one);
+    let mut scaled_steps = 0;
+    for _ in 0..200 {
+        // Dense: every pair close, so particles get asked for more than they hold.
+        let mut visits = Vec::new();
+        for a in 0..14 {
+            for b in a + 1..14 {
+                visits.push(Visit::Pair(a, b, rng.uniform(-2e-6, 1.5e-5)));
             }
-            assert!(scaled_steps > 0, "no step needed scaling");
         }
+        let order: Vec<usize> = (0..visits.len()).collect();
+        run_step(
+            &laws,
+            &mut one,
+            &Step {
+                visits: &visits,
+                removed: &[],
+            },
+            &order,
+            1,
+            false,
+        );
+        let mut events = [StepEvents::default(), StepEvents::default()];
+        for v in &visits {
+            if let Visit::Pair(a, b, gap) = *v {
+                let r = rank_of(bodies[a].tag.min(bodies[b].tag));
+                laws.particles(&ranks[r], &bodies[a], &bodies[b], gap, &rel, &mut events[r]);
+            }
+        }
+        let mut requested: std::collections::BTreeMap<Tag, f64> = Default::default();
+        for e in &events {
+            for (tag, amount) in e.requests() {
+                *requested.entry(tag).or_insert(0.0) += amount;
+            }
+        }
+        let holding = |tag: Tag| bodies.iter().find(|b| b.tag == tag).unwrap().liquid;
+        let scale = |tag: Tag| {
+            requested.get(&tag).map(|&r| {
+                if r > holding(tag) {
+                    holding(tag) / r
+                } else {
+                    1.0
+                }
+            })
+        };
+        scaled_steps += requested.iter().any(|(&t, &r)| r > holding(t)) as usize;
+        let mut sums: std::collections::BTreeMap<Tag, (f64, f64)> = Default::default();
+        for (r, e) in events.into_iter().enumerate() {
+            for c in ranks[r]
+                .finish_step_scaled(e, &transfer, Unvisited::Rupture, scale)
+                .particles
+            {
+                let s = sums.entry(c.tag).or_insert((0.0, 0.0));
+                *s = (s.0 + c.withdrawn, s.1 + c.returned);
+            }
+        }
+        for (tag, (withdrawn, returned)) in sums {
+            let b = bodies.iter_mut().find(|b| b.tag == tag).unwrap();
+            b.liquid = ParticleChange {
+                tag,
+                withdrawn,
+                returned,
+            }
+            .apply(b.liquid);
+        }
+        for (x, y) in one.bodies.iter().zip(&bodies) {
+            assert!(y.liquid >= 0.0);
+            assert!(
+                (x.liquid - y.liquid).abs() <= 1e-13 * initial,
+                "{} vs {}",
+                x.liquid,
+                y.liquid
+            );
+        }
+        let mut split: Vec<(BridgeKey, Bridge)> =
+            ranks.iter().flat_map(|l| l.bridges.sorted()).collect();
+        split.sort_by_key(|(k, _)| *k);
+        let whole = one.liquid.bridges.sorted();
+        assert_eq!(split.len(), whole.len());
+        for ((ka, a), (kb, b)) in whole.iter().zip(&split) {
+            assert_eq!(ka, kb);
+            assert!((a.volume - b.volume).abs() <= 1e-13 * a.volume);
+        }
+        let total = bodies.iter().map(|b| b.liquid).sum::<f64>()
+            + ranks.iter().map(|l| l.ledger(0.0).total()).sum::<f64>();
+        assert!((total - initial).abs() <= 1e-12 * initial);
     }
-    laws(FormationCriterion::Film).dispatch(Run);
+    assert!(scaled_steps > 0, "no step needed scaling");
 }
 
 /// The transfer ratio gets the V* of its own geometry: for a wire, the wire is the second
 /// sphere, so `R_h = 2 r r_w/(r + r_w)`; for a large wall `R_h = r`.
 #[test]
 fn transfer_sees_the_v_star_of_its_geometry() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let p = Body {
-                tag: 3,
-                radius: 1e-3,
-                theta: 0.1,
-                liquid: 1e-11,
-            };
-            let mut liquid = Liquid::new();
-            let screen = liquid.add_wall(1e-4, 1e-12);
-            let plate = liquid.add_wall(1e-3, 1e-12);
-            let rel = Relative {
-                n: Vec3::z(),
-                v: Vec3::zeros(),
-                w_s: Vec3::zeros(),
-            };
-            let r_w = 2e-4;
-            let wire = WallSite {
-                wall: screen,
-                element: 1,
-                theta: 0.2,
-                size: WallSize::Wire { radius: r_w },
-            };
-            let large = WallSite {
-                wall: plate,
-                element: 1,
-                theta: 0.2,
-                size: WallSize::Large,
-            };
-            let mut events = StepEvents::default();
-            laws.wall(&liquid, &p, &wire, 0.0, &rel, &mut events);
-            laws.wall(&liquid, &p, &large, 0.0, &rel, &mut events);
-            // The ratio is fixed when the bridges form, from their final volumes.
-            let seen = std::cell::RefCell::new(Vec::new());
-            let record = |shape: &TransferShape, v_star: f64| {
-                seen.borrow_mut().push((shape.partner, shape.ratio, v_star));
-                0.5
-            };
-            liquid.finish_step(events, &record, Unvisited::Rupture);
-            let v_wire = liquid
-                .bridges
-                .get(&BridgeKey::wall(3, screen))
-                .unwrap()
-                .volume;
-            let v_plate = liquid
-                .bridges
-                .get(&BridgeKey::wall(3, plate))
-                .unwrap()
-                .volume;
-            let seen = seen.into_inner();
-            let r_h_wire = 2.0 * 1e-3 * r_w / (1e-3 + r_w);
-            assert_eq!(seen.len(), 2);
-            let (partner, ratio, v) = seen[0];
-            assert_eq!(partner, TransferPartner::Wire);
-            assert!((ratio - 0.2).abs() < 1e-15);
-            assert!((v - v_wire / r_h_wire.powi(3)).abs() <= 1e-14 * v);
-            let (partner, _, v) = seen[1];
-            assert_eq!(partner, TransferPartner::LargeWall);
-            assert!((v - v_plate / 1e-9).abs() <= 1e-14 * v);
-        }
-    }
-    laws(FormationCriterion::Contact).dispatch(Run);
+    let laws = law_set(&laws(FormationCriterion::Contact));
+    let p = Body {
+        tag: 3,
+        radius: 1e-3,
+        theta: 0.1,
+        liquid: 1e-11,
+    };
+    let mut liquid = Liquid::new();
+    let screen = liquid.add_wall(1e-4, 1e-12);
+    let plate = liquid.add_wall(1e-3, 1e-12);
+    let rel = Relative {
+        n: Vec3::z(),
+        v: Vec3::zeros(),
+        w_s: Vec3::zeros(),
+    };
+    let r_w = 2e-4;
+    let wire = WallSite {
+        wall: screen,
+        element: 1,
+        theta: 0.2,
+        size: WallSize::Wire { radius: r_w },
+    };
+    let large = WallSite {
+        wall: plate,
+        element: 1,
+        theta: 0.2,
+        size: WallSize::Large,
+    };
+    let mut events = StepEvents::default();
+    laws.wall(&liquid, &p, &wire, 0.0, &rel, &mut events);
+    laws.wall(&liquid, &p, &large, 0.0, &rel, &mut events);
+    // The ratio is fixed when the bridges form, from their final volumes.
+    let seen = std::cell::RefCell::new(Vec::new());
+    let record = |shape: &TransferShape, v_star: f64| {
+        seen.borrow_mut().push((shape.partner, shape.ratio, v_star));
+        0.5
+    };
+    liquid.finish_step(events, &record, Unvisited::Rupture);
+    let v_wire = liquid
+        .bridges
+        .get(&BridgeKey::wall(3, screen))
+        .unwrap()
+        .volume;
+    let v_plate = liquid
+        .bridges
+        .get(&BridgeKey::wall(3, plate))
+        .unwrap()
+        .volume;
+    let seen = seen.into_inner();
+    let r_h_wire = 2.0 * 1e-3 * r_w / (1e-3 + r_w);
+    assert_eq!(seen.len(), 2);
+    let (partner, ratio, v) = seen[0];
+    assert_eq!(partner, TransferPartner::Wire);
+    assert!((ratio - 0.2).abs() < 1e-15);
+    assert!((v - v_wire / r_h_wire.powi(3)).abs() <= 1e-14 * v);
+    let (partner, _, v) = seen[1];
+    assert_eq!(partner, TransferPartner::LargeWall);
+    assert!((v - v_plate / 1e-9).abs() <= 1e-14 * v);
 }
 
 /// Two ranks with newton off: each evaluates every pair with one of its own particles (a pair
@@ -811,141 +765,132 @@ fn transfer_sees_the_v_star_of_its_geometry() {
 /// one store.
 #[test]
 fn newton_off_ranks_sharing_walls_match_one_store() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let mut rng = Rng(11);
-            let mut one = scene(&mut rng, 16);
-            // A thick film on a small wall: formations ask it for more than it holds.
-            one.liquid.set_wall(0, 1e-8, 5e-13);
-            let mut ranks = [one.liquid.clone(), one.liquid.clone()];
-            let mut bodies = one.bodies.clone();
-            let rank_of = |tag: Tag| (tag % 2) as usize;
-            let rel = Relative {
-                n: Vec3::new(0.0, 0.0, 1.0),
-                v: Vec3::new(0.01, 0.0, 0.02),
-                w_s: Vec3::zeros(),
-            };
-            let initial = particle_total(&one) + one.liquid.ledger(0.0).total();
-            let (mut scaled_walls, mut shared_bridges) = (0, 0);
-            for _ in 0..200 {
-                let visits = random_visits(&mut rng, 16);
-                let order: Vec<usize> = (0..visits.len()).collect();
-                run_step(
-                    &laws,
-                    &mut one,
-                    &Step {
-                        visits: &visits,
-                        removed: &[],
-                    },
-                    &order,
-                    1,
-                    false,
-                );
+    let laws = law_set(&laws(FormationCriterion::Film));
+    let mut rng = Rng(11);
+    let mut one = scene(&mut rng, 16);
+    // A thick film on a small wall: formations ask it for more than it holds.
+    one.liquid.set_wall(0, 1e-8, 5e-13);
+    let mut ranks = [one.liquid.clone(), one.liquid.clone()];
+    let mut bodies = one.bodies.clone();
+    let rank_of = |tag: Tag| (tag % 2) as usize;
+    let rel = Relative {
+        n: Vec3::new(0.0, 0.0, 1.0),
+        v: Vec3::new(0.01, 0.0, 0.02),
+        w_s: Vec3::zeros(),
+    };
+    let initial = particle_total(&one) + one.liquid.ledger(0.0).total();
+    let (mut scaled_walls, mut shared_bridges) = (0, 0);
+    for _ in 0..200 {
+        let visits = random_visits(&mut rng, 16);
+        let order: Vec<usize> = (0..visits.len()).collect();
+        run_step(
+            &laws,
+            &mut one,
+            &Step {
+                visits: &visits,
+                removed: &[],
+            },
+            &order,
+            1,
+            false,
+        );
 
-                let mut events = [StepEvents::default(), StepEvents::default()];
-                for (r, e) in events.iter_mut().enumerate() {
-                    for v in &visits {
-                        match *v {
-                            Visit::Pair(a, b, gap) => {
-                                if rank_of(bodies[a].tag) == r || rank_of(bodies[b].tag) == r {
-                                    laws.particles(&ranks[r], &bodies[a], &bodies[b], gap, &rel, e);
-                                }
-                            }
-                            Visit::Wall(a, wall, element, gap) if rank_of(bodies[a].tag) == r => {
-                                let size = if wall == 0 {
-                                    WallSize::Large
-                                } else {
-                                    WallSize::Wire { radius: 5e-5 }
-                                };
-                                let site = WallSite {
-                                    wall,
-                                    element,
-                                    theta: 0.3,
-                                    size,
-                                };
-                                laws.wall(&ranks[r], &bodies[a], &site, gap, &rel, e);
-                            }
-                            Visit::Wall(..) => {}
+        let mut events = [StepEvents::default(), StepEvents::default()];
+        for (r, e) in events.iter_mut().enumerate() {
+            for v in &visits {
+                match *v {
+                    Visit::Pair(a, b, gap) => {
+                        if rank_of(bodies[a].tag) == r || rank_of(bodies[b].tag) == r {
+                            laws.particles(&ranks[r], &bodies[a], &bodies[b], gap, &rel, e);
                         }
                     }
-                }
-                // Each owner's requests are complete: it decides, the other rank is told.
-                let mut scales: std::collections::BTreeMap<Giver, f64> = Default::default();
-                for (r, e) in events.iter().enumerate() {
-                    for (tag, requested) in e.requests() {
-                        if rank_of(tag) == r {
-                            let holding = bodies.iter().find(|b| b.tag == tag).unwrap().liquid;
-                            scales
-                                .insert(Giver::Particle(tag), formation_scale(requested, holding));
-                        }
+                    Visit::Wall(a, wall, element, gap) if rank_of(bodies[a].tag) == r => {
+                        let size = if wall == 0 {
+                            WallSize::Large
+                        } else {
+                            WallSize::Wire { radius: 5e-5 }
+                        };
+                        let site = WallSite {
+                            wall,
+                            element,
+                            theta: 0.3,
+                            size,
+                        };
+                        laws.wall(&ranks[r], &bodies[a], &site, gap, &rel, e);
                     }
+                    Visit::Wall(..) => {}
                 }
-                let wall_requests: Vec<WallChange> =
-                    events.iter().flat_map(|e| e.wall_requests()).collect();
-                let wall_scales = [0, 1].map(|r| ranks[r].wall_scales(wall_requests.clone()));
-                assert_eq!(wall_scales[0], wall_scales[1]);
-                for &(wall, s) in &wall_scales[0] {
-                    scaled_walls += (s < 1.0) as usize;
-                    scales.insert(Giver::Wall(wall), s);
-                }
-                let mut wall_changes = Vec::new();
-                for (r, e) in events.into_iter().enumerate() {
-                    let outcome =
-                        ranks[r].finish_step_shared(e, &transfer, Unvisited::Rupture, |g| {
-                            scales.get(&g).copied()
-                        });
-                    for c in outcome.particles.iter().filter(|c| rank_of(c.tag) == r) {
-                        let b = bodies.iter_mut().find(|b| b.tag == c.tag).unwrap();
-                        b.liquid = c.apply(b.liquid);
-                    }
-                    wall_changes.extend(outcome.walls);
-                }
-                for rank in &mut ranks {
-                    rank.apply_wall_changes(wall_changes.clone());
-                }
-
-                assert_eq!(ranks[0].walls(), ranks[1].walls());
-                for (w, x) in one.liquid.walls().iter().zip(ranks[0].walls()) {
-                    assert!(
-                        (w.liquid - x.liquid).abs() <= 1e-13 * initial,
-                        "wall {} vs {}",
-                        w.liquid,
-                        x.liquid
-                    );
-                }
-                for (x, y) in one.bodies.iter().zip(&bodies) {
-                    assert!(y.liquid >= 0.0);
-                    assert!(
-                        (x.liquid - y.liquid).abs() <= 1e-13 * initial,
-                        "{} vs {}",
-                        x.liquid,
-                        y.liquid
-                    );
-                }
-                for (key, bridge) in one.liquid.bridges.sorted() {
-                    let held: Vec<&Bridge> =
-                        ranks.iter().filter_map(|l| l.bridges.get(&key)).collect();
-                    let expected = match key {
-                        BridgeKey::Particles(a, b) if rank_of(a) != rank_of(b) => 2,
-                        _ => 1,
-                    };
-                    assert_eq!(held.len(), expected, "{key:?}");
-                    if expected == 2 {
-                        assert_eq!(held[0], held[1], "{key:?}: the ranks disagree");
-                        shared_bridges += 1;
-                    }
-                    assert!((held[0].volume - bridge.volume).abs() <= 1e-13 * bridge.volume);
-                }
-                let held: usize = ranks.iter().map(|l| l.bridges.len()).sum();
-                assert!(held >= one.liquid.bridges.len());
             }
-            assert!(scaled_walls > 0, "no wall was asked for more than it held");
-            assert!(shared_bridges > 0, "no bridge crossed the ranks");
         }
+        // Each owner's requests are complete: it decides, the other rank is told.
+        let mut scales: std::collections::BTreeMap<Giver, f64> = Default::default();
+        for (r, e) in events.iter().enumerate() {
+            for (tag, requested) in e.requests() {
+                if rank_of(tag) == r {
+                    let holding = bodies.iter().find(|b| b.tag == tag).unwrap().liquid;
+                    scales.insert(Giver::Particle(tag), formation_scale(requested, holding));
+                }
+            }
+        }
+        let wall_requests: Vec<WallChange> =
+            events.iter().flat_map(|e| e.wall_requests()).collect();
+        let wall_scales = [0, 1].map(|r| ranks[r].wall_scales(wall_requests.clone()));
+        assert_eq!(wall_scales[0], wall_scales[1]);
+        for &(wall, s) in &wall_scales[0] {
+            scaled_walls += (s < 1.0) as usize;
+            scales.insert(Giver::Wall(wall), s);
+        }
+        let mut wall_changes = Vec::new();
+        for (r, e) in events.into_iter().enumerate() {
+            let outcome = ranks[r].finish_step_shared(e, &transfer, Unvisited::Rupture, |g| {
+                scales.get(&g).copied()
+            });
+            for c in outcome.particles.iter().filter(|c| rank_of(c.tag) == r) {
+                let b = bodies.iter_mut().find(|b| b.tag == c.tag).unwrap();
+                b.liquid = c.apply(b.liquid);
+            }
+            wall_changes.extend(outcome.walls);
+        }
+        for rank in &mut ranks {
+            rank.apply_wall_changes(wall_changes.clone());
+        }
+
+        assert_eq!(ranks[0].walls(), ranks[1].walls());
+        for (w, x) in one.liquid.walls().iter().zip(ranks[0].walls()) {
+            assert!(
+                (w.liquid - x.liquid).abs() <= 1e-13 * initial,
+                "wall {} vs {}",
+                w.liquid,
+                x.liquid
+            );
+        }
+        for (x, y) in one.bodies.iter().zip(&bodies) {
+            assert!(y.liquid >= 0.0);
+            assert!(
+                (x.liquid - y.liquid).abs() <= 1e-13 * initial,
+                "{} vs {}",
+                x.liquid,
+                y.liquid
+            );
+        }
+        for (key, bridge) in one.liquid.bridges.sorted() {
+            let held: Vec<&Bridge> = ranks.iter().filter_map(|l| l.bridges.get(&key)).collect();
+            let expected = match key {
+                BridgeKey::Particles(a, b) if rank_of(a) != rank_of(b) => 2,
+                _ => 1,
+            };
+            assert_eq!(held.len(), expected, "{key:?}");
+            if expected == 2 {
+                assert_eq!(held[0], held[1], "{key:?}: the ranks disagree");
+                shared_bridges += 1;
+            }
+            assert!((held[0].volume - bridge.volume).abs() <= 1e-13 * bridge.volume);
+        }
+        let held: usize = ranks.iter().map(|l| l.bridges.len()).sum();
+        assert!(held >= one.liquid.bridges.len());
     }
-    laws(FormationCriterion::Film).dispatch(Run);
+    assert!(scaled_walls > 0, "no wall was asked for more than it held");
+    assert!(shared_bridges > 0, "no bridge crossed the ranks");
 }
 
 /// A rank keeps only bridges with one of its own particles once atoms moved away, and with
@@ -1012,104 +957,92 @@ fn retain_drops_foreign_bridges_and_keep_counts_unvisited() {
 /// found its bridge gives the same force as a lookup by key.
 #[test]
 fn a_stale_bridge_hint_never_reaches_another_pairs_bridge() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let body = |tag: Tag| Body {
-                tag,
-                radius: 1e-4,
-                theta: 0.3,
-                liquid: 1e-13,
-            };
-            let rel = Relative {
-                n: Vec3::new(0.0, 0.0, 1.0),
-                v: Vec3::new(0.0, 0.0, 1e-3),
-                w_s: Vec3::zeros(),
-            };
-            let bridge = Bridge {
-                volume: 1e-13,
-                element: 0,
-                shape: TransferShape {
-                    partner: TransferPartner::Sphere,
-                    ratio: 1.0,
-                    theta_i: 0.3,
-                    theta_j: 0.3,
-                },
-                first_share: 0.5e-13,
-            };
-            let gap = 2e-6;
-            let mut liquid = Liquid::new();
-            liquid.bridges.insert(BridgeKey::particles(1, 2), bridge);
-            let mut events = StepEvents::default();
-            let mut hint = BridgeHint::UNKNOWN;
-            let (a, b, c, d) = (body(1), body(2), body(3), body(4));
-            let hinted = laws.particles_hinted(&liquid, &a, &b, gap, &rel, &mut hint, &mut events);
-            let looked_up = laws.particles(&liquid, &a, &b, gap, &rel, &mut events);
-            assert!(hinted.is_some());
-            assert_eq!(hinted, looked_up);
-            assert_ne!(hint, BridgeHint::UNKNOWN);
-            let stale = hint;
-            liquid.bridges.remove(&BridgeKey::particles(1, 2));
-            liquid.bridges.insert(BridgeKey::particles(3, 4), bridge);
-            // Far beyond any formation gap: nothing is proposed either.
-            let far = 1e-3;
-            let mut again = stale;
-            let gone = laws.particles_hinted(&liquid, &a, &b, far, &rel, &mut again, &mut events);
-            assert_eq!(gone, None);
-            let mut borrowed = stale;
-            let other =
-                laws.particles_hinted(&liquid, &c, &d, gap, &rel, &mut borrowed, &mut events);
-            assert_eq!(
-                other, looked_up,
-                "the bridge now in that place is 3-4's own"
-            );
-        }
-    }
-    laws(FormationCriterion::Film).dispatch(Run);
+    let laws = law_set(&laws(FormationCriterion::Film));
+    let body = |tag: Tag| Body {
+        tag,
+        radius: 1e-4,
+        theta: 0.3,
+        liquid: 1e-13,
+    };
+    let rel = Relative {
+        n: Vec3::new(0.0, 0.0, 1.0),
+        v: Vec3::new(0.0, 0.0, 1e-3),
+        w_s: Vec3::zeros(),
+    };
+    let bridge = Bridge {
+        volume: 1e-13,
+        element: 0,
+        shape: TransferShape {
+            partner: TransferPartner::Sphere,
+            ratio: 1.0,
+            theta_i: 0.3,
+            theta_j: 0.3,
+        },
+        first_share: 0.5e-13,
+    };
+    let gap = 2e-6;
+    let mut liquid = Liquid::new();
+    liquid.bridges.insert(BridgeKey::particles(1, 2), bridge);
+    let mut events = StepEvents::default();
+    let mut hint = BridgeHint::UNKNOWN;
+    let (a, b, c, d) = (body(1), body(2), body(3), body(4));
+    let hinted = laws.particles_hinted(&liquid, &a, &b, gap, &rel, &mut hint, &mut events);
+    let looked_up = laws.particles(&liquid, &a, &b, gap, &rel, &mut events);
+    assert!(hinted.is_some());
+    assert_eq!(hinted, looked_up);
+    assert_ne!(hint, BridgeHint::UNKNOWN);
+    let stale = hint;
+    liquid.bridges.remove(&BridgeKey::particles(1, 2));
+    liquid.bridges.insert(BridgeKey::particles(3, 4), bridge);
+    // Far beyond any formation gap: nothing is proposed either.
+    let far = 1e-3;
+    let mut again = stale;
+    let gone = laws.particles_hinted(&liquid, &a, &b, far, &rel, &mut again, &mut events);
+    assert_eq!(gone, None);
+    let mut borrowed = stale;
+    let other = laws.particles_hinted(&liquid, &c, &d, gap, &rel, &mut borrowed, &mut events);
+    assert_eq!(
+        other, looked_up,
+        "the bridge now in that place is 3-4's own"
+    );
 }
 
 #[test]
 fn pairs_beyond_the_formation_bound_never_form_a_bridge() {
-    struct Run;
-    impl LawSetVisitor for Run {
-        type Out = ();
-        fn visit<C: CapillaryLaw>(self, laws: LawSet<C>) {
-            let mut rng = Rng(0x5eed_f11e);
-            let mut excluded = 0;
-            for _ in 0..200 {
-                let s = scene(&mut rng, 8);
-                let radius: Vec<f64> = s.bodies.iter().map(|b| b.radius).collect();
-                let held: Vec<f64> = s.bodies.iter().map(|b| b.liquid).collect();
-                let bound = FormationBound::of(&radius, &held);
-                let thickest = s.bodies.iter().map(|b| film::thickness(b.radius, b.liquid));
-                let reach = 2.0 * thickest.fold(0.0, f64::max);
-                for (i, a) in s.bodies.iter().enumerate() {
-                    for b in &s.bodies[i + 1..] {
-                        // Gaps around the films' reach, where the bound must decide.
-                        let gap = rng.uniform(-0.2, 2.5) * reach;
-                        let radsum = a.radius + b.radius;
-                        let r2 = (radsum + gap) * (radsum + gap);
-                        let rel = Relative {
-                            n: Vec3::new(0.0, 0.0, 1.0),
-                            v: Vec3::new(0.0, 0.0, rng.uniform(-1e-2, 1e-2)),
-                            w_s: Vec3::zeros(),
-                        };
-                        let mut events = StepEvents::default();
-                        let formed = laws.form_particles(a, b, gap, &rel, &mut events);
-                        if bound.excludes(r2, radsum) {
-                            excluded += 1;
-                            assert!(!formed, "gap {gap} beyond the bound formed a bridge");
-                        }
+    for formation in [FormationCriterion::Film, FormationCriterion::Contact] {
+        let laws = law_set(&laws(formation));
+        let mut rng = Rng(0x5eed_f11e);
+        let mut excluded = 0;
+        for _ in 0..200 {
+            let s = scene(&mut rng, 8);
+            let radius: Vec<f64> = s.bodies.iter().map(|b| b.radius).collect();
+            let held: Vec<f64> = s.bodies.iter().map(|b| b.liquid).collect();
+            let bound = FormationBound::of(&radius, &held);
+            let thickest = s.bodies.iter().map(|b| film::thickness(b.radius, b.liquid));
+            let reach = 2.0 * thickest.fold(0.0, f64::max);
+            for (i, a) in s.bodies.iter().enumerate() {
+                for b in &s.bodies[i + 1..] {
+                    // Gaps around the films' reach, where the bound must decide.
+                    let gap = rng.uniform(-0.2, 2.5) * reach;
+                    let radsum = a.radius + b.radius;
+                    let r2 = (radsum + gap) * (radsum + gap);
+                    let rel = Relative {
+                        n: Vec3::new(0.0, 0.0, 1.0),
+                        v: Vec3::new(0.0, 0.0, rng.uniform(-1e-2, 1e-2)),
+                        w_s: Vec3::zeros(),
+                    };
+                    let mut events = StepEvents::default();
+                    let formed = laws.form_particles(a, b, gap, &rel, &mut events);
+                    if bound.excludes(r2, radsum) {
+                        excluded += 1;
+                        assert!(!formed, "gap {gap} beyond the bound formed a bridge");
                     }
                 }
             }
-            assert!(
-                excluded > 1000,
-                "the sweep must reach past the bound ({excluded})"
-            );
         }
+        assert!(
+            excluded > 1000,
+            "the sweep must reach past the bound ({excluded})"
+        );
     }
-    laws(FormationCriterion::Film).dispatch(Run);
-    laws(FormationCriterion::Contact).dispatch(Run);
 }
