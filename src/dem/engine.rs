@@ -841,21 +841,24 @@ impl Engine {
             force,
             torque,
         } = &mut self.particles;
-        let (id, kind, radius, mass, x, v, omega) =
-            (&*id, &*kind, &*radius, &*mass, &*x, &*v, &*omega);
-        let dt = self.settings.dt;
-        let g = self.settings.gravity;
         let time = self.time;
-        let walls = &self.walls;
-        let table = &self.table;
-        let motion: Vec<(Vec3, Vec3)> = walls
-            .groups
-            .iter()
-            .map(|gr| (gr.displacement(time), gr.velocity(time)))
-            .collect();
-        let pairs = &self.pairs;
-        let candidates = &self.candidates;
-        let wall_bridged = &self.wall_bridged;
+        let on_walls = OnWalls {
+            pass,
+            id,
+            kind,
+            radius,
+            x,
+            v,
+            omega,
+            walls: &self.walls,
+            table: &self.table,
+            motion: (self.walls.groups.iter())
+                .map(|gr| (gr.displacement(time), gr.velocity(time)))
+                .collect(),
+            dt: self.settings.dt,
+        };
+        let (g, mass, pairs) = (self.settings.gravity, &*mass, &self.pairs);
+        let (candidates, wall_bridged) = (&self.candidates, &self.wall_bridged);
         self.pool.install(|| {
             (force, torque, &mut self.books)
                 .into_par_iter()
@@ -863,103 +866,26 @@ impl Engine {
                 .fold(
                     || (P::Events::default(), Deepest::default()),
                     |(mut events, mut deepest), (i, (f, t, book))| {
-                        let ki = kind[i] as usize;
-                        let ri = radius[i];
-                        let mut sum_f = g * mass[i];
-                        let mut sum_t = Vec3::zeros();
+                        let mut load = (g * mass[i], Vec3::zeros());
                         for (k, second) in pairs.of(i) {
                             if let Some((pf, pt)) = pairs.load_on(k, second) {
-                                sum_f += pf;
-                                sum_t += pt;
+                                load.0 += pf;
+                                load.1 += pt;
                             }
                         }
                         book.current.clear();
-                        let body_i = pass.body(i, id[i], ki, ri);
                         let wall_hint = if wall_bridged[i] {
                             BridgeHint::UNKNOWN
                         } else {
                             BridgeHint::NONE
                         };
-                        // Closest element of the wall being scanned, for its bridge: (wall, element,
-                        // offset from the element to the centre).
-                        let mut closest: Option<(usize, usize, Vec3)> = None;
-                        let wall_bridge =
-                            |(w, e, offset): (usize, usize, Vec3),
-                             events: &mut P::Events,
-                             force: &mut Vec3,
-                             torque: &mut Vec3| {
-                                let v_rel = v[i] - motion[walls.walls[w].group].1;
-                                bridge_to_wall(
-                                    pass,
-                                    &body_i,
-                                    w,
-                                    e,
-                                    offset,
-                                    v_rel,
-                                    omega[i] * ri,
-                                    wall_hint,
-                                    events,
-                                    force,
-                                    torque,
-                                );
-                            };
-                        for &e in &candidates[i] {
-                            let e = e as usize;
-                            let w = walls.elements[e].wall as usize;
-                            let wall = &walls.walls[w];
-                            let (disp, vel) = motion[wall.group];
-                            let q = x[i] - disp;
-                            let (closest_point, contact) = walls.closest_and_contact(e, &q, ri);
-                            if P::WET {
-                                if let Some(c) = closest.filter(|c| c.0 != w) {
-                                    wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
-                                    closest = None;
-                                }
-                                let offset = q - closest_point;
-                                if closest
-                                    .is_none_or(|c| offset.norm_squared() < c.2.norm_squared())
-                                {
-                                    closest = Some((w, e, offset));
-                                }
-                            }
-                            let Some(c) = contact else {
-                                continue;
-                            };
-                            let delta = q - c;
-                            let r2 = delta.norm_squared();
-                            if r2 >= ri * ri || r2 == 0.0 {
-                                continue;
-                            }
-                            let r = r2.sqrt();
-                            let touch = Touch {
-                                delta,
-                                r,
-                                deltan: ri - r,
-                                radius_i: ri,
-                                radius_j: None,
-                                v_i: v[i],
-                                v_j: vel,
-                                omega_i: omega[i],
-                                omega_j: Vec3::zeros(),
-                            };
-                            deepest.see(ri - r, ri, (id[i], Touched::Wall(w as u32)));
-                            let mut h = book.take(e as u32);
-                            let re = evaluate(
-                                &touch,
-                                table.wall(ki, wall.material),
-                                table.rolling,
-                                &mut h,
-                                dt,
-                            );
-                            sum_f += re.force;
-                            sum_t += re.torque;
-                            book.current.push((e as u32, h));
-                        }
-                        if let Some(c) = closest {
-                            wall_bridge(c, &mut events, &mut sum_f, &mut sum_t);
-                        }
-                        *f = sum_f;
-                        *t = sum_t;
+                        let mut on = Load {
+                            events: &mut events,
+                            deepest: &mut deepest,
+                            load: &mut load,
+                        };
+                        on_walls.scan(i, &candidates[i], book, wall_hint, &mut on);
+                        (*f, *t) = load;
                         if advance_history {
                             std::mem::swap(&mut book.previous, &mut book.current);
                         }
@@ -974,6 +900,142 @@ impl Engine {
     }
 }
 
+/// What one particle's wall scan adds to: the step's events, the deepest overlap, and the
+/// particle's force and torque.
+struct Load<'a, E> {
+    events: &'a mut E,
+    deepest: &'a mut Deepest,
+    load: &'a mut (Vec3, Vec3),
+}
+
+/// The particle pass's view of the walls this step: where each wall group is and how fast it
+/// moves, and what a particle needs to touch or bridge them.
+struct OnWalls<'a, P> {
+    pass: &'a P,
+    id: &'a [u32],
+    kind: &'a [u16],
+    radius: &'a [f64],
+    x: &'a [Vec3],
+    v: &'a [Vec3],
+    omega: &'a [Vec3],
+    walls: &'a Walls,
+    table: &'a ContactTable,
+    /// Per wall group: its displacement and velocity now.
+    motion: Vec<(Vec3, Vec3)>,
+    dt: f64,
+}
+
+impl<P: Pass> OnWalls<'_, P> {
+    /// Particle i against its candidate elements: a contact with each element it touches, and
+    /// a bridge to the closest element of each wall it is near (candidates come wall by wall).
+    fn scan(
+        &self,
+        i: usize,
+        candidates: &[u32],
+        book: &mut Book,
+        hint: BridgeHint,
+        on: &mut Load<P::Events>,
+    ) {
+        let body = self
+            .pass
+            .body(i, self.id[i], self.kind[i] as usize, self.radius[i]);
+        // Closest element of the wall being scanned: (wall, element, offset to the centre).
+        let mut closest: Option<(usize, usize, Vec3)> = None;
+        for &e in candidates {
+            let e = e as usize;
+            let w = self.walls.elements[e].wall as usize;
+            let q = self.x[i] - self.motion[self.walls.walls[w].group].0;
+            let (closest_point, contact) = self.walls.closest_and_contact(e, &q, self.radius[i]);
+            if P::WET {
+                if let Some(c) = closest.filter(|c| c.0 != w) {
+                    self.bridge(i, &body, c, hint, on);
+                    closest = None;
+                }
+                let offset = q - closest_point;
+                if closest.is_none_or(|c| offset.norm_squared() < c.2.norm_squared()) {
+                    closest = Some((w, e, offset));
+                }
+            }
+            if let Some(c) = contact {
+                self.touch(i, w, e, q - c, book, on);
+            }
+        }
+        if let Some(c) = closest {
+            self.bridge(i, &body, c, hint, on);
+        }
+    }
+
+    /// The contact force of element `e` of wall `w` on particle i, `delta` from the contact
+    /// point to the centre.
+    fn touch(
+        &self,
+        i: usize,
+        w: usize,
+        e: usize,
+        delta: Vec3,
+        book: &mut Book,
+        on: &mut Load<P::Events>,
+    ) {
+        let ri = self.radius[i];
+        let r2 = delta.norm_squared();
+        if r2 >= ri * ri || r2 == 0.0 {
+            return;
+        }
+        let r = r2.sqrt();
+        let wall = &self.walls.walls[w];
+        let touch = Touch {
+            delta,
+            r,
+            deltan: ri - r,
+            radius_i: ri,
+            radius_j: None,
+            v_i: self.v[i],
+            v_j: self.motion[wall.group].1,
+            omega_i: self.omega[i],
+            omega_j: Vec3::zeros(),
+        };
+        on.deepest
+            .see(ri - r, ri, (self.id[i], Touched::Wall(w as u32)));
+        let mut h = book.take(e as u32);
+        let re = evaluate(
+            &touch,
+            self.table.wall(self.kind[i] as usize, wall.material),
+            self.table.rolling,
+            &mut h,
+            self.dt,
+        );
+        on.load.0 += re.force;
+        on.load.1 += re.torque;
+        book.current.push((e as u32, h));
+    }
+
+    /// The bridge of particle i to the closest element of a wall, `offset` from that element
+    /// to the centre.
+    fn bridge(
+        &self,
+        i: usize,
+        body: &Body,
+        (wall, element, offset): (usize, usize, Vec3),
+        hint: BridgeHint,
+        on: &mut Load<P::Events>,
+    ) {
+        let d = offset.norm();
+        if d == 0.0 {
+            return;
+        }
+        let rel = Relative {
+            n: -offset / d,
+            v: self.v[i] - self.motion[self.walls.walls[wall].group].1,
+            w_s: self.omega[i] * self.radius[i],
+        };
+        let gap = d - body.radius;
+        if let Some(b) = (self.pass).wall(body, wall, element, gap, &rel, hint, on.events) {
+            on.load.0 += b.force_a;
+            on.load.1 += b.torque_a;
+        }
+    }
+}
+
 /// The engine's worker threads (at least one).
 fn thread_pool(threads: usize) -> Result<Arc<rayon::ThreadPool>, EngineError> {
     rayon::ThreadPoolBuilder::new()
@@ -981,38 +1043,6 @@ fn thread_pool(threads: usize) -> Result<Arc<rayon::ThreadPool>, EngineError> {
         .build()
         .map(Arc::new)
         .map_err(|e| EngineError::Threads(threads, e.to_string()))
-}
-
-/// The bridge between particle `body` and the closest element `element` of wall `wall`, whose
-/// centre sits at `offset` from the element's closest point.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn bridge_to_wall<P: Pass>(
-    pass: &P,
-    body: &Body,
-    wall: usize,
-    element: usize,
-    offset: Vec3,
-    v_rel: Vec3,
-    w_s: Vec3,
-    hint: BridgeHint,
-    events: &mut P::Events,
-    force: &mut Vec3,
-    torque: &mut Vec3,
-) {
-    let d = offset.norm();
-    if d == 0.0 {
-        return;
-    }
-    let rel = Relative {
-        n: -offset / d,
-        v: v_rel,
-        w_s,
-    };
-    if let Some(b) = pass.wall(body, wall, element, d - body.radius, &rel, hint, events) {
-        *force += b.force_a;
-        *torque += b.torque_a;
-    }
 }
 
 /// What the force loop does about liquid: nothing ([`Dry`]) or the bridge kernel ([`WetPass`]).
