@@ -703,16 +703,18 @@ impl Engine {
 
     /// Every particle pair once: its contact and its bridge, into the pair's load.
     fn pair_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> (P::Events, Deepest) {
-        let Particles {
-            id,
-            kind,
-            radius,
-            x,
-            v,
-            omega,
-            ..
-        } = &self.particles;
-        let (dt, table) = (self.settings.dt, &self.table);
+        let p = &self.particles;
+        let between = BetweenParticles {
+            pass,
+            id: &p.id,
+            kind: &p.kind,
+            radius: &p.radius,
+            v: &p.v,
+            omega: &p.omega,
+            table: &self.table,
+            dt: self.settings.dt,
+        };
+        let x = &p.x;
         let PairList {
             first,
             second,
@@ -743,8 +745,7 @@ impl Engine {
                         for m in 0..load.len() {
                             let (i, j) = (first[m] as usize, second[m] as usize);
                             let delta = x[i] - x[j];
-                            let (ri, rj) = (radius[i], radius[j]);
-                            let radsum = ri + rj;
+                            let radsum = between.radius[i] + between.radius[j];
                             let r2 = delta.norm_squared();
                             let touching = r2 < radsum * radsum;
                             let bridging = pass.may_bridge(hint[m], r2, radsum);
@@ -757,60 +758,25 @@ impl Engine {
                                 continue;
                             }
                             let r = r2.sqrt();
-                            let mut here = PairLoad::ZERO;
                             if bridging {
-                                let rel = Relative {
-                                    n: -delta / r,
-                                    v: v[i] - v[j],
-                                    w_s: omega[i] * ri + omega[j] * rj,
-                                };
-                                let body_i = pass.body(i, id[i], kind[i] as usize, ri);
-                                let body_j = pass.body(j, id[j], kind[j] as usize, rj);
-                                if let Some(h) = pass.pair(
-                                    &body_i,
-                                    &body_j,
-                                    r - radsum,
-                                    &rel,
-                                    &mut hint[m],
-                                    &mut events,
-                                ) {
+                                let h = between.bridge(i, j, delta, r, &mut hint[m], &mut events);
+                                if let Some(h) = h {
                                     held.push((m as u32, h));
                                     acting[m] = true;
                                 }
                             }
                             if touching {
-                                let touch = Touch {
-                                    delta,
-                                    r,
-                                    deltan: radsum - r,
-                                    radius_i: ri,
-                                    radius_j: Some(rj),
-                                    v_i: v[i],
-                                    v_j: v[j],
-                                    omega_i: omega[i],
-                                    omega_j: omega[j],
-                                };
-                                deepest.see(
-                                    touch.deltan,
-                                    ri.min(rj),
-                                    (id[i], Touched::Particle(id[j])),
+                                load[m] = between.touch(
+                                    i,
+                                    j,
+                                    (delta, r),
+                                    &mut history[m],
+                                    advance_history,
+                                    &mut deepest,
                                 );
-                                let mut h = history[m].unwrap_or_default();
-                                let re = evaluate(
-                                    &touch,
-                                    table.pair(kind[i] as usize, kind[j] as usize),
-                                    table.rolling,
-                                    &mut h,
-                                    dt,
-                                );
-                                here.add(re.force, re.torque, re.torque_partner);
                                 acting[m] = true;
-                                if advance_history {
-                                    history[m] = Some(h);
-                                }
-                            }
-                            if acting[m] {
-                                load[m] = here;
+                            } else if acting[m] {
+                                load[m] = PairLoad::ZERO;
                             }
                         }
                         for (m, h) in &held {
@@ -897,6 +863,87 @@ impl Engine {
                     |a, b| (P::merge(a.0, b.0), a.1.merge(b.1)),
                 )
         })
+    }
+}
+
+/// The pair pass's view of the particles this step: what a pair needs to touch or bridge.
+struct BetweenParticles<'a, P> {
+    pass: &'a P,
+    id: &'a [u32],
+    kind: &'a [u16],
+    radius: &'a [f64],
+    v: &'a [Vec3],
+    omega: &'a [Vec3],
+    table: &'a ContactTable,
+    dt: f64,
+}
+
+impl<P: Pass> BetweenParticles<'_, P> {
+    /// The bridge of particles i and j, their centres `r` apart along `delta`, when it holds.
+    #[inline]
+    fn bridge(
+        &self,
+        i: usize,
+        j: usize,
+        delta: Vec3,
+        r: f64,
+        hint: &mut BridgeHint,
+        events: &mut P::Events,
+    ) -> Option<P::Held> {
+        let (ri, rj) = (self.radius[i], self.radius[j]);
+        let rel = Relative {
+            n: -delta / r,
+            v: self.v[i] - self.v[j],
+            w_s: self.omega[i] * ri + self.omega[j] * rj,
+        };
+        let body_i = self.pass.body(i, self.id[i], self.kind[i] as usize, ri);
+        let body_j = self.pass.body(j, self.id[j], self.kind[j] as usize, rj);
+        (self.pass).pair(&body_i, &body_j, r - (ri + rj), &rel, hint, events)
+    }
+
+    /// The contact load of touching particles i and j, with their tangential `history`.
+    #[inline]
+    fn touch(
+        &self,
+        i: usize,
+        j: usize,
+        (delta, r): (Vec3, f64),
+        history: &mut Option<History>,
+        advance_history: bool,
+        deepest: &mut Deepest,
+    ) -> PairLoad {
+        let (ri, rj) = (self.radius[i], self.radius[j]);
+        let touch = Touch {
+            delta,
+            r,
+            deltan: ri + rj - r,
+            radius_i: ri,
+            radius_j: Some(rj),
+            v_i: self.v[i],
+            v_j: self.v[j],
+            omega_i: self.omega[i],
+            omega_j: self.omega[j],
+        };
+        deepest.see(
+            touch.deltan,
+            ri.min(rj),
+            (self.id[i], Touched::Particle(self.id[j])),
+        );
+        let mut h = history.unwrap_or_default();
+        let (ki, kj) = (self.kind[i] as usize, self.kind[j] as usize);
+        let re = evaluate(
+            &touch,
+            self.table.pair(ki, kj),
+            self.table.rolling,
+            &mut h,
+            self.dt,
+        );
+        if advance_history {
+            *history = Some(h);
+        }
+        let mut load = PairLoad::ZERO;
+        load.add(re.force, re.torque, re.torque_partner);
+        load
     }
 }
 
