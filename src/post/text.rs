@@ -117,6 +117,34 @@ impl<R: BufRead> TextDump<R> {
     }
 
     fn read_snapshot(&mut self, first_line: String) -> Result<Snapshot, ReadError> {
+        let step = self.read_timestep(first_line)?;
+        self.require_item("NUMBER OF ATOMS")?;
+        let atoms = self.parse_count("NUMBER OF ATOMS")?;
+        let atoms = usize::try_from(atoms).map_err(|_| {
+            self.error("atom count too large")
+                .with_field("NUMBER OF ATOMS")
+        })?;
+        self.read_box_bounds()?;
+        let names = self.read_columns()?;
+        let values = self.read_rows(atoms, &names)?;
+        let width = names.len();
+        let mut particles = Table::new(atoms);
+        for (k, name) in names.into_iter().enumerate() {
+            particles.push(
+                name,
+                values.iter().skip(k).step_by(width).copied().collect(),
+            );
+        }
+        Ok(Snapshot {
+            step,
+            particles,
+            cells: Table::new(0),
+        })
+    }
+
+    /// The snapshot's `ITEM: TIMESTEP` (after the optional items newer LAMMPS writes before it)
+    /// and its value.
+    fn read_timestep(&mut self, first_line: String) -> Result<u64, ReadError> {
         let mut header = first_line;
         // Newer LAMMPS writes optional UNITS and TIME items before TIMESTEP.
         let optional = |h: &str| {
@@ -135,13 +163,12 @@ impl<R: BufRead> TextDump<R> {
                 ))
                 .with_field("TIMESTEP"));
         }
-        let step = self.parse_count("TIMESTEP")?;
-        self.require_item("NUMBER OF ATOMS")?;
-        let atoms = self.parse_count("NUMBER OF ATOMS")?;
-        let atoms = usize::try_from(atoms).map_err(|_| {
-            self.error("atom count too large")
-                .with_field("NUMBER OF ATOMS")
-        })?;
+        self.parse_count("TIMESTEP")
+    }
+
+    /// `ITEM: BOX BOUNDS` and its three lines of 2 or 3 numbers (3 for a triclinic box), read to
+    /// be checked: the analyses do not use the box.
+    fn read_box_bounds(&mut self) -> Result<(), ReadError> {
         self.require_item("BOX BOUNDS")?;
         for axis in ["x", "y", "z"] {
             let line = self.require_line("a box bounds line")?;
@@ -159,6 +186,11 @@ impl<R: BufRead> TextDump<R> {
                     .with_field("BOX BOUNDS"));
             }
         }
+        Ok(())
+    }
+
+    /// The column names of `ITEM: ATOMS`, at least one, none twice.
+    fn read_columns(&mut self) -> Result<Vec<String>, ReadError> {
         let names: Vec<String> = self
             .require_item("ATOMS")?
             .split_ascii_whitespace()
@@ -177,8 +209,13 @@ impl<R: BufRead> TextDump<R> {
         {
             return Err(self.error("column appears twice").with_field(dup));
         }
-        // Row-major while parsing (one contiguous push per value), columns at the end. The
-        // capacity is capped against absurd counts in damaged headers.
+        Ok(names)
+    }
+
+    /// The `atoms` rows of the columns `names`, row-major (one contiguous push per value; the
+    /// caller makes the columns). The capacity is capped against absurd counts in damaged
+    /// headers.
+    fn read_rows(&mut self, atoms: usize, names: &[String]) -> Result<Vec<f64>, ReadError> {
         let width = names.len();
         let mut values: Vec<f64> = Vec::with_capacity(atoms.min(1 << 16) * width);
         for row in 0..atoms {
@@ -222,18 +259,7 @@ impl<R: BufRead> TextDump<R> {
                 return Err(self.error(msg).with_field("ATOMS"));
             }
         }
-        let mut particles = Table::new(atoms);
-        for (k, name) in names.into_iter().enumerate() {
-            particles.push(
-                name,
-                values.iter().skip(k).step_by(width).copied().collect(),
-            );
-        }
-        Ok(Snapshot {
-            step,
-            particles,
-            cells: Table::new(0),
-        })
+        Ok(values)
     }
 }
 
