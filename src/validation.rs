@@ -611,98 +611,81 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
          Empty stretches at small V* are volumes for which no parabola that stays off the axis holds the bridge at \
          that gap (small contact angles); the run-time table holds the value at the smallest solvable V* there.\n"
     );
-    let v_stars: Vec<f64> = (1..=100).map(|k| 0.005 * k as f64).collect();
-    let curve = |shape: TransferShape| -> Vec<(f64, f64)> {
-        v_stars
-            .iter()
-            .filter_map(|&v| transfer_ratio(&shape, v).ok().map(|t| (v, t)))
-            .collect()
-    };
-    let at = |shape: TransferShape, v: f64| {
-        transfer_ratio(&shape, v)
-            .map(|t| format!("{t:.4}"))
-            .unwrap_or_else(|_| "-".into())
-    };
     for (panel, th) in [("a", 10.0), ("b", 40.0)] {
-        let series: Vec<Series> = [1.0, 1.5, 2.0, 4.0]
-            .iter()
-            .map(|&q| {
-                Series::line(
-                    format!("r_i/r_j = {q}"),
-                    curve(TransferShape {
-                        partner: TransferPartner::Sphere,
-                        ratio: 1.0 / q,
-                        theta_i: deg(th),
-                        theta_j: deg(th),
-                    }),
-                )
-            })
-            .collect();
-        let plot = format!("fig7{panel}.png");
-        line_chart(
-            &dir.join(&plot),
-            &Chart {
-                title: format!("Fig. 7{panel}: spheres, theta_i = theta_j = {th} deg"),
-                x_label: "V*".into(),
-                y_label: "T_i".into(),
-            },
-            &series,
-        )?;
-        let _ = writeln!(w, "![Fig. 7{panel}]({plot})\n");
+        let shapes = [1.0, 1.5, 2.0, 4.0].map(|q| (format!("r_i/r_j = {q}"), sphere_shape(q, th)));
+        let title = format!("Fig. 7{panel}: spheres, theta_i = theta_j = {th} deg");
+        transfer_panel(w, dir, panel, title, &shapes)?;
     }
     for (panel, th_i) in [("c", 10.0), ("d", 40.0)] {
-        let series: Vec<Series> = [0.0, 10.0, 20.0, 30.0, 40.0, 50.0]
-            .iter()
-            .map(|&t| {
-                Series::line(
-                    format!("theta_w = {t}"),
-                    curve(TransferShape {
-                        partner: TransferPartner::LargeWall,
-                        ratio: 1.0,
-                        theta_i: deg(th_i),
-                        theta_j: deg(t),
-                    }),
-                )
-            })
-            .collect();
-        let plot = format!("fig7{panel}.png");
-        line_chart(
-            &dir.join(&plot),
-            &Chart {
-                title: format!("Fig. 7{panel}: large wall, theta_i = {th_i} deg"),
-                x_label: "V*".into(),
-                y_label: "T_i".into(),
-            },
-            &series,
-        )?;
-        let _ = writeln!(w, "![Fig. 7{panel}]({plot})\n");
+        let shapes = [0.0, 10.0, 20.0, 30.0, 40.0, 50.0]
+            .map(|t| (format!("theta_w = {t}"), wall_shape(th_i, t)));
+        let title = format!("Fig. 7{panel}: large wall, theta_i = {th_i} deg");
+        transfer_panel(w, dir, panel, title, &shapes)?;
     }
-    let sphere = |q: f64, th: f64| TransferShape {
-        partner: TransferPartner::Sphere,
-        ratio: 1.0 / q,
-        theta_i: deg(th),
-        theta_j: deg(th),
-    };
+    transfer_table(w);
+    transfer_against_exact(w);
+    wall_split_rows(w);
+    Ok(())
+}
+
+/// The parabola's T_i, to four digits, or `-` where no parabola holds the bridge.
+fn transfer_cell(shape: TransferShape, v: f64) -> String {
+    transfer_ratio(&shape, v)
+        .map(|t| format!("{t:.4}"))
+        .unwrap_or_else(|_| "-".into())
+}
+
+/// One panel of Fig. 7: T_i against V* for each named shape, plotted and linked.
+fn transfer_panel(
+    w: &mut String,
+    dir: &Path,
+    panel: &str,
+    title: String,
+    shapes: &[(String, TransferShape)],
+) -> Result<(), ValidationError> {
+    let v_stars: Vec<f64> = (1..=100).map(|k| 0.005 * k as f64).collect();
+    let series: Vec<Series> = shapes
+        .iter()
+        .map(|(name, shape)| {
+            let curve = (v_stars.iter())
+                .filter_map(|&v| transfer_ratio(shape, v).ok().map(|t| (v, t)))
+                .collect();
+            Series::line(name.clone(), curve)
+        })
+        .collect();
+    let plot = format!("fig7{panel}.png");
+    line_chart(
+        &dir.join(&plot),
+        &Chart {
+            title,
+            x_label: "V*".into(),
+            y_label: "T_i".into(),
+        },
+        &series,
+    )?;
+    let _ = writeln!(w, "![Fig. 7{panel}]({plot})\n");
+    Ok(())
+}
+
+/// T_i at a few volumes for the shapes of Fig. 7, and the trends the unit tests check.
+fn transfer_table(w: &mut String) {
     let _ = writeln!(
         w,
         "| shape | V* = 0.05 | 0.1 | 0.2 | 0.3 | 0.4 | 0.5 |\n|---|---|---|---|---|---|---|"
     );
     let shapes = [
-        ("spheres r_i/r_j = 1, 10/10 deg", sphere(1.0, 10.0)),
-        ("spheres r_i/r_j = 2, 10/10 deg", sphere(2.0, 10.0)),
-        ("spheres r_i/r_j = 4, 10/10 deg", sphere(4.0, 10.0)),
-        ("spheres r_i/r_j = 2, 40/40 deg", sphere(2.0, 40.0)),
-        ("spheres r_i/r_j = 4, 40/40 deg", sphere(4.0, 40.0)),
+        ("spheres r_i/r_j = 1, 10/10 deg", sphere_shape(1.0, 10.0)),
+        ("spheres r_i/r_j = 2, 10/10 deg", sphere_shape(2.0, 10.0)),
+        ("spheres r_i/r_j = 4, 10/10 deg", sphere_shape(4.0, 10.0)),
+        ("spheres r_i/r_j = 2, 40/40 deg", sphere_shape(2.0, 40.0)),
+        ("spheres r_i/r_j = 4, 40/40 deg", sphere_shape(4.0, 40.0)),
         ("wall, theta_i 10, theta_w 0", wall_shape(10.0, 0.0)),
         ("wall, theta_i 10, theta_w 50", wall_shape(10.0, 50.0)),
         ("wall, theta_i 40, theta_w 0", wall_shape(40.0, 0.0)),
         ("wall, theta_i 40, theta_w 50", wall_shape(40.0, 50.0)),
     ];
     for (name, shape) in shapes {
-        let cells: Vec<String> = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5]
-            .iter()
-            .map(|&v| at(shape, v))
-            .collect();
+        let cells = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5].map(|v| transfer_cell(shape, v));
         let _ = writeln!(w, "| {name} | {} |", cells.join(" | "));
     }
     let _ = writeln!(
@@ -714,6 +697,10 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
          equal-sphere shape, no cap subtracted) the table shows the opposite, because the uncapped wall side gains \
          volume faster than the sphere side as the bridge grows.\n"
     );
+}
+
+/// The parabola's split of sphere pairs against the exact meniscus's at its fold.
+fn transfer_against_exact(w: &mut String) {
     let _ = writeln!(w, "### Against the exact meniscus\n");
     let _ = writeln!(
         w,
@@ -728,17 +715,26 @@ fn transfer_section(w: &mut String, dir: &Path) -> Result<(), ValidationError> {
         (4.0, 40.0, 0.2),
         (1.0, 10.0, 0.1),
     ] {
-        let exact = exact_split(&sphere(q, th), v)
+        let shape = sphere_shape(q, th);
+        let exact = exact_split(&shape, v)
             .map(|t| format!("{t:.4}"))
             .unwrap_or_else(|e| format!("({e})"));
         let _ = writeln!(
             w,
             "| {q} | {th} | {v} | {} | {exact} |",
-            at(sphere(q, th), v)
+            transfer_cell(shape, v)
         );
     }
-    wall_split_rows(w);
-    Ok(())
+}
+
+/// Spheres of radius ratio r_i/r_j = `q`, both at `th` degrees.
+fn sphere_shape(q: f64, th: f64) -> TransferShape {
+    TransferShape {
+        partner: TransferPartner::Sphere,
+        ratio: 1.0 / q,
+        theta_i: deg(th),
+        theta_j: deg(th),
+    }
 }
 
 /// A sphere on a large wall, angles in degrees.
