@@ -71,6 +71,21 @@ mod cross {
 
     /// A 60 mm square plate at z = 0, two triangles (diagonal along x = y), written as ASCII STL
     /// and read back: both engines get the mesh from this file.
+    /// One type, the 7 mm POM sphere, on the plate: the types, their contact table, and the time
+    /// step of 50 steps per sphere-plate contact time.
+    fn pom7_on_plate() -> (Vec<ParticleType>, ContactTable, f64) {
+        let (r, m) = POM7;
+        let types = vec![ParticleType {
+            name: "pom7".into(),
+            material: 0,
+            radius: r,
+            mass: m,
+        }];
+        let table = table(&types);
+        let dt = contact_time(KN, table.wall(0, 1).gamma_n, m) / 50.0;
+        (types, table, dt)
+    }
+
     fn plate(dir: &Path) -> (std::path::PathBuf, Walls) {
         let c = [
             Vec3::new(-0.03, -0.03, 0.0),
@@ -211,14 +226,7 @@ mod cross {
         let dir = tempfile::tempdir().unwrap();
         let (stl_path, walls) = plate(dir.path());
         let (r, m) = POM7;
-        let types = vec![ParticleType {
-            name: "pom7".into(),
-            material: 0,
-            radius: r,
-            mass: m,
-        }];
-        let table = table(&types);
-        let dt = contact_time(KN, table.wall(0, 1).gamma_n, m) / 50.0;
+        let (types, table, dt) = pom7_on_plate();
         let (steps, every) = (20000u64, 10u64);
         let x0 = Vec3::new(0.004, -0.006, r + 5e-4);
         let v0 = Vec3::new(0.05, 0.02, -0.15);
@@ -560,14 +568,7 @@ mod cross {
         let dir = tempfile::tempdir().unwrap();
         let (stl_path, walls) = plate(dir.path());
         let (r, m) = POM7;
-        let types = vec![ParticleType {
-            name: "pom7".into(),
-            material: 0,
-            radius: r,
-            mass: m,
-        }];
-        let table = table(&types);
-        let dt = contact_time(KN, table.wall(0, 1).gamma_n, m) / 50.0;
+        let (types, table, dt) = pom7_on_plate();
         let steps = 12000u64;
         let x0 = Vec3::new(0.004, -0.006, r + 1e-5);
         let v0 = Vec3::new(0.02, 0.0, 0.15);
