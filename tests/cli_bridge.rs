@@ -182,9 +182,11 @@ fn rupture_prints_each_rupture_law_and_young_laplace() {
     // Fig. 4b: unequal spheres, so willett and willett-unequal differ.
     let pair = Pair::spheres(19e-6, 35e-6, 0.0, 0.0);
     let volume = 2e-19;
-    let lines = rupture_lines(&[
+    // Fig. 4b's pair and volume, as the command takes them.
+    let fig4b = [
         "--r1", "19e-6", "--r2", "35e-6", "--volume", "2e-19", "--theta1", "0", "--theta2", "0",
-    ]);
+    ];
+    let lines = rupture_lines(&fig4b);
     let names: Vec<&str> = lines.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(
         names,
@@ -208,24 +210,8 @@ fn rupture_prints_each_rupture_law_and_young_laplace() {
     // With a viscosity and a speed the closed-form laws lengthen by 1 + sqrt(Ca), Ca = eta v / sigma;
     // Young-Laplace is the static bridge and does not change.
     let (eta, speed, sigma) = (0.1_f64, 0.01_f64, 0.021_f64);
-    let dynamic = rupture_lines(&[
-        "--r1",
-        "19e-6",
-        "--r2",
-        "35e-6",
-        "--volume",
-        "2e-19",
-        "--theta1",
-        "0",
-        "--theta2",
-        "0",
-        "--viscosity",
-        "0.1",
-        "--speed",
-        "0.01",
-        "--sigma",
-        "0.021",
-    ]);
+    let moving = ["--viscosity", "0.1", "--speed", "0.01", "--sigma", "0.021"];
+    let dynamic = rupture_lines(&[&fig4b[..], &moving].concat());
     let factor = 1.0 + (eta * speed / sigma).sqrt();
     for ((name, printed), (_, criterion)) in dynamic.iter().zip(CRITERIA) {
         let expected = factor
@@ -241,22 +227,7 @@ fn rupture_prints_each_rupture_law_and_young_laplace() {
     }
     assert_eq!(dynamic[3], lines[3]);
 
-    let out = wetdem(&[
-        "bridge",
-        "rupture",
-        "--r1",
-        "19e-6",
-        "--r2",
-        "35e-6",
-        "--volume",
-        "2e-19",
-        "--theta1",
-        "0",
-        "--theta2",
-        "0",
-        "--viscosity",
-        "0.1",
-    ]);
+    let out = wetdem(&[&["bridge", "rupture"][..], &fig4b, &["--viscosity", "0.1"]].concat());
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--speed"));
 }
