@@ -16,6 +16,17 @@ fn wetdem(args: &[&str]) -> std::process::Output {
         .expect("wetdem runs")
 }
 
+/// `wetdem` with these arguments, which must succeed.
+fn wetdem_ok(args: &[&str]) -> std::process::Output {
+    let out = wetdem(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -44,12 +55,7 @@ fn curve_of_fig_4a_has_every_model_from_contact_to_rupture() {
         "--plot",
         png.to_str().unwrap(),
     ]);
-    let out = wetdem(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    wetdem_ok(&args);
     let (header, rows) = read_csv(&csv);
     assert_eq!(
         header,
@@ -89,12 +95,7 @@ fn gaps_are_evaluated_exactly_where_given() {
         "--out",
         csv.to_str().unwrap(),
     ]);
-    let out = wetdem(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    wetdem_ok(&args);
     let (header, rows) = read_csv(&csv);
     assert_eq!(header, ["gap_m", "rabinovich_N", "young-laplace_N"]);
     let gaps: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
@@ -155,12 +156,7 @@ fn bad_flags_are_named_and_write_nothing() {
 fn rupture_lines(args: &[&str]) -> Vec<(String, f64)> {
     let mut all = vec!["bridge", "rupture"];
     all.extend(args);
-    let out = wetdem(&all);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = wetdem_ok(&all);
     String::from_utf8(out.stdout)
         .unwrap()
         .lines()
@@ -236,7 +232,7 @@ fn rupture_prints_each_rupture_law_and_young_laplace() {
 fn transfer_command() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("t.csv");
-    let out = wetdem(&[
+    wetdem_ok(&[
         "bridge",
         "transfer",
         "--ratio",
@@ -250,11 +246,6 @@ fn transfer_command() {
         "--out",
         csv.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let (header, rows) = read_csv(&csv);
     assert_eq!(header, ["v_star", "t_i"]);
     assert_eq!(rows.len(), 10);
@@ -268,12 +259,7 @@ fn transfer_command() {
 #[test]
 fn validate_reports_every_law_s_cost_and_error_on_table_4_bridges() {
     let dir = tempfile::tempdir().unwrap();
-    let out = wetdem(&["validate", "--out", dir.path().to_str().unwrap()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    wetdem_ok(&["validate", "--out", dir.path().to_str().unwrap()]);
     assert!(dir.path().join("pareto.png").is_file());
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     let section = report
