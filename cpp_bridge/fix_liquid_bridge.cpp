@@ -336,6 +336,9 @@ void FixLiquidBridge::post_force(int) {
   step.recount = outputs_stale;
   step.rebuilt = neighbor->ago == 0;
   step.atoms_left = atoms_left;
+  step.integrated = 0;
+  for (int k = 0; k < modify->nfix; k++)
+    if (strncmp(modify->fix[k]->style, "nve", 3) == 0) step.integrated |= modify->fix[k]->groupbit;
   step.step = update->ntimestep;
   step.dt = update->dt;
   step.cutoff = neighbor->cutneighmax;

@@ -79,6 +79,7 @@ typedef struct {
   int recount;    /* atoms moved in LIGGGHTS's arrays or arrived since the last step */
   int rebuilt;    /* the neighbour lists were rebuilt since the last step */
   int atoms_left; /* atoms left this rank by exchange since the last step */
+  int integrated; /* group bits of the fixes that move atoms by their forces (nve, nve/sphere, ...) */
   int64_t step;
   double dt;
   double cutoff, skin, contact_distance_factor; /* LIGGGHTS's neighbour lists */

@@ -118,7 +118,12 @@ impl<'a> Atoms<'a> {
     }
 
     pub fn in_group(&self, i: usize) -> bool {
-        Atoms::int(self.raw.mask, i) & self.raw.groupbit != 0
+        self.in_groups(i, self.raw.groupbit)
+    }
+
+    /// Whether atom i is in any of the groups of these bits.
+    pub fn in_groups(&self, i: usize, groupbits: c_int) -> bool {
+        Atoms::int(self.raw.mask, i) & groupbits != 0
     }
 
     pub fn position(&self, i: usize) -> Vec3 {

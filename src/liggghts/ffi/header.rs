@@ -69,7 +69,7 @@ same_layout!(WetdemRanks {
 });
 same_layout!(WetdemStep {
     advance = advance, recount = recount, rebuilt = rebuilt, atoms_left = atoms_left,
-    step = step, dt = dt, cutoff = cutoff, skin = skin,
+    integrated = integrated, step = step, dt = dt, cutoff = cutoff, skin = skin,
     contact_distance_factor = contact_distance_factor, neighbours = neighbours, walls = walls,
     nwalls = nwalls, outputs = outputs,
 });

@@ -33,6 +33,9 @@ pub struct WetdemStep {
     pub rebuilt: c_int,
     /// Atoms left this rank by exchange since the last step.
     pub atoms_left: c_int,
+    /// Group bits of the fixes that move atoms by their forces (`nve`, `nve/sphere`, ...); the
+    /// others' motion a script prescribes (`fix move`, `fix freeze`).
+    pub integrated: c_int,
     pub step: i64,
     pub dt: f64,
     /// LIGGGHTS's neighbour cutoff, skin and contact distance factor.
@@ -227,13 +230,13 @@ impl WetdemFix {
         )))
     }
 
-    /// As the native engine's scene check: the timestep must resolve the lubrication at the
-    /// closest gap ([`damping_per_step`](wetdem_core::bridge::Viscous::damping_per_step) within
+    /// As the native engine's scene check, for the atoms that forces move: the timestep must
+    /// resolve the lubrication at the closest gap ([`damping_per_step`](wetdem_core::bridge::Viscous::damping_per_step) within
     /// [`DAMPING_PER_STEP_LIMIT`]).
     fn check_lubrication_step(&self, atoms: &Atoms, step: &WetdemStep) -> Result<(), Stop> {
         let viscous = self.laws.viscous;
         let Some((i, q)) = (0..atoms.nlocal())
-            .filter(|&i| atoms.in_group(i))
+            .filter(|&i| atoms.in_group(i) && atoms.in_groups(i, step.integrated))
             .find_map(|i| {
                 viscous
                     .unresolved_damping(atoms.radius(i), atoms.mass(i), step.dt)
