@@ -361,6 +361,42 @@ mod scene {
         );
     }
 
+    /// Each run wetdem starts keeps Open MPI's session directory under a base of its own (jobs
+    /// started at the same moment race to create a shared one, open-mpi/ompi#8510), and the base
+    /// is gone once the run has ended; a base the user chose is kept.
+    #[test]
+    fn each_run_has_its_own_open_mpi_session_base() {
+        let base_of = |text: &str| -> String {
+            let line = text.lines().find(|l| l.starts_with("session base: "));
+            let line = line.unwrap_or_else(|| panic!("no session base printed:\n{text}"));
+            line["session base: ".len()..].trim().to_string()
+        };
+        let print =
+            "variable base getenv OMPI_MCA_orte_tmpdir_base\nprint \"session base: ${base}\"\n";
+        let (ok, text) = run_after_setup(print);
+        assert!(ok, "{text}");
+        let base = base_of(&text);
+        let private = std::env::temp_dir().join("wetdem-ompi-");
+        assert!(base.starts_with(private.to_str().unwrap()), "{base}");
+        assert!(!Path::new(&base).exists(), "{base} left behind");
+
+        let chosen = tempfile::tempdir().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let script = dir.path().join("in.script");
+        std::fs::write(&script, format!("{SETUP}{print}")).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_wetdem"))
+            .current_dir(dir.path())
+            .arg("liggghts")
+            .arg(&script)
+            .env("OMPI_MCA_orte_tmpdir_base", chosen.path())
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{text}");
+        assert_eq!(base_of(&text), chosen.path().to_str().unwrap());
+        assert!(chosen.path().is_dir());
+    }
+
     #[test]
     fn scripts_are_checked_before_liggghts_sees_them() {
         let dir = tempfile::tempdir().unwrap();

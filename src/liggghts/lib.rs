@@ -130,6 +130,11 @@ impl Run {
     /// Runs the script in this process (one MPI rank of however many `mpirun` started).
     pub fn run_in_process(&self) -> Result<(), LiggghtsError> {
         self.validate()?;
+        let session = SessionBase::for_new_job();
+        if let Some(base) = session.path() {
+            // Before MPI_Init, in the one thread that starts LIGGGHTS.
+            std::env::set_var(TMPDIR_BASE, base);
+        }
         host::run(&self.script, &self.liggghts_args())
     }
 
@@ -143,8 +148,12 @@ impl Run {
             program: "wetdem".into(),
             reason: e.to_string(),
         })?;
+        let session = SessionBase::for_new_job();
         let mut cmd = std::process::Command::new("mpirun");
         cmd.arg("-np").arg(ranks.to_string());
+        if let Some(base) = session.path() {
+            cmd.env(TMPDIR_BASE, base);
+        }
         if running_as_root() {
             // Open MPI refuses root unless told so; containers and CI run as root.
             cmd.args(["--allow-run-as-root", "--oversubscribe"]);
@@ -169,6 +178,59 @@ impl Run {
                 program: format!("mpirun -np {ranks}"),
                 status: status.to_string(),
             })
+        }
+    }
+}
+
+/// Open MPI's parameter for where a job's session directory tree goes (by default /tmp).
+const TMPDIR_BASE: &str = "OMPI_MCA_orte_tmpdir_base";
+
+/// Open MPI 4 fails now and then when jobs start on one node at the same moment ("A call to
+/// mkdir was unable to create the desired directory ... File exists" in orte_init,
+/// open-mpi/ompi#8510): they race to create the same session directory in /tmp. Each job wetdem
+/// starts, a run in this process or an `mpirun`, gets a base of its own, removed when the job
+/// ends; unless the user chose one, or this process is a rank of an `mpirun`'s job.
+struct SessionBase(Option<PathBuf>);
+
+impl SessionBase {
+    fn for_new_job() -> SessionBase {
+        let chosen = std::env::var_os(TMPDIR_BASE).is_some();
+        let a_rank = std::env::var_os("OMPI_COMM_WORLD_SIZE").is_some();
+        if chosen || a_rank {
+            return SessionBase(None);
+        }
+        let temp = std::env::temp_dir();
+        forget_ended_jobs(&temp);
+        let base = temp.join(format!("{SESSION_PREFIX}{}", std::process::id()));
+        SessionBase(fs::create_dir_all(&base).ok().map(|()| base))
+    }
+
+    fn path(&self) -> Option<&std::path::Path> {
+        self.0.as_deref()
+    }
+}
+
+const SESSION_PREFIX: &str = "wetdem-ompi-";
+
+/// A job that LIGGGHTS ended with `exit(1)` left its base behind, emptied by Open MPI: the empty
+/// bases of processes that have ended are removed (`remove_dir` removes nothing else).
+fn forget_ended_jobs(temp: &std::path::Path) {
+    let Ok(entries) = fs::read_dir(temp) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let pid = name.to_str().and_then(|n| n.strip_prefix(SESSION_PREFIX));
+        if pid.is_some_and(|pid| !std::path::Path::new("/proc").join(pid).exists()) {
+            let _ = fs::remove_dir(entry.path());
+        }
+    }
+}
+
+impl Drop for SessionBase {
+    fn drop(&mut self) {
+        if let Some(base) = &self.0 {
+            let _ = fs::remove_dir_all(base);
         }
     }
 }
