@@ -108,10 +108,10 @@ pub struct Outcome {
     pub timings: Timings,
     pub output_seconds: f64,
     pub neighbour_builds: u64,
-    /// The process's peak resident memory in this sitting [bytes], where the system tells it.
+    /// The process's peak resident memory in this sitting \[bytes\], where the system tells it.
     pub peak_memory: Option<u64>,
-    /// The resident memory over the run: (simulated time [s], bytes), one sample per
-    /// [`MEMORY_INTERVAL`], where the system tells it (a resumed run's samples after the resume
+    /// The resident memory over the run: (simulated time \[s\], bytes), one sample per
+    /// `MEMORY_INTERVAL`, where the system tells it (a resumed run's samples after the resume
     /// are of its new process).
     pub memory: Vec<(f64, u64)>,
     pub final_positions: Vec<(u32, Vec3)>,

@@ -76,11 +76,11 @@ pub struct Plan {
     pub seeds: u64,
     /// `native` or `liggghts`: each engine's runs have a directory of their own.
     pub engine: String,
-    /// Screening time after the release of the bed [s].
+    /// Screening time after the release of the bed \[s\].
     pub duration: f64,
     /// Fraction of Table 2's charge.
     pub scale: f64,
-    /// Time between two particle dumps [s].
+    /// Time between two particle dumps \[s\].
     pub dump_interval: f64,
     pub out: PathBuf,
 }

@@ -9,7 +9,7 @@ use super::results::{band, Band, CaseRuns};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-/// A case's curve over a window of time after the release [s].
+/// A case's curve over a window of time after the release \[s\].
 #[derive(Clone, Copy, Debug)]
 pub struct Window {
     pub case: usize,

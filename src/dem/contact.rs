@@ -52,7 +52,7 @@ pub fn damping_for_restitution(e: f64, kn: f64, meff: f64) -> f64 {
     (4.0 * meff * kn * sq / (sq + std::f64::consts::PI * std::f64::consts::PI)).sqrt()
 }
 
-/// Duration of a linear spring-dashpot contact [s]: pi / damped angular frequency.
+/// Duration of a linear spring-dashpot contact \[s\]: pi / damped angular frequency.
 pub fn contact_time(kn: f64, gamma_n: f64, meff: f64) -> f64 {
     let w0_sq = kn / meff;
     let decay = gamma_n / (2.0 * meff);

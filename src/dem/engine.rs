@@ -1,7 +1,7 @@
 //! The time loop: velocity Verlet as LIGGGHTS's `nve/sphere`, neighbour lists with a skin,
 //! contact forces with history, mesh walls in motion, removal of collected particles.
 //!
-//! Determinism: each particle pair is evaluated once into its own slot ([`super::pairs`]), then
+//! Determinism: each particle pair is evaluated once into its own slot (`pairs`), then
 //! every particle sums its pairs' loads (partners in ascending index) and its wall contacts
 //! (elements in ascending index) itself, so no cross-thread reduction exists and the result is
 //! bit-identical for any number of threads.
@@ -134,9 +134,9 @@ const PAIR_CHUNK: usize = 256;
 pub struct EngineSettings {
     pub dt: f64,
     pub gravity: Vec3,
-    /// Verlet skin [m].
+    /// Verlet skin \[m\].
     pub skin: f64,
-    /// Extra interaction range beyond touching [m] (liquid bridges): neighbour lists reach
+    /// Extra interaction range beyond touching \[m\] (liquid bridges): neighbour lists reach
     /// r_i + r_j + reach + skin.
     pub reach: f64,
     /// Particles whose centre falls below this height are collected (removed and recorded).
@@ -550,7 +550,7 @@ impl Engine {
     /// holds a bridge: a bridge keeps its partner listed however far it stretches, so the lists
     /// need not reach the largest rupture gap. A particle's wall candidates reach that far only
     /// while it holds a wall bridge (its closest element moves as it slides along the wall); the
-    /// others reach the formation gap, and [`Engine::widen_new_wall_bridges`] widens them when
+    /// others reach the formation gap, and `Engine::widen_new_wall_bridges` widens them when
     /// a wall bridge forms.
     pub fn rebuild(&mut self) {
         let carried = self.pairs.carried(&self.particles.id);

@@ -1,6 +1,6 @@
 //! Materials, particle types and the per type-pair contact coefficients.
 //!
-//! The scene states, per material pair, a Coulomb friction, a rolling-resistance arm [m] and a
+//! The scene states, per material pair, a Coulomb friction, a rolling-resistance arm \[m\] and a
 //! coefficient of restitution (the paper's Table 3). LIGGGHTS's `hooke/stiffness` takes none of
 //! them directly; the translation, used identically by the native engine and by wetdem's
 //! LIGGGHTS inputs, is:
@@ -18,7 +18,7 @@ use super::contact::{damping_for_restitution, PairParams, RollingModel};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
     pub name: String,
-    /// Contact angle with the liquid [rad].
+    /// Contact angle with the liquid \[rad\].
     pub contact_angle: f64,
 }
 
@@ -26,7 +26,7 @@ pub struct Material {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interaction {
     pub friction: f64,
-    /// Rolling-resistance arm [m].
+    /// Rolling-resistance arm \[m\].
     pub rolling_arm: f64,
     pub restitution: f64,
 }

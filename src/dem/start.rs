@@ -92,7 +92,7 @@ pub fn write(
     })
 }
 
-/// Reads a data file written by [`write`] (or by hand in that layout). Each atom's type must be
+/// Reads a data file written by [`write()`] (or by hand in that layout). Each atom's type must be
 /// one of `types` (1-based) and its diameter that type's; its mass comes from its density.
 pub fn read(path: &Path, types: &[ParticleType]) -> Result<Particles, StartError> {
     let mut reader = Reader {

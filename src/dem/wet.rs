@@ -11,9 +11,9 @@ use wetdem_core::liquid::{Laws, Liquid, WallSize};
 pub struct Wet {
     pub laws: Laws,
     pub liquid: Liquid,
-    /// Liquid volume per particle [m3], aligned with the engine's particle arrays.
+    /// Liquid volume per particle \[m3\], aligned with the engine's particle arrays.
     pub particle_liquid: Vec<f64>,
-    /// Contact angle per particle type [rad].
+    /// Contact angle per particle type \[rad\].
     pub theta_type: Vec<f64>,
     /// Contact angle and bridge size class per wall (the wall's index is its liquid `WallId`).
     pub wall_sites: Vec<(f64, WallSize)>,

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 pub struct RunCurves {
     pub dir: PathBuf,
     pub time_unit: String,
-    /// "Y" for all particles, then "Y <class>" and "Y undersize", as in the CSV header.
+    /// "Y" for all particles, then "Y `<class>`" and "Y undersize", as in the CSV header.
     pub curves: BTreeMap<String, Curve>,
     pub characteristics: Characteristics,
 }

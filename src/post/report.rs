@@ -18,7 +18,7 @@ use wetdem_core::output::{remove_partials, write_atomic, write_csv};
 
 pub const RETAINED_CSV: &str = "fraction_retained.csv";
 pub const SUMMARY_JSON: &str = "summary.json";
-/// Every file [`write`] writes (the liquid plot only when there is liquid).
+/// Every file [`write()`] writes (the liquid plot only when there is liquid).
 pub const FILES: [&str; 6] = [
     RETAINED_CSV,
     "counts.csv",

@@ -145,7 +145,7 @@ pub enum Partner {
 /// What the bridge laws derive from a pair alone, at every step ([`Pair::constants`]): the
 /// angles' trigonometry, R_h and R* with their inverses. Constant over a bridge's life, so
 /// engines compute it once per bridge and hand it to
-/// [`CapillaryLaw::force_with`](capillary::CapillaryLaw::force_with) and
+/// [`CapillaryLaw::force_with`] and
 /// [`Viscous::force_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairConstants {

@@ -320,7 +320,7 @@ pub struct ForceTable {
 
 impl ForceTable {
     /// Tabulates `family` within [`TARGET_ERROR`] where the solver allows it, refining up to
-    /// [`REFINEMENTS`] times; the bound reached is [`ForceTable::error`].
+    /// `REFINEMENTS` times; the bound reached is [`ForceTable::error`].
     pub fn build(family: Family) -> Result<ForceTable, TableError> {
         let v_star_max = largest_volume(&family)?;
         let (mut volumes, mut gaps) = FIRST_NODES;
@@ -619,7 +619,7 @@ impl YoungLaplace {
         &self.tables
     }
 
-    /// The static rupture gap of `pair`'s bridge of `volume` [m] from its family's table,
+    /// The static rupture gap of `pair`'s bridge of `volume` \[m\] from its family's table,
     /// `None` without one or beyond its volumes.
     pub fn rupture_gap(&self, pair: &Pair, volume: f64) -> Option<f64> {
         let (table, r_1) = self.table_of(pair);

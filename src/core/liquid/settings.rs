@@ -96,7 +96,7 @@ impl LiquidSettings {
         }
     }
 
-    /// [m3]: the liquid of a moisture content of `percent` (liquid mass over solids' mass, in
+    /// \[m3\]: the liquid of a moisture content of `percent` (liquid mass over solids' mass, in
     /// percent) on `solids` kg of particles.
     pub fn moisture_volume(&self, percent: f64, solids: f64) -> f64 {
         percent / 100.0 * solids / self.density

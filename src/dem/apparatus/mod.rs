@@ -14,7 +14,7 @@ use crate::Vec3;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-/// Dimensions [m] and layout of the apparatus.
+/// Dimensions \[m\] and layout of the apparatus.
 #[derive(Clone, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Apparatus {
@@ -32,7 +32,7 @@ pub struct Apparatus {
     /// Vertical extent of the funnel below the screen.
     pub funnel_depth: f64,
     pub outlet_diameter: f64,
-    /// Inclination of the impact plate below the outlet [deg].
+    /// Inclination of the impact plate below the outlet \[deg\].
     pub impact_plate_angle_deg: f64,
     /// Side of the square impact plate.
     pub impact_plate_size: f64,
@@ -112,7 +112,7 @@ pub struct Build {
     pub natural: bool,
     pub wall_material: usize,
     pub motion: Motion,
-    /// When the feed bin's plate is pulled out [s].
+    /// When the feed bin's plate is pulled out \[s\].
     pub release_at: f64,
 }
 

@@ -42,7 +42,7 @@ pub struct MaterialSpec {
 pub struct InteractionSpec {
     pub materials: [String; 2],
     pub friction: f64,
-    /// Rolling-resistance arm [m].
+    /// Rolling-resistance arm \[m\].
     pub rolling_arm: f64,
     pub restitution: f64,
 }
@@ -94,7 +94,7 @@ fn one() -> f64 {
 pub struct ClassSpec {
     pub name: String,
     pub diameter: f64,
-    /// Mass per sphere [kg]; without it, the material's density times the nominal volume.
+    /// Mass per sphere \[kg\]; without it, the material's density times the nominal volume.
     pub mass: Option<f64>,
     pub count: u32,
     /// Material of this class, if not the charge's.
@@ -123,7 +123,7 @@ pub struct ApparatusSpec {
 #[serde(deny_unknown_fields)]
 pub struct MotionSpec {
     pub frequency: f64,
-    /// Per axis [m].
+    /// Per axis \[m\].
     pub amplitude: [f64; 3],
     #[serde(default)]
     pub phase_deg: [f64; 3],
@@ -134,15 +134,15 @@ pub struct MotionSpec {
 #[derive(Clone, Debug, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration: f64,
-    /// When the feed bin's plate is pulled out [s].
+    /// When the feed bin's plate is pulled out \[s\].
     pub release: f64,
-    /// Time step [s]; without it, the shortest contact time divided by `steps_per_contact`.
+    /// Time step \[s\]; without it, the shortest contact time divided by `steps_per_contact`.
     pub dt: Option<f64>,
     #[serde(default = "twenty")]
     pub steps_per_contact: f64,
-    /// Verlet skin [m].
+    /// Verlet skin \[m\].
     #[serde(default = "millimetre")]
     pub skin: f64,
     /// Seed of the insertion jitter and class shuffle.
@@ -165,11 +165,11 @@ fn gravity() -> [f64; 3] {
 #[derive(Clone, Debug, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSpec {
-    /// Interval between dumps [s]; 0 for none.
+    /// Interval between dumps \[s\]; 0 for none.
     pub dump_interval: f64,
-    /// Interval between samples of the fraction retained and liquid distribution [s].
+    /// Interval between samples of the fraction retained and liquid distribution \[s\].
     pub sample_interval: f64,
-    /// LIGGGHTS cases: simulated time between two restart files after the release [s], rounded
+    /// LIGGGHTS cases: simulated time between two restart files after the release \[s\], rounded
     /// to whole samples; 0 for none (native runs checkpoint by wall time, `--checkpoint-every`).
     pub restart_interval: f64,
     /// Also write VTK files.

@@ -587,7 +587,7 @@ pub unsafe extern "C" fn wetdem_fix_set_wall_areas(
 }
 
 /// # Safety
-/// As [`wetdem_fix_start`]; `out` holds [`ledger::TOTALS`] doubles.
+/// As [`wetdem_fix_start`]; `out` holds `ledger::TOTALS` (7) doubles.
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_totals(
     fix: *const WetdemFix,
