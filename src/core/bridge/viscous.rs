@@ -99,6 +99,18 @@ impl Default for Viscous {
 /// the engines' explicit step no longer follows the law.
 pub const DAMPING_PER_STEP_LIMIT: f64 = 1.0;
 
+/// A particle whose lubrication the time step does not resolve ([`Viscous::unresolved_damping`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnresolvedDamping {
+    /// [`Viscous::damping_per_step`] of the particle.
+    pub q: f64,
+    /// Each of these alone brings `q` to [`DAMPING_PER_STEP_LIMIT`]: the time step, the viscosity
+    /// and the `s_min_factor`.
+    pub largest_dt: f64,
+    pub largest_eta: f64,
+    pub smallest_s_min_factor: f64,
+}
+
 /// Goldman's sliding coefficient `8/15 ln(R*/S) + 0.9588` from `ln(R*/S)`, clamped at zero
 /// where it would turn negative (S > 6 R*).
 fn sliding_coefficient(ln_r_over_s: f64) -> f64 {
@@ -131,11 +143,17 @@ impl Viscous {
         6.0 * PI * self.eta * radius / self.s_min_factor * dt / mass
     }
 
-    /// [`Viscous::damping_per_step`] when the step cannot follow the law for this particle (past
-    /// [`DAMPING_PER_STEP_LIMIT`], or not a number): what both engines refuse to run.
-    pub fn unresolved_damping(&self, radius: f64, mass: f64, dt: f64) -> Option<f64> {
+    /// The particle's damping when the step cannot follow the law for it (past
+    /// [`DAMPING_PER_STEP_LIMIT`], or not a number), with what would: what both engines refuse
+    /// to run, and the remedies their messages offer.
+    pub fn unresolved_damping(&self, radius: f64, mass: f64, dt: f64) -> Option<UnresolvedDamping> {
         let q = self.damping_per_step(radius, mass, dt);
-        (q.is_nan() || q > DAMPING_PER_STEP_LIMIT).then_some(q)
+        (q.is_nan() || q > DAMPING_PER_STEP_LIMIT).then(|| UnresolvedDamping {
+            q,
+            largest_dt: dt * DAMPING_PER_STEP_LIMIT / q,
+            largest_eta: self.eta * DAMPING_PER_STEP_LIMIT / q,
+            smallest_s_min_factor: self.s_min_factor * q / DAMPING_PER_STEP_LIMIT,
+        })
     }
 
     pub fn force(&self, pair: &Pair, volume: f64, gap: f64, rel: &Relative) -> ViscousForce {

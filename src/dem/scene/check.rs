@@ -52,14 +52,15 @@ impl Scene {
             .filter_map(|(t, c)| {
                 viscous
                     .unresolved_damping(t.radius, t.mass, dt)
-                    .map(|q| (q, c, t.mass))
+                    .map(|u| (u, c, t.mass))
             })
-            .reduce(|a, b| if b.0 > a.0 { b } else { a });
-        let Some((q, class, class_mass)) = worst else {
+            .reduce(|a, b| if b.0.q > a.0.q { b } else { a });
+        let Some((unresolved, class, class_mass)) = worst else {
             return Ok(());
         };
+        let q = unresolved.q;
         let step = match self.file.run.dt {
-            Some(_) => format!("`run.dt` below {:.3e} s", dt * DAMPING_PER_STEP_LIMIT / q),
+            Some(_) => format!("`run.dt` below {:.3e} s", unresolved.largest_dt),
             None => format!(
                 "`run.steps_per_contact` at {:.0} or more (the time step is the shortest contact \
                  time, from `contact.kn` and the restitutions, over `steps_per_contact`)",
@@ -81,8 +82,8 @@ impl Scene {
                 class.diameter,
                 class_mass,
                 viscous.s_min_factor,
-                viscous.eta * DAMPING_PER_STEP_LIMIT / q,
-                viscous.s_min_factor * q / DAMPING_PER_STEP_LIMIT,
+                unresolved.largest_eta,
+                unresolved.smallest_s_min_factor,
             ),
         ))
     }

@@ -235,16 +235,17 @@ impl WetdemFix {
     /// [`DAMPING_PER_STEP_LIMIT`]).
     fn check_lubrication_step(&self, atoms: &Atoms, step: &WetdemStep) -> Result<(), Stop> {
         let viscous = self.laws.viscous;
-        let Some((i, q)) = (0..atoms.nlocal())
+        let Some((i, unresolved)) = (0..atoms.nlocal())
             .filter(|&i| atoms.in_group(i) && atoms.in_groups(i, step.integrated))
             .find_map(|i| {
                 viscous
                     .unresolved_damping(atoms.radius(i), atoms.mass(i), step.dt)
-                    .map(|q| (i, q))
+                    .map(|u| (i, u))
             })
         else {
             return Ok(());
         };
+        let q = unresolved.q;
         Err(Stop::One(format!(
             "Fix liquidbridge: viscosity {} Pa s is too large for the timestep ({} s): at the closest gap \
              (min_gap_factor {} of R*) atom {} (radius {} m) would lose {q:.1} times its approach speed in one \
@@ -256,9 +257,9 @@ impl WetdemFix {
             viscous.s_min_factor,
             atoms.tag(i),
             atoms.radius(i),
-            step.dt * DAMPING_PER_STEP_LIMIT / q,
-            viscous.eta * DAMPING_PER_STEP_LIMIT / q,
-            viscous.s_min_factor * q / DAMPING_PER_STEP_LIMIT,
+            unresolved.largest_dt,
+            unresolved.largest_eta,
+            unresolved.smallest_s_min_factor,
         )))
     }
 
