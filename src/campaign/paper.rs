@@ -4,8 +4,14 @@
 //! seed bands: one case's mean Y(t) above another's by more than twice the standard error of the
 //! difference of the means, two cases within a stated distance, a class emptied by a time.
 //! Times are from the release of the bed, as in the paper's figures.
+//!
+//! The statements on the water's effect are read while the bed is being screened: from the
+//! release until the dry case of the configuration has made 90 % of its fall in Y over the
+//! paper's 20 s. After that every curve tends to the oversize fraction, and a mean over the
+//! whole run dilutes a difference the paper's figures show in the first seconds.
 
 use super::results::{band, Band, CaseRuns};
+use crate::post::analysis::{passing_time, Curve};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -56,6 +62,14 @@ pub enum Test {
         from: f64,
         to: f64,
     },
+    /// `a` above `b` (or, with `above` false, not above it) from the release until case `dry`
+    /// has made 90 % of its fall in Y over the paper's run ([`passing_phase`]).
+    WhilePassing {
+        a: Window,
+        b: Window,
+        dry: usize,
+        above: bool,
+    },
 }
 
 impl Test {
@@ -66,6 +80,7 @@ impl Test {
             | Test::Within { a, b, .. }
             | Test::AboveSomewhere { a, b, .. } => vec![a.case, b.case],
             Test::Emptied { a, .. } => vec![a.case],
+            Test::WhilePassing { a, b, dry, .. } => vec![a.case, b.case, dry],
         }
     }
 }
@@ -88,6 +103,22 @@ pub enum Verdict {
 
 const fn w(case: usize, curve: &'static str) -> Window {
     Window { case, curve }
+}
+
+/// The paper's screening time after the release \[s\].
+const PAPER_DURATION: f64 = 20.0;
+
+/// How a statement judged [`Test::WhilePassing`] is read (the module's comment says why).
+const WHILE_PASSING: &str =
+    "read here: from the release until the dry case has made 90 % of its fall in Y over 20 s";
+
+const fn while_passing(a: usize, b: usize, dry: usize, above: bool) -> Test {
+    Test::WhilePassing {
+        a: w(a, "Y"),
+        b: w(b, "Y"),
+        dry,
+        above,
+    }
 }
 
 /// The paper's statements, in its order.
@@ -123,20 +154,17 @@ pub const CHECKS: &[Check] = &[
     Check {
         figure: "Fig. 12a",
         quote: "in the initial configuration, a small liquid amount (M = 5 %) reduces the particle passage",
-        tests: &[Test::Above { a: w(2, "Y"), b: w(1, "Y"), from: 0.0, to: 20.0 }],
+        tests: &[while_passing(2, 1, 1, true)],
     },
     Check {
         figure: "Fig. 12a",
         quote: "whereas a larger amount (M = 10 %) does not further impair it",
-        tests: &[Test::NotAbove { a: w(3, "Y"), b: w(2, "Y"), from: 0.0, to: 20.0 }],
+        tests: &[while_passing(3, 2, 1, false)],
     },
     Check {
         figure: "Fig. 12b",
         quote: "when an amplitude of A = 0.8 mm is applied, the fraction retained value is higher if water is added to the particles",
-        tests: &[
-            Test::Above { a: w(5, "Y"), b: w(4, "Y"), from: 0.0, to: 20.0 },
-            Test::Above { a: w(6, "Y"), b: w(4, "Y"), from: 0.0, to: 20.0 },
-        ],
+        tests: &[while_passing(5, 4, 4, true), while_passing(6, 4, 4, true)],
     },
     Check {
         figure: "Fig. 12c",
@@ -157,18 +185,12 @@ pub const CHECKS: &[Check] = &[
     Check {
         figure: "Fig. 12d",
         quote: "applying the initial configuration with glass spheres, a larger amount of water increases the fraction retained",
-        tests: &[
-            Test::Above { a: w(11, "Y"), b: w(10, "Y"), from: 0.0, to: 20.0 },
-            Test::Above { a: w(12, "Y"), b: w(11, "Y"), from: 0.0, to: 20.0 },
-        ],
+        tests: &[while_passing(11, 10, 10, true), while_passing(12, 11, 10, true)],
     },
     Check {
         figure: "Fig. 12e",
         quote: "the same trends are recognizable for an amplitude of A = 0.8 mm",
-        tests: &[
-            Test::Above { a: w(14, "Y"), b: w(13, "Y"), from: 0.0, to: 20.0 },
-            Test::Above { a: w(15, "Y"), b: w(14, "Y"), from: 0.0, to: 20.0 },
-        ],
+        tests: &[while_passing(14, 13, 13, true), while_passing(15, 14, 13, true)],
     },
     Check {
         figure: "Fig. 12f",
@@ -272,6 +294,12 @@ pub fn judge(test: &Test, bands: &dyn Fn(Window) -> Option<Band>) -> Verdict {
         } => within(bands, a, b, from, to, tolerance),
         Test::AboveSomewhere { a, b, from, to } => above_somewhere(bands, a, b, from, to),
         Test::Emptied { a, level, from, to } => emptied(bands, a, level, from, to),
+        Test::WhilePassing {
+            a,
+            b,
+            dry,
+            above: expected,
+        } => passing_phase(bands, dry).and_then(|to| above(bands, a, b, 0.0, to, expected)),
     };
     judged.unwrap_or_else(|not_run| not_run)
 }
@@ -306,6 +334,34 @@ fn pair(bands: Bands, a: Window, b: Window, from: f64, to: f64) -> Result<(Band,
     Ok((ba, bb))
 }
 
+/// When case `dry` has made 90 % of its fall in mean Y over the paper's run: the end of the
+/// window in which the moisture statements are judged.
+pub fn passing_phase(bands: Bands, dry: usize) -> Result<f64, Verdict> {
+    let Some(y) = bands(w(dry, "Y")).filter(|b| covers(b, 0.0, PAPER_DURATION)) else {
+        return Err(Verdict::NotRun(format!(
+            "the runs end before t = {PAPER_DURATION} s after the release: no passing phase of case {dry} yet"
+        )));
+    };
+    let (start, end) = (y.mean[0], y.mean[y.mean.len() - 1]);
+    let fallen: Curve = y
+        .times
+        .iter()
+        .zip(&y.mean)
+        .map(|(&t, &m)| (t, (m - end) / (start - end)))
+        .collect();
+    match passing_time(&fallen, 0.9) {
+        Some(t) if start > end => Ok(t),
+        _ => Err(Verdict::NotRun(format!(
+            "case {dry} does not pass: mean Y {start:.4} at the release, {end:.4} at the end"
+        ))),
+    }
+}
+
+/// A time in the verdicts' texts: to the hundredth of a second, no trailing zeros.
+fn seconds(t: f64) -> f64 {
+    (t * 100.0).round() / 100.0
+}
+
 /// Whether `a` lies above `b` over the window: the mean difference beyond twice its standard
 /// error; passes when that is what `expected` says.
 fn above(
@@ -323,9 +379,11 @@ fn above(
     let se = (d.iter().map(|x| x.2 * x.2).sum::<f64>() / n).sqrt();
     let is_above = mean > 2.0 * se && mean > 0.0;
     let text = format!(
-        "{} - {} over t = {from}-{to} s: mean {mean:+.4}, 2 SE {:.4}{}",
+        "{} - {} over t = {}-{} s: mean {mean:+.4}, 2 SE {:.4}{}",
         name(a),
         name(b),
+        seconds(from),
+        seconds(to),
         2.0 * se,
         seeds_note(&ba, &bb)
     );
@@ -458,9 +516,18 @@ pub fn report(cases: &BTreeMap<usize, CaseRuns>, engine: &str) -> String {
                 Verdict::NotRun(t) => t.clone(),
             })
             .collect();
+        let reading = if check
+            .tests
+            .iter()
+            .any(|t| matches!(t, Test::WhilePassing { .. }))
+        {
+            format!(" ({WHILE_PASSING})")
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             out,
-            "| {} | \"{}\" | {} | {} |",
+            "| {} | \"{}\"{reading} | {} | {} |",
             check.figure,
             check.quote,
             details.join("; "),
@@ -580,6 +647,44 @@ mod tests {
         assert!(matches!(
             judge(&above(0.0, 5.0), &lookup(&both)),
             Verdict::Pass(_)
+        ));
+    }
+
+    #[test]
+    fn the_water_is_judged_while_the_dry_case_passes_not_over_its_converged_tail() {
+        // Dry: Y falls from 1 to the oversize fraction 1/3 with a time constant of 1.5 s, so it
+        // has made 90 % of its fall at 1.5 ln 10 = 3.45 s. Wet: 0.05 above it for 3 s only.
+        let dry = |t: f64| 1.0 / 3.0 + 2.0 / 3.0 * (-t / 1.5).exp();
+        let runs = [
+            (1, band(dry, 0.01, 3)),
+            (
+                2,
+                band(|t| dry(t) + if t < 3.0 { 0.05 } else { 0.0 }, 0.01, 3),
+            ),
+        ];
+        let end = passing_phase(&lookup(&runs), 1).unwrap();
+        assert!((end - 1.5 * 10f64.ln()).abs() < 0.01, "{end}");
+        assert!(matches!(
+            judge(&above(0.0, 20.0), &lookup(&runs)),
+            Verdict::Fail(_)
+        ));
+        assert!(matches!(
+            judge(&while_passing(2, 1, 1, true), &lookup(&runs)),
+            Verdict::Pass(_)
+        ));
+        assert!(matches!(
+            judge(&while_passing(2, 1, 1, false), &lookup(&runs)),
+            Verdict::Fail(_)
+        ));
+        // A dry case that has not run the paper's 20 s has no passing phase to read.
+        let mut short = runs[0].1.clone();
+        for v in [&mut short.times, &mut short.mean, &mut short.std] {
+            v.truncate(101);
+        }
+        let cut = [(1, short), runs[1].clone()];
+        assert!(matches!(
+            judge(&while_passing(2, 1, 1, true), &lookup(&cut)),
+            Verdict::NotRun(_)
         ));
     }
 
