@@ -183,19 +183,16 @@ fn liquid_step(criterion: &mut Criterion) {
             assert_eq!(liquid.bridges.len(), N as usize);
             let mut group = self.0.benchmark_group("liquid");
             group.throughput(Throughput::Elements(N));
+            // Bodies k and k + 1, 1 um apart.
+            let bridge = |liquid: &Liquid, k: usize, events: &mut StepEvents| {
+                laws.particles(liquid, &bodies[k], &bodies[k + 1], 1e-6, &rel, events)
+            };
             group.bench_function("kernel-existing-bridges", |b| {
                 b.iter(|| {
                     let mut events = StepEvents::default();
                     let mut acc = Vec3::zeros();
                     for k in 0..N as usize {
-                        if let Some(f) = laws.particles(
-                            &liquid,
-                            &bodies[k],
-                            &bodies[k + 1],
-                            1e-6,
-                            &rel,
-                            &mut events,
-                        ) {
+                        if let Some(f) = bridge(&liquid, k, &mut events) {
                             acc += f.force_a;
                         }
                     }
@@ -206,14 +203,7 @@ fn liquid_step(criterion: &mut Criterion) {
                 b.iter(|| {
                     let mut events = StepEvents::default();
                     for k in 0..N as usize {
-                        laws.particles(
-                            &liquid,
-                            &bodies[k],
-                            &bodies[k + 1],
-                            1e-6,
-                            &rel,
-                            &mut events,
-                        );
+                        bridge(&liquid, k, &mut events);
                     }
                     liquid.finish_step(events, &|_: &TransferShape, _: f64| 0.5, Unvisited::Rupture)
                 })

@@ -739,12 +739,7 @@ fn sphere_shape(q: f64, th: f64) -> TransferShape {
 
 /// A sphere on a large wall, angles in degrees.
 fn wall_shape(th_i: f64, th_w: f64) -> TransferShape {
-    TransferShape {
-        partner: TransferPartner::LargeWall,
-        ratio: 1.0,
-        theta_i: deg(th_i),
-        theta_j: deg(th_w),
-    }
+    TransferShape::large_wall(deg(th_i), deg(th_w))
 }
 
 /// The exact split of sphere-wall bridges at their folds beside the parabola's, over V*, and

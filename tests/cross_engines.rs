@@ -29,9 +29,9 @@ mod cross {
     use wetdem::dem::mesh::Mesh;
     use wetdem::dem::stl;
     use wetdem::dem::wall::Walls;
-    use wetdem::dem::wet::{register_walls, Wet};
+    use wetdem::dem::wet::Wet;
     use wetdem::dem::Vec3;
-    use wetdem::liquid::{Liquid, LiquidSettings};
+    use wetdem::liquid::LiquidSettings;
     use wetdem::post::Snapshot;
 
     const KN: f64 = 1.0e5;
@@ -189,6 +189,28 @@ mod cross {
             .fold(0.0, f64::max)
     }
 
+    /// The differences every comparison bounds, in the order of its `worst` and bounds.
+    const QUANTITIES: [&str; 4] = ["position [m]", "velocity [m/s]", "spin [1/s]", "force [N]"];
+
+    /// The rounding bounds of a bounce on a plate (the dry test says why): after `steps` steps
+    /// positions differ by at most `steps` eps |x|_max, which a contact of stiffness `KN` on a
+    /// sphere of mass `m` and radius `r` turns into velocity, spin and force offsets.
+    fn contact_bounds(steps: u64, frames: &[Snapshot], m: f64, r: f64, v0: Vec3) -> [f64; 4] {
+        let eps = f64::EPSILON / 2.0;
+        let dx = steps as f64 * eps * largest_position(frames);
+        let dv = (KN / m).sqrt() * dx + steps as f64 * eps * v0.norm();
+        [dx, dv, dv / r, KN * dx]
+    }
+
+    fn assert_within_bounds(worst: &[f64; 4], bounds: &[f64; 4], quantities: [&str; 4]) {
+        for ((name, w), b) in quantities.iter().zip(worst).zip(bounds) {
+            assert!(
+                w <= b,
+                "{name}: engines differ by {w:e}, rounding bound {b:e}"
+            );
+        }
+    }
+
     /// One recorded state of particle `row`.
     #[derive(Clone, Copy, Debug)]
     struct State {
@@ -298,22 +320,8 @@ mod cross {
         // dv / r. Had the engines integrated differently (force timing, Euler instead of
         // Verlet) the velocities would differ by O(dt) times the impact acceleration v omega_c,
         // about 1e-2 m/s here: seven orders above these bounds.
-        let eps = f64::EPSILON / 2.0;
-        let dx = steps as f64 * eps * largest_position(&frames);
-        let omega_c = (KN / m).sqrt();
-        let dv = omega_c * dx + steps as f64 * eps * v0.norm();
-        let bounds = [dx, dv, dv / r, KN * dx];
-        for (k, name) in ["position [m]", "velocity [m/s]", "spin [1/s]", "force [N]"]
-            .iter()
-            .enumerate()
-        {
-            assert!(
-                worst[k] <= bounds[k],
-                "{name}: engines differ by {:e}, rounding bound {:e}",
-                worst[k],
-                bounds[k]
-            );
-        }
+        let bounds = contact_bounds(steps, &frames, m, r, v0);
+        assert_within_bounds(&worst, &bounds, QUANTITIES);
         eprintln!("dry: {bounces} bounces; largest differences {worst:?} (bounds {bounds:?}); final spin {:?}", last.omega);
         assert!(bounces >= 3, "{bounces} bounces");
     }
@@ -344,25 +352,20 @@ mod cross {
         let laws = fix_line.laws();
         let wall_sites: Vec<_> = walls.walls.iter().map(|w| (theta, w.size)).collect();
         let transfer = fix_line.transfer_tables().unwrap();
-        let mut store = Liquid::new();
-        register_walls(&mut store, &walls);
         let liquid = particles
             .radius
             .iter()
             .map(|&r| wetdem::bridge::film::liquid_for_thickness(r, FILM))
             .collect();
-        let wet = Wet {
+        let wet = Wet::new(
             laws,
-            liquid: store,
-            particle_liquid: liquid,
-            theta_type: vec![theta; types.len()],
+            &walls,
+            liquid,
+            vec![theta; types.len()],
             wall_sites,
             transfer,
-            density: fix_line.density,
-            transfer_faults: 0,
-            out_of_fit_range: false,
-            formation_reach: f64::INFINITY,
-        };
+            fix_line.density,
+        );
         let settings = EngineSettings {
             dt,
             gravity,
@@ -525,23 +528,9 @@ mod cross {
         let dx = steps as f64 * eps * x_max;
         let dv = steps as f64 * eps * speed;
         let df = (8.0 * eps * x_max + dx) / gap0 + 8.0 * eps;
-        let bounds = [dx, dv, dv / r1, df];
-        for (k, name) in [
-            "position [m]",
-            "velocity [m/s]",
-            "spin [1/s]",
-            "relative force",
-        ]
-        .iter()
-        .enumerate()
-        {
-            assert!(
-                worst[k] <= bounds[k],
-                "{name}: engines differ by {:e}, rounding bound {:e}",
-                worst[k],
-                bounds[k]
-            );
-        }
+        let mut quantities = QUANTITIES;
+        quantities[3] = "relative force";
+        assert_within_bounds(&worst, &[dx, dv, dv / r1, df], quantities);
         // The same bridge volume split by the same transfer table: equal to a few roundings.
         for row in 0..2 {
             let d = (liquid_l[row] - liquid_n[row]).abs();
@@ -667,20 +656,10 @@ mod cross {
             "the sphere never bounced on the wet plate"
         );
         assert!(wet.liquid.wall_liquid(0) > 0.0);
-        let eps = f64::EPSILON / 2.0;
-        let dx = steps as f64 * eps * largest_position(&frames);
-        let dv = (KN / m).sqrt() * dx + steps as f64 * eps * v0.norm();
-        let bounds = [dx, dv, dv / r, KN * dx];
-        for (k, name) in ["position [m]", "velocity [m/s]", "spin [1/s]", "force [N]"]
-            .iter()
-            .enumerate()
-        {
-            assert!(
-                worst[k] <= bounds[k],
-                "{name}: engines differ by {:e}, rounding bound {:e}",
-                worst[k],
-                bounds[k]
-            );
-        }
+        assert_within_bounds(
+            &worst,
+            &contact_bounds(steps, &frames, m, r, v0),
+            QUANTITIES,
+        );
     }
 }

@@ -1,7 +1,7 @@
 //! Whole screening runs of the native engine: thread-count independence and outputs.
 
 use wetdem::dem::scene::{Scene, BUILTIN};
-use wetdem::screening::{run, Options};
+use wetdem::screening::{run, Options, Outcome};
 
 /// The built-in scene shrunk to a few dozen particles and a short time.
 fn small_scene(moisture: f64, natural: bool) -> Scene {
@@ -16,6 +16,16 @@ fn small_scene(moisture: f64, natural: bool) -> Scene {
             &format!("natural_geometry = {natural}"),
         );
     Scene::parse(&text, "small").unwrap()
+}
+
+/// `scene` run on `threads` threads with its outputs in `dir`.
+fn run_into(scene: &Scene, dir: &std::path::Path, threads: usize) -> Outcome {
+    let opts = Options {
+        out: Some(dir.to_path_buf()),
+        threads,
+        ..Options::default()
+    };
+    run(scene, &opts).unwrap()
 }
 
 fn files_of(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
@@ -48,12 +58,7 @@ fn one_and_two_threads_give_identical_outputs() {
         let dirs = [tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap()];
         let mut results = Vec::new();
         for (threads, dir) in [1, 2].into_iter().zip(&dirs) {
-            let opts = Options {
-                out: Some(dir.path().to_path_buf()),
-                threads,
-                ..Options::default()
-            };
-            results.push(run(&scene, &opts).unwrap());
+            results.push(run_into(&scene, dir.path(), threads));
         }
         assert_eq!(results[0].final_positions, results[1].final_positions);
         assert_eq!(results[0].samples, results[1].samples);
@@ -77,12 +82,7 @@ fn one_and_two_threads_give_identical_outputs() {
 fn dumps_and_vtk_read_back_through_the_liggghts_readers() {
     let scene = small_scene(5.0, true);
     let dir = tempfile::tempdir().unwrap();
-    let opts = Options {
-        out: Some(dir.path().to_path_buf()),
-        threads: 2,
-        ..Options::default()
-    };
-    let outcome = run(&scene, &opts).unwrap();
+    let outcome = run_into(&scene, dir.path(), 2);
     let last_step = outcome.steps;
     let dump = dir
         .path()
@@ -273,11 +273,7 @@ fn the_liquid_table_gives_particles_and_walls_in_one_unit() {
     let scene = small_scene(5.0, true);
     let density = scene.file.liquid.as_ref().unwrap().density;
     let dir = tempfile::tempdir().unwrap();
-    let opts = Options {
-        out: Some(dir.path().to_path_buf()),
-        ..Options::default()
-    };
-    let outcome = run(&scene, &opts).unwrap();
+    let outcome = run_into(&scene, dir.path(), 1);
     let table = |name: &str| -> (Vec<String>, Vec<f64>) {
         let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
         let mut lines = text.lines();
@@ -334,12 +330,7 @@ fn the_bridges_are_written_as_lines_between_their_partners() {
         .replace("duration = 1.2", "duration = 0.35");
     let scene = Scene::parse(&text, "bridges").unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let opts = Options {
-        out: Some(dir.path().to_path_buf()),
-        threads: 2,
-        ..Options::default()
-    };
-    let outcome = run(&scene, &opts).unwrap();
+    let outcome = run_into(&scene, dir.path(), 2);
     let (mut seen, mut compared) = (0, 0);
     for dump in std::fs::read_dir(dir.path().join("vtk")).unwrap() {
         let path = dump.unwrap().path();

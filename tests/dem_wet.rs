@@ -6,7 +6,7 @@ mod dem_support;
 use dem_support::one_wall;
 use wetdem::bridge::tables::{families, YoungLaplace};
 use wetdem::bridge::transfer::{
-    exact_split, transfer_ratio, TransferLaw, TransferPartner, TransferShape, TransferTables,
+    exact_split, transfer_ratio, TransferLaw, TransferShape, TransferTables,
 };
 use wetdem::bridge::young_laplace::Branch;
 use wetdem::bridge::{CapillaryModel, NormalViscous, Pair, Rupture, TangentialViscous, Viscous};
@@ -15,9 +15,9 @@ use wetdem::dem::engine::{Engine, EngineSettings, Particles};
 use wetdem::dem::material::{ContactSettings, ContactTable, Interaction, ParticleType};
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::dem::wall::{Shape, Walls};
-use wetdem::dem::wet::{register_walls, Wet};
+use wetdem::dem::wet::Wet;
 use wetdem::dem::Vec3;
-use wetdem::liquid::{Laws, Liquid};
+use wetdem::liquid::Laws;
 use wetdem::screening::{run, Options};
 
 const R: f64 = 0.0025;
@@ -84,20 +84,15 @@ fn engine_of_types(
         laws.tables = YoungLaplace::build_in(&families(&kinds, &[45f64.to_radians()]), None);
     }
     let transfer = TransferTables::new(51).unwrap();
-    let mut store = Liquid::new();
-    register_walls(&mut store, &walls);
-    let wet = Wet {
+    let wet = Wet::new(
         laws,
-        liquid: store,
-        particle_liquid: liquid,
-        theta_type: vec![theta; radii.len()],
+        &walls,
+        liquid,
+        vec![theta; radii.len()],
         wall_sites,
         transfer,
-        density: 998.2,
-        transfer_faults: 0,
-        out_of_fit_range: false,
-        formation_reach: f64::INFINITY,
-    };
+        998.2,
+    );
     let s = EngineSettings {
         dt: 1e-5,
         gravity: Vec3::zeros(),
@@ -245,12 +240,7 @@ fn a_ruptured_wall_bridge_splits_as_the_exact_meniscus_at_its_neck() {
     let mut last_volume = 0.0;
     let checked = while_bridged(&mut engine, |_, volume| last_volume = volume);
     assert!(checked > 100);
-    let shape = TransferShape {
-        partner: TransferPartner::LargeWall,
-        ratio: 1.0,
-        theta_i: 40f64.to_radians(),
-        theta_j: 45f64.to_radians(),
-    };
+    let shape = TransferShape::large_wall(40f64.to_radians(), 45f64.to_radians());
     let v_star = last_volume / R.powi(3);
     let exact = exact_split(&shape, v_star).unwrap();
     let parabola = transfer_ratio(&shape, v_star).unwrap();

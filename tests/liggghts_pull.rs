@@ -266,9 +266,7 @@ mod pull {
 #[cfg(wetdem_liggghts)]
 mod pull_wall {
     use super::liggghts_support::{by_step, read_dump, run_ok};
-    use wetdem::bridge::transfer::{
-        exact_split, transfer_ratio, TransferPartner, TransferShape, TransferTable,
-    };
+    use wetdem::bridge::transfer::{exact_split, transfer_ratio, TransferShape, TransferTable};
     use wetdem::bridge::{CapillaryModel, Pair, Rupture};
     use wetdem::liquid::LiquidSettings;
 
@@ -371,12 +369,7 @@ mod pull_wall {
         let held = first.value(1, "f_wet[4]");
         assert_eq!(last.value(1, "f_wet[3]"), 0.0, "the bridge ruptured");
         let share = (last.value(1, "f_wet[1]") - first.value(1, "f_wet[1]")) / held;
-        let shape = TransferShape {
-            partner: TransferPartner::LargeWall,
-            ratio: 1.0,
-            theta_i: 40f64.to_radians(),
-            theta_j: 45f64.to_radians(),
-        };
+        let shape = TransferShape::large_wall(40f64.to_radians(), 45f64.to_radians());
         let v_star = held / r.powi(3);
         let points = LiquidSettings::new(0.07275).transfer_points;
         let table = TransferTable::build_exact(shape, points)

@@ -110,6 +110,21 @@ struct Step<'a> {
 
 /// Runs one step the way an engine does, with the visits in the given order, split over
 /// `threads` event buffers merged in reverse; pairs are presented in `flip` order.
+/// The random scenes' walls: wall 0 a large plane, the others wires of 50 um.
+fn site(wall: WallId, element: u64) -> WallSite {
+    let size = if wall == 0 {
+        WallSize::Large
+    } else {
+        WallSize::Wire { radius: 5e-5 }
+    };
+    WallSite {
+        wall,
+        element,
+        theta: 0.3,
+        size,
+    }
+}
+
 fn run_step(
     laws: &LawSet<impl CapillaryLaw>,
     s: &mut Scene,
@@ -145,18 +160,14 @@ fn run_step(
                 laws.particles(&s.liquid, &s.bodies[a], &s.bodies[b], gap, &rel, events);
             }
             Visit::Wall(a, wall, element, gap) => {
-                let size = if wall == 0 {
-                    WallSize::Large
-                } else {
-                    WallSize::Wire { radius: 5e-5 }
-                };
-                let site = WallSite {
-                    wall,
-                    element,
-                    theta: 0.3,
-                    size,
-                };
-                laws.wall(&s.liquid, &s.bodies[a], &site, gap, &rel, events);
+                laws.wall(
+                    &s.liquid,
+                    &s.bodies[a],
+                    &site(wall, element),
+                    gap,
+                    &rel,
+                    events,
+                );
             }
         }
     }
@@ -183,6 +194,25 @@ fn run_step(
     outcome
 }
 
+/// One step in the visits' own order on one thread: the reference a split run must reach.
+fn run_in_order(laws: &LawSet<impl CapillaryLaw>, s: &mut Scene, step: &Step) -> StepOutcome {
+    let order: Vec<usize> = (0..step.visits.len()).collect();
+    run_step(laws, s, step, &order, 1, false)
+}
+
+/// Every body of a split run holds what the single store's does, to rounding of `total`.
+fn assert_same_holdings(one: &[Body], split: &[Body], total: f64) {
+    for (x, y) in one.iter().zip(split) {
+        assert!(y.liquid >= 0.0);
+        assert!(
+            (x.liquid - y.liquid).abs() <= 1e-13 * total,
+            "{} vs {}",
+            x.liquid,
+            y.liquid
+        );
+    }
+}
+
 fn particle_total(s: &Scene) -> f64 {
     s.bodies.iter().map(|b| b.liquid).sum()
 }
@@ -201,17 +231,13 @@ fn liquid_is_conserved_over_random_formation_and_rupture() {
         } else {
             vec![]
         };
-        let order: Vec<usize> = (0..visits.len()).collect();
-        let out = run_step(
+        let out = run_in_order(
             &laws,
             &mut s,
             &Step {
                 visits: &visits,
                 removed: &removed,
             },
-            &order,
-            1,
-            false,
         );
         formed += out.formed;
         ruptured += out.ruptured;
@@ -614,17 +640,13 @@ fn ranks_with_global_scaling_match_one_store() {
                 visits.push(Visit::Pair(a, b, rng.uniform(-2e-6, 1.5e-5)));
             }
         }
-        let order: Vec<usize> = (0..visits.len()).collect();
-        run_step(
+        run_in_order(
             &laws,
             &mut one,
             &Step {
                 visits: &visits,
                 removed: &[],
             },
-            &order,
-            1,
-            false,
         );
         let mut events = [StepEvents::default(), StepEvents::default()];
         for v in &visits {
@@ -669,15 +691,7 @@ fn ranks_with_global_scaling_match_one_store() {
             }
             .apply(b.liquid);
         }
-        for (x, y) in one.bodies.iter().zip(&bodies) {
-            assert!(y.liquid >= 0.0);
-            assert!(
-                (x.liquid - y.liquid).abs() <= 1e-13 * initial,
-                "{} vs {}",
-                x.liquid,
-                y.liquid
-            );
-        }
+        assert_same_holdings(&one.bodies, &bodies, initial);
         let mut split: Vec<(BridgeKey, Bridge)> =
             ranks.iter().flat_map(|l| l.bridges.sorted()).collect();
         split.sort_by_key(|(k, _)| *k);
@@ -782,17 +796,13 @@ fn newton_off_ranks_sharing_walls_match_one_store() {
     let (mut scaled_walls, mut shared_bridges) = (0, 0);
     for _ in 0..200 {
         let visits = random_visits(&mut rng, 16);
-        let order: Vec<usize> = (0..visits.len()).collect();
-        run_step(
+        run_in_order(
             &laws,
             &mut one,
             &Step {
                 visits: &visits,
                 removed: &[],
             },
-            &order,
-            1,
-            false,
         );
 
         let mut events = [StepEvents::default(), StepEvents::default()];
@@ -805,18 +815,7 @@ fn newton_off_ranks_sharing_walls_match_one_store() {
                         }
                     }
                     Visit::Wall(a, wall, element, gap) if rank_of(bodies[a].tag) == r => {
-                        let size = if wall == 0 {
-                            WallSize::Large
-                        } else {
-                            WallSize::Wire { radius: 5e-5 }
-                        };
-                        let site = WallSite {
-                            wall,
-                            element,
-                            theta: 0.3,
-                            size,
-                        };
-                        laws.wall(&ranks[r], &bodies[a], &site, gap, &rel, e);
+                        laws.wall(&ranks[r], &bodies[a], &site(wall, element), gap, &rel, e);
                     }
                     Visit::Wall(..) => {}
                 }
@@ -864,15 +863,7 @@ fn newton_off_ranks_sharing_walls_match_one_store() {
                 x.liquid
             );
         }
-        for (x, y) in one.bodies.iter().zip(&bodies) {
-            assert!(y.liquid >= 0.0);
-            assert!(
-                (x.liquid - y.liquid).abs() <= 1e-13 * initial,
-                "{} vs {}",
-                x.liquid,
-                y.liquid
-            );
-        }
+        assert_same_holdings(&one.bodies, &bodies, initial);
         for (key, bridge) in one.liquid.bridges.sorted() {
             let held: Vec<&Bridge> = ranks.iter().filter_map(|l| l.bridges.get(&key)).collect();
             let expected = match key {

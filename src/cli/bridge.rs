@@ -358,12 +358,7 @@ fn rupture(args: RuptureArgs) -> CliResult {
 fn transfer(args: TransferArgs) -> CliResult {
     let theta_i = args.theta1.to_radians();
     let shape = match (args.wall_theta, args.theta2) {
-        (Some(w), _) => TransferShape {
-            partner: TransferPartner::LargeWall,
-            ratio: 1.0,
-            theta_i,
-            theta_j: w.to_radians(),
-        },
+        (Some(w), _) => TransferShape::large_wall(theta_i, w.to_radians()),
         (None, Some(t2)) => TransferShape {
             partner: if args.wire {
                 TransferPartner::Wire

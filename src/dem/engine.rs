@@ -44,7 +44,33 @@ pub struct Particles {
     pub torque: Vec<Vec3>,
 }
 
+/// What the force passes read of every particle: the state the step started from.
+#[derive(Clone, Copy)]
+struct ParticleView<'a> {
+    id: &'a [u32],
+    kind: &'a [u16],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    x: &'a [Vec3],
+    v: &'a [Vec3],
+    omega: &'a [Vec3],
+}
+
 impl Particles {
+    /// The particles' state beside their force and torque, which the particle pass writes.
+    fn split_loads(&mut self) -> (ParticleView<'_>, &mut [Vec3], &mut [Vec3]) {
+        let state = ParticleView {
+            id: &self.id,
+            kind: &self.kind,
+            radius: &self.radius,
+            mass: &self.mass,
+            x: &self.x,
+            v: &self.v,
+            omega: &self.omega,
+        };
+        (state, &mut self.force, &mut self.torque)
+    }
+
     pub fn len(&self) -> usize {
         self.id.len()
     }
@@ -703,18 +729,14 @@ impl Engine {
 
     /// Every particle pair once: its contact and its bridge, into the pair's load.
     fn pair_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> (P::Events, Deepest) {
-        let p = &self.particles;
+        let (state, ..) = self.particles.split_loads();
         let between = BetweenParticles {
             pass,
-            id: &p.id,
-            kind: &p.kind,
-            radius: &p.radius,
-            v: &p.v,
-            omega: &p.omega,
+            p: state,
             table: &self.table,
             dt: self.settings.dt,
         };
-        let x = &p.x;
+        let x = state.x;
         let PairList {
             first,
             second,
@@ -745,7 +767,7 @@ impl Engine {
                         for m in 0..load.len() {
                             let (i, j) = (first[m] as usize, second[m] as usize);
                             let delta = x[i] - x[j];
-                            let radsum = between.radius[i] + between.radius[j];
+                            let radsum = state.radius[i] + state.radius[j];
                             let r2 = delta.norm_squared();
                             let touching = r2 < radsum * radsum;
                             let bridging = pass.may_bridge(hint[m], r2, radsum);
@@ -796,26 +818,11 @@ impl Engine {
 
     /// Every particle: gravity, its pairs' loads, its wall contacts and wall bridges.
     fn particle_pass<P: Pass>(&mut self, pass: &P, advance_history: bool) -> (P::Events, Deepest) {
-        let Particles {
-            id,
-            kind,
-            radius,
-            mass,
-            x,
-            v,
-            omega,
-            force,
-            torque,
-        } = &mut self.particles;
+        let (state, force, torque) = self.particles.split_loads();
         let time = self.time;
         let on_walls = OnWalls {
             pass,
-            id,
-            kind,
-            radius,
-            x,
-            v,
-            omega,
+            p: state,
             walls: &self.walls,
             table: &self.table,
             motion: (self.walls.groups.iter())
@@ -823,7 +830,7 @@ impl Engine {
                 .collect(),
             dt: self.settings.dt,
         };
-        let (g, mass, pairs) = (self.settings.gravity, &*mass, &self.pairs);
+        let (g, mass, pairs) = (self.settings.gravity, state.mass, &self.pairs);
         let (candidates, wall_bridged) = (&self.candidates, &self.wall_bridged);
         self.pool.install(|| {
             (force, torque, &mut self.books)
@@ -869,11 +876,7 @@ impl Engine {
 /// The pair pass's view of the particles this step: what a pair needs to touch or bridge.
 struct BetweenParticles<'a, P> {
     pass: &'a P,
-    id: &'a [u32],
-    kind: &'a [u16],
-    radius: &'a [f64],
-    v: &'a [Vec3],
-    omega: &'a [Vec3],
+    p: ParticleView<'a>,
     table: &'a ContactTable,
     dt: f64,
 }
@@ -890,14 +893,14 @@ impl<P: Pass> BetweenParticles<'_, P> {
         hint: &mut BridgeHint,
         events: &mut P::Events,
     ) -> Option<P::Held> {
-        let (ri, rj) = (self.radius[i], self.radius[j]);
+        let (ri, rj) = (self.p.radius[i], self.p.radius[j]);
         let rel = Relative {
             n: -delta / r,
-            v: self.v[i] - self.v[j],
-            w_s: self.omega[i] * ri + self.omega[j] * rj,
+            v: self.p.v[i] - self.p.v[j],
+            w_s: self.p.omega[i] * ri + self.p.omega[j] * rj,
         };
-        let body_i = self.pass.body(i, self.id[i], self.kind[i] as usize, ri);
-        let body_j = self.pass.body(j, self.id[j], self.kind[j] as usize, rj);
+        let body_i = self.pass.body(i, self.p.id[i], self.p.kind[i] as usize, ri);
+        let body_j = self.pass.body(j, self.p.id[j], self.p.kind[j] as usize, rj);
         (self.pass).pair(&body_i, &body_j, r - (ri + rj), &rel, hint, events)
     }
 
@@ -912,25 +915,25 @@ impl<P: Pass> BetweenParticles<'_, P> {
         advance_history: bool,
         deepest: &mut Deepest,
     ) -> PairLoad {
-        let (ri, rj) = (self.radius[i], self.radius[j]);
+        let (ri, rj) = (self.p.radius[i], self.p.radius[j]);
         let touch = Touch {
             delta,
             r,
             deltan: ri + rj - r,
             radius_i: ri,
             radius_j: Some(rj),
-            v_i: self.v[i],
-            v_j: self.v[j],
-            omega_i: self.omega[i],
-            omega_j: self.omega[j],
+            v_i: self.p.v[i],
+            v_j: self.p.v[j],
+            omega_i: self.p.omega[i],
+            omega_j: self.p.omega[j],
         };
         deepest.see(
             touch.deltan,
             ri.min(rj),
-            (self.id[i], Touched::Particle(self.id[j])),
+            (self.p.id[i], Touched::Particle(self.p.id[j])),
         );
         let mut h = history.unwrap_or_default();
-        let (ki, kj) = (self.kind[i] as usize, self.kind[j] as usize);
+        let (ki, kj) = (self.p.kind[i] as usize, self.p.kind[j] as usize);
         let re = evaluate(
             &touch,
             self.table.pair(ki, kj),
@@ -959,12 +962,7 @@ struct Load<'a, E> {
 /// moves, and what a particle needs to touch or bridge them.
 struct OnWalls<'a, P> {
     pass: &'a P,
-    id: &'a [u32],
-    kind: &'a [u16],
-    radius: &'a [f64],
-    x: &'a [Vec3],
-    v: &'a [Vec3],
-    omega: &'a [Vec3],
+    p: ParticleView<'a>,
     walls: &'a Walls,
     table: &'a ContactTable,
     /// Per wall group: its displacement and velocity now.
@@ -985,14 +983,14 @@ impl<P: Pass> OnWalls<'_, P> {
     ) {
         let body = self
             .pass
-            .body(i, self.id[i], self.kind[i] as usize, self.radius[i]);
+            .body(i, self.p.id[i], self.p.kind[i] as usize, self.p.radius[i]);
         // Closest element of the wall being scanned: (wall, element, offset to the centre).
         let mut closest: Option<(usize, usize, Vec3)> = None;
         for &e in candidates {
             let e = e as usize;
             let w = self.walls.elements[e].wall as usize;
-            let q = self.x[i] - self.motion[self.walls.walls[w].group].0;
-            let (closest_point, contact) = self.walls.closest_and_contact(e, &q, self.radius[i]);
+            let q = self.p.x[i] - self.motion[self.walls.walls[w].group].0;
+            let (closest_point, contact) = self.walls.closest_and_contact(e, &q, self.p.radius[i]);
             if P::WET {
                 if let Some(c) = closest.filter(|c| c.0 != w) {
                     self.bridge(i, &body, c, hint, on);
@@ -1023,7 +1021,7 @@ impl<P: Pass> OnWalls<'_, P> {
         book: &mut Book,
         on: &mut Load<P::Events>,
     ) {
-        let ri = self.radius[i];
+        let ri = self.p.radius[i];
         let r2 = delta.norm_squared();
         if r2 >= ri * ri || r2 == 0.0 {
             return;
@@ -1036,17 +1034,17 @@ impl<P: Pass> OnWalls<'_, P> {
             deltan: ri - r,
             radius_i: ri,
             radius_j: None,
-            v_i: self.v[i],
+            v_i: self.p.v[i],
             v_j: self.motion[wall.group].1,
-            omega_i: self.omega[i],
+            omega_i: self.p.omega[i],
             omega_j: Vec3::zeros(),
         };
         on.deepest
-            .see(ri - r, ri, (self.id[i], Touched::Wall(w as u32)));
+            .see(ri - r, ri, (self.p.id[i], Touched::Wall(w as u32)));
         let mut h = book.take(e as u32);
         let re = evaluate(
             &touch,
-            self.table.wall(self.kind[i] as usize, wall.material),
+            self.table.wall(self.p.kind[i] as usize, wall.material),
             self.table.rolling,
             &mut h,
             self.dt,
@@ -1072,8 +1070,8 @@ impl<P: Pass> OnWalls<'_, P> {
         }
         let rel = Relative {
             n: -offset / d,
-            v: self.v[i] - self.motion[self.walls.walls[wall].group].1,
-            w_s: self.omega[i] * self.radius[i],
+            v: self.p.v[i] - self.motion[self.walls.walls[wall].group].1,
+            w_s: self.p.omega[i] * self.p.radius[i],
         };
         let gap = d - body.radius;
         if let Some(b) = (self.pass).wall(body, wall, element, gap, &rel, hint, on.events) {

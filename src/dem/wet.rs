@@ -38,6 +38,36 @@ pub struct WetState {
 }
 
 impl Wet {
+    /// The liquid of a run at its start: the particles holding `particle_liquid`, every wall
+    /// of `walls` registered dry with its area, in wall order (so a wall's index is its
+    /// `WallId`).
+    pub fn new(
+        laws: Laws,
+        walls: &Walls,
+        particle_liquid: Vec<f64>,
+        theta_type: Vec<f64>,
+        wall_sites: Vec<(f64, WallSize)>,
+        transfer: TransferTables,
+        density: f64,
+    ) -> Wet {
+        let mut liquid = Liquid::new();
+        for w in &walls.walls {
+            liquid.add_wall(w.area, 0.0);
+        }
+        Wet {
+            laws,
+            liquid,
+            particle_liquid,
+            theta_type,
+            wall_sites,
+            transfer,
+            density,
+            transfer_faults: 0,
+            out_of_fit_range: false,
+            formation_reach: f64::INFINITY,
+        }
+    }
+
     pub fn state(&self) -> WetState {
         WetState {
             liquid: self.liquid.clone(),
@@ -117,13 +147,5 @@ impl Wet {
                 2.0 * wetdem_core::bridge::film::thickness(r_min, 2.0 * l_max)
             }
         }
-    }
-}
-
-/// Registers every wall's area with the liquid store, dry, in wall order (so a wall's index is
-/// its `WallId`).
-pub fn register_walls(liquid: &mut Liquid, walls: &Walls) {
-    for w in &walls.walls {
-        liquid.add_wall(w.area, 0.0);
     }
 }

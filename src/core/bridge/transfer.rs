@@ -99,6 +99,17 @@ pub const TABLE_V_STAR_MAX: f64 = 0.5;
 const V_STAR_LIMIT: f64 = 1e-9;
 
 impl TransferShape {
+    /// A particle of contact angle `theta_i` on a wall of `theta_w`, both in radians (a large
+    /// wall has no radius ratio).
+    pub fn large_wall(theta_i: f64, theta_w: f64) -> TransferShape {
+        TransferShape {
+            partner: TransferPartner::LargeWall,
+            ratio: 1.0,
+            theta_i,
+            theta_j: theta_w,
+        }
+    }
+
     /// The R_h that `V*` refers to, given particle i's radius: the pair's for a sphere or a
     /// wire (the wire is the second sphere of the transfer geometry), `r_i` for a large wall.
     pub fn r_h(&self, r_i: f64) -> f64 {
@@ -644,12 +655,7 @@ mod tests {
         for v in [0.05, 0.1, 0.4] {
             let t = transfer_ratio(&spheres(1.0, 10.0, 40.0), v).unwrap();
             assert!(t > 0.5, "V* {v}: {t}");
-            let wall_wetter = TransferShape {
-                partner: TransferPartner::LargeWall,
-                ratio: 1.0,
-                theta_i: deg(40.0),
-                theta_j: deg(10.0),
-            };
+            let wall_wetter = TransferShape::large_wall(deg(40.0), deg(10.0));
             let wall_drier = TransferShape {
                 theta_j: deg(50.0),
                 ..wall_wetter

@@ -8,14 +8,14 @@ use crate::engine::{Engine, EngineError, EngineSettings, Particles};
 use crate::material::{ContactSettings, ContactTable, Interaction, Material, ParticleType};
 use crate::start::{self, StartError};
 use crate::wall::{Motion, Walls};
-use crate::wet::{register_walls, Wet};
+use crate::wet::Wet;
 use crate::Vec3;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use wetdem_core::bridge::film::liquid_for_thickness;
 use wetdem_core::bridge::film::uniform_film;
 use wetdem_core::bridge::tables::{families, YoungLaplace};
-use wetdem_core::liquid::{Liquid, WallSize};
+use wetdem_core::liquid::WallSize;
 
 impl Scene {
     /// Materials, with the index of each name.
@@ -248,20 +248,15 @@ impl Scene {
         let transfer = l
             .transfer_tables()
             .map_err(|e| EngineError::Transfer(format!("transfer table: {e}")))?;
-        let mut liquid = Liquid::new();
-        register_walls(&mut liquid, walls);
-        Ok(Wet {
+        Ok(Wet::new(
             laws,
-            liquid,
+            walls,
             particle_liquid,
             theta_type,
             wall_sites,
             transfer,
-            density: l.density,
-            transfer_faults: 0,
-            out_of_fit_range: false,
-            formation_reach: f64::INFINITY,
-        })
+            l.density,
+        ))
     }
 
     /// The engine for this scene (walls, particles, contact laws, and liquid when moist).
