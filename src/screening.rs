@@ -502,9 +502,12 @@ fn write_snapshot(
     files: &mut Vec<PathBuf>,
 ) -> std::io::Result<()> {
     let Some(out) = &opts.out else { return Ok(()) };
-    let dump = out
-        .join("dump")
-        .join(format!("particles_{}.liggghts", engine.step));
+    // LIGGGHTS's names: the step in each file's name, one folder per format.
+    let file = |folder: &str, stem: &str, ext: &str| {
+        out.join(folder)
+            .join(format!("{stem}_{}.{ext}", engine.step))
+    };
+    let dump = file("dump", "particles", "liggghts");
     write_dump(
         &dump,
         engine.step,
@@ -514,16 +517,14 @@ fn write_snapshot(
     )?;
     files.push(dump);
     if scene.file.output.vtk {
-        let vtk = out
-            .join("vtk")
-            .join(format!("particles_{}.vtk", engine.step));
+        let vtk = file("vtk", "particles", "vtk");
         write_particles_vtk(
             &vtk,
             engine.time,
             &engine.particles,
             engine.particle_liquid(),
         )?;
-        let walls = out.join("vtk").join(format!("walls_{}.vtk", engine.step));
+        let walls = file("vtk", "walls", "vtk");
         let wall_liquid: Vec<f64> = (0..engine.walls.walls.len())
             .map(|w| {
                 engine
@@ -543,7 +544,7 @@ fn write_snapshot(
         files.push(vtk);
         files.push(walls);
         if let Some(wet) = &engine.wet {
-            let bridges = out.join("vtk").join(format!("bridges_{}.vtk", engine.step));
+            let bridges = file("vtk", "bridges", "vtk");
             write_bridges_vtk(
                 &bridges,
                 engine.time,

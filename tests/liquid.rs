@@ -195,9 +195,14 @@ fn run_step(
 }
 
 /// One step in the visits' own order on one thread: the reference a split run must reach.
-fn run_in_order(laws: &LawSet<impl CapillaryLaw>, s: &mut Scene, step: &Step) -> StepOutcome {
-    let order: Vec<usize> = (0..step.visits.len()).collect();
-    run_step(laws, s, step, &order, 1, false)
+fn run_in_order(
+    laws: &LawSet<impl CapillaryLaw>,
+    s: &mut Scene,
+    visits: &[Visit],
+    removed: &[usize],
+) -> StepOutcome {
+    let order: Vec<usize> = (0..visits.len()).collect();
+    run_step(laws, s, &Step { visits, removed }, &order, 1, false)
 }
 
 /// Every body of a split run holds what the single store's does, to rounding of `total`.
@@ -231,14 +236,7 @@ fn liquid_is_conserved_over_random_formation_and_rupture() {
         } else {
             vec![]
         };
-        let out = run_in_order(
-            &laws,
-            &mut s,
-            &Step {
-                visits: &visits,
-                removed: &removed,
-            },
-        );
+        let out = run_in_order(&laws, &mut s, &visits, &removed);
         formed += out.formed;
         ruptured += out.ruptured;
         assert_eq!(out.transfer_clamped, 0);
@@ -640,14 +638,7 @@ fn ranks_with_global_scaling_match_one_store() {
                 visits.push(Visit::Pair(a, b, rng.uniform(-2e-6, 1.5e-5)));
             }
         }
-        run_in_order(
-            &laws,
-            &mut one,
-            &Step {
-                visits: &visits,
-                removed: &[],
-            },
-        );
+        run_in_order(&laws, &mut one, &visits, &[]);
         let mut events = [StepEvents::default(), StepEvents::default()];
         for v in &visits {
             if let Visit::Pair(a, b, gap) = *v {
@@ -796,14 +787,7 @@ fn newton_off_ranks_sharing_walls_match_one_store() {
     let (mut scaled_walls, mut shared_bridges) = (0, 0);
     for _ in 0..200 {
         let visits = random_visits(&mut rng, 16);
-        run_in_order(
-            &laws,
-            &mut one,
-            &Step {
-                visits: &visits,
-                removed: &[],
-            },
-        );
+        run_in_order(&laws, &mut one, &visits, &[]);
 
         let mut events = [StepEvents::default(), StepEvents::default()];
         for (r, e) in events.iter_mut().enumerate() {

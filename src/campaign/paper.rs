@@ -569,6 +569,14 @@ mod tests {
         }
     }
 
+    fn outcome(test: &Test, runs: &[(usize, Band)]) -> &'static str {
+        match judge(test, &lookup(runs)) {
+            Verdict::Pass(_) => "pass",
+            Verdict::Fail(_) => "fail",
+            Verdict::NotRun(_) => "not run",
+        }
+    }
+
     fn above(from: f64, to: f64) -> Test {
         Test::Above {
             a: w(2, "Y"),
@@ -586,41 +594,26 @@ mod tests {
             (1, band(decay, 0.03, 3)),
             (2, band(|t| decay(t) + 0.06, 0.03, 3)),
         ];
-        assert!(matches!(
-            judge(&above(0.0, 20.0), &lookup(&clear)),
-            Verdict::Pass(_)
-        ));
+        assert_eq!(outcome(&above(0.0, 20.0), &clear), "pass");
         let within_noise = [
             (1, band(decay, 0.03, 3)),
             (2, band(|t| decay(t) + 0.04, 0.03, 3)),
         ];
-        assert!(matches!(
-            judge(&above(0.0, 20.0), &lookup(&within_noise)),
-            Verdict::Fail(_)
-        ));
+        assert_eq!(outcome(&above(0.0, 20.0), &within_noise), "fail");
         // The same offset with ten times the seeds is resolved.
         let many = [
             (1, band(decay, 0.03, 30)),
             (2, band(|t| decay(t) + 0.04, 0.03, 30)),
         ];
-        assert!(matches!(
-            judge(&above(0.0, 20.0), &lookup(&many)),
-            Verdict::Pass(_)
-        ));
+        assert_eq!(outcome(&above(0.0, 20.0), &many), "pass");
         let not_above = Test::NotAbove {
             a: w(2, "Y"),
             b: w(1, "Y"),
             from: 0.0,
             to: 20.0,
         };
-        assert!(matches!(
-            judge(&not_above, &lookup(&within_noise)),
-            Verdict::Pass(_)
-        ));
-        assert!(matches!(
-            judge(&not_above, &lookup(&clear)),
-            Verdict::Fail(_)
-        ));
+        assert_eq!(outcome(&not_above, &within_noise), "pass");
+        assert_eq!(outcome(&not_above, &clear), "fail");
     }
 
     #[test]
@@ -640,14 +633,8 @@ mod tests {
             (1, short(band(|_| 0.5, 0.01, 3))),
             (2, short(band(|_| 0.9, 0.01, 3))),
         ];
-        assert!(matches!(
-            judge(&above(0.0, 20.0), &lookup(&both)),
-            Verdict::NotRun(_)
-        ));
-        assert!(matches!(
-            judge(&above(0.0, 5.0), &lookup(&both)),
-            Verdict::Pass(_)
-        ));
+        assert_eq!(outcome(&above(0.0, 20.0), &both), "not run");
+        assert_eq!(outcome(&above(0.0, 5.0), &both), "pass");
     }
 
     #[test]
@@ -664,28 +651,16 @@ mod tests {
         ];
         let end = passing_phase(&lookup(&runs), 1).unwrap();
         assert!((end - 1.5 * 10f64.ln()).abs() < 0.01, "{end}");
-        assert!(matches!(
-            judge(&above(0.0, 20.0), &lookup(&runs)),
-            Verdict::Fail(_)
-        ));
-        assert!(matches!(
-            judge(&while_passing(2, 1, 1, true), &lookup(&runs)),
-            Verdict::Pass(_)
-        ));
-        assert!(matches!(
-            judge(&while_passing(2, 1, 1, false), &lookup(&runs)),
-            Verdict::Fail(_)
-        ));
+        assert_eq!(outcome(&above(0.0, 20.0), &runs), "fail");
+        assert_eq!(outcome(&while_passing(2, 1, 1, true), &runs), "pass");
+        assert_eq!(outcome(&while_passing(2, 1, 1, false), &runs), "fail");
         // A dry case that has not run the paper's 20 s has no passing phase to read.
         let mut short = runs[0].1.clone();
         for v in [&mut short.times, &mut short.mean, &mut short.std] {
             v.truncate(101);
         }
         let cut = [(1, short), runs[1].clone()];
-        assert!(matches!(
-            judge(&while_passing(2, 1, 1, true), &lookup(&cut)),
-            Verdict::NotRun(_)
-        ));
+        assert_eq!(outcome(&while_passing(2, 1, 1, true), &cut), "not run");
     }
 
     #[test]
@@ -698,23 +673,11 @@ mod tests {
         };
         // exp(-t) reaches 0.01 at t = ln 100 = 4.6 s.
         let runs = [(1, band(|t| (-t).exp(), 0.0, 3))];
-        assert!(matches!(
-            judge(&emptied(4.0, 5.0), &lookup(&runs)),
-            Verdict::Pass(_)
-        ));
-        assert!(matches!(
-            judge(&emptied(4.0, 4.5), &lookup(&runs)),
-            Verdict::Fail(_)
-        ));
-        assert!(matches!(
-            judge(&emptied(10.0, 20.0), &lookup(&runs)),
-            Verdict::Fail(_)
-        ));
+        assert_eq!(outcome(&emptied(4.0, 5.0), &runs), "pass");
+        assert_eq!(outcome(&emptied(4.0, 4.5), &runs), "fail");
+        assert_eq!(outcome(&emptied(10.0, 20.0), &runs), "fail");
         let stays = [(1, band(|_| 0.2, 0.0, 3))];
-        assert!(matches!(
-            judge(&emptied(10.0, 20.0), &lookup(&stays)),
-            Verdict::Fail(_)
-        ));
+        assert_eq!(outcome(&emptied(10.0, 20.0), &stays), "fail");
     }
 
     #[test]
