@@ -75,12 +75,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
       forwarding(WETDEM_FORWARD_LIQUID),
       reach(0.0),
       list(NULL),
-      liquid(NULL),
-      scale(NULL),
-      film(NULL),
-      nbridges(NULL),
-      own_tag(NULL),
-      outputs(NULL),
+      peratom(NULL),
       exported(-1),
       outputs_stale(true),
       atoms_left(false),
@@ -140,12 +135,7 @@ FixLiquidBridge::~FixLiquidBridge() {
   comm->maxexchange_fix -= wetdem_fix_atom_record_size(exchange_bridges);
   atom->delete_callback(id, 0);
   atom->delete_callback(id, 1);
-  memory->destroy(liquid);
-  memory->destroy(scale);
-  memory->destroy(film);
-  memory->destroy(nbridges);
-  memory->destroy(own_tag);
-  memory->destroy(outputs);
+  memory->destroy(peratom);
   wetdem_fix_free(core);
 }
 
@@ -248,11 +238,7 @@ WetdemAtoms FixLiquidBridge::atom_view() {
   atoms.torque = atom->torque;
   atoms.radius = atom->radius;
   atoms.rmass = atom->rmass;
-  atoms.liquid = liquid;
-  atoms.film = film;
-  atoms.nbridges = nbridges;
-  atoms.own_tag = own_tag;
-  atoms.scale = scale;
+  atoms.fix = peratom;
   atoms.map = &map_tag;
   atoms.closest_image = periodic ? &closest_image_in : NULL;
   atoms.ctx = lmp;
@@ -347,7 +333,6 @@ void FixLiquidBridge::post_force(int) {
   step.neighbours = &neighbours;
   step.walls = views.empty() ? NULL : &views[0];
   step.nwalls = static_cast<int>(views.size());
-  step.outputs = outputs;
   const WetdemAtoms atoms = atom_view();
   const WetdemRanks all = ranks();
   const int stop = wetdem_fix_post_force(core, &atoms, &step, &all, message, sizeof(message));
@@ -388,38 +373,28 @@ double FixLiquidBridge::compute_vector(int n) {
 
 void FixLiquidBridge::grow_arrays(int nmax) {
   outputs_stale = true;
-  memory->grow(liquid, nmax, "liquidbridge:liquid");
-  memory->grow(scale, nmax, "liquidbridge:scale");
-  memory->grow(film, nmax, "liquidbridge:film");
-  memory->grow(nbridges, nmax, "liquidbridge:nbridges");
-  memory->grow(own_tag, nmax, "liquidbridge:own_tag");
-  memory->grow(outputs, nmax, WETDEM_OUTPUT_COLUMNS, "liquidbridge:outputs");
-  array_atom = outputs;
+  memory->grow(peratom, nmax, WETDEM_ATOM_COLUMNS, "liquidbridge:peratom");
+  array_atom = peratom;
 }
 
 // With delflag LIGGGHTS overwrites j because it leaves this rank: by exchange (packed just
 // before) or deleted (fix delete, delete_atoms ...), whose liquid the ledger books as removed.
 // AtomVec::copy has already overwritten atom->tag[j] with i's tag: j's own is in own_tag.
 void FixLiquidBridge::copy_arrays(int i, int j, int delflag) {
-  if (delflag && j != exported && j < atom->nlocal && liquid[j] >= 0.0)
-    wetdem_fix_atom_deleted(core, own_tag[j], liquid[j]);
+  const double *gone = peratom[j];
+  if (delflag && j != exported && j < atom->nlocal && gone[WETDEM_COLUMN_LIQUID] >= 0.0)
+    wetdem_fix_atom_deleted(core, static_cast<int>(gone[WETDEM_COLUMN_OWN_TAG]), gone[WETDEM_COLUMN_LIQUID]);
   exported = -1;
-  liquid[j] = liquid[i];
-  film[j] = film[i];
-  nbridges[j] = nbridges[i];
-  own_tag[j] = own_tag[i];
-  for (int k = 0; k < WETDEM_OUTPUT_COLUMNS; k++) outputs[j][k] = outputs[i][k];
+  memcpy(peratom[j], peratom[i], WETDEM_ATOM_COLUMNS * sizeof(double));
 }
 
 // New atoms (fix insert/*, create_atoms) get their initial liquid at the next step, once their
 // radius and mass are set.
 void FixLiquidBridge::set_arrays(int i) {
   outputs_stale = true;
-  liquid[i] = -1.0;
-  film[i] = 0.0;
-  nbridges[i] = 0.0;
-  own_tag[i] = -1;
-  for (int k = 0; k < WETDEM_OUTPUT_COLUMNS; k++) outputs[i][k] = 0.0;
+  for (int c = 0; c < WETDEM_ATOM_COLUMNS; c++) peratom[i][c] = 0.0;
+  peratom[i][WETDEM_COLUMN_LIQUID] = -1.0;
+  peratom[i][WETDEM_COLUMN_OWN_TAG] = -1.0;
 }
 
 int FixLiquidBridge::pack_exchange(int i, double *buf) {
@@ -483,33 +458,24 @@ void FixLiquidBridge::restart(char *buf) {
     error->all(FLERR, message);
 }
 
-// LIGGGHTS 3.8's Comm::forward_comm_fix expects the values per atom back, not the total.
+// The columns the core forwards (WETDEM_FORWARD_*). LIGGGHTS 3.8's Comm::forward_comm_fix expects
+// the values per atom back, not the total.
+int FixLiquidBridge::forwarded(int *first) const {
+  *first = forwarding == WETDEM_FORWARD_SCALES ? WETDEM_COLUMN_SCALE : WETDEM_COLUMN_LIQUID;
+  return forwarding == WETDEM_FORWARD_SCALES ? 1 : 3;
+}
+
 int FixLiquidBridge::pack_comm(int n, int *sendlist, double *buf, int, int *) {
-  if (forwarding == WETDEM_FORWARD_SCALES) {
-    for (int k = 0; k < n; k++) buf[k] = scale[sendlist[k]];
-    return 1;
-  }
-  for (int k = 0; k < n; k++) {
-    const int i = sendlist[k];
-    buf[3 * k] = liquid[i];
-    buf[3 * k + 1] = film[i];
-    buf[3 * k + 2] = nbridges[i];
-  }
-  return 3;
+  int first;
+  const int width = forwarded(&first);
+  for (int k = 0; k < n; k++) memcpy(buf + width * k, peratom[sendlist[k]] + first, width * sizeof(double));
+  return width;
 }
 
-void FixLiquidBridge::unpack_comm(int n, int first, double *buf) {
-  if (forwarding == WETDEM_FORWARD_SCALES) {
-    for (int k = 0; k < n; k++) scale[first + k] = buf[k];
-    return;
-  }
-  for (int k = 0; k < n; k++) {
-    liquid[first + k] = buf[3 * k];
-    film[first + k] = buf[3 * k + 1];
-    nbridges[first + k] = buf[3 * k + 2];
-  }
+void FixLiquidBridge::unpack_comm(int n, int begin, double *buf) {
+  int first;
+  const int width = forwarded(&first);
+  for (int k = 0; k < n; k++) memcpy(peratom[begin + k] + first, buf + width * k, width * sizeof(double));
 }
 
-double FixLiquidBridge::memory_usage() {
-  return atom->nmax * ((4 + WETDEM_OUTPUT_COLUMNS) * sizeof(double) + sizeof(int));
-}
+double FixLiquidBridge::memory_usage() { return atom->nmax * WETDEM_ATOM_COLUMNS * sizeof(double); }

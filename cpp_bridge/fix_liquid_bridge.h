@@ -68,6 +68,7 @@ class FixLiquidBridge : public Fix {
   void set_wall_areas();
   void refresh_wall_films();
   int unpack_atom(int i, const double *buf);
+  int forwarded(int *first) const;
 
   WetdemFix *core;
   int forwarding;  // which per-atom arrays pack_comm sends (WETDEM_FORWARD_*)
@@ -78,12 +79,10 @@ class FixLiquidBridge : public Fix {
   std::vector<std::string> wall_ids;
   std::vector<class FixMeshSurface *> walls;
 
-  double *liquid;    // per-atom liquid volume (ghosts: forwarded each step)
-  double *scale;     // per-atom share of requested liquid granted this step (ghosts: forwarded)
-  double *film;      // film thickness of that liquid (ghosts: forwarded)
-  double *nbridges;  // bridges held at the start of the step (ghosts: forwarded)
-  int *own_tag;      // the atom's ID when its liquid was set: tells a renumbering apart
-  double **outputs;  // the core's per-atom outputs (WETDEM_OUTPUT_COLUMNS)
+  // Per atom, the fix's outputs and state (WETDEM_ATOM_COLUMNS, wetdem_ffi.h): one array that
+  // LIGGGHTS grows, copies and dumps (the outputs, its first columns) as one; ghosts get the
+  // columns the core forwards.
+  double **peratom;
 
   std::vector<MeshLists> mesh_lists;  // per wall, set every step
 

@@ -13,9 +13,19 @@ extern "C" {
 
 typedef struct WetdemFix WetdemFix;
 
-/* The atoms of this rank, local then ghost: LIGGGHTS's arrays and the fix's own (a liquid below 0:
-   not given yet; own_tag: the tag the fix first saw the atom with, -1 before; scale: the formation
-   scales of one step). */
+/* The fix's per-atom array, one row of WETDEM_ATOM_COLUMNS per atom: first its outputs (liquid,
+   film thickness, bridges, the liquid in them (half of each particle bridge, all of a wall
+   bridge), what the atom gets back should they all rupture now), then its state: the liquid
+   (below 0: not given yet), film thickness and bridges at the start of the step, the share of
+   the liquid asked of it that the atom gives this step, the tag the fix first saw it with (-1
+   before). */
+#define WETDEM_OUTPUT_COLUMNS 5
+#define WETDEM_COLUMN_LIQUID 5
+#define WETDEM_COLUMN_SCALE 8
+#define WETDEM_COLUMN_OWN_TAG 9
+#define WETDEM_ATOM_COLUMNS 10
+
+/* The atoms of this rank, local then ghost: LIGGGHTS's arrays and the fix's. */
 typedef struct {
   int nlocal;
   const int *tag, *type, *mask;
@@ -23,9 +33,7 @@ typedef struct {
   const double *const *x, *const *v, *const *omega;
   double *const *f, *const *torque;
   const double *radius, *rmass;
-  double *liquid, *film, *nbridges;
-  int *own_tag;
-  double *scale;
+  double *const *fix;
   int (*map)(void *ctx, int tag);                /* local or ghost index of a tag, or -1 */
   int (*closest_image)(void *ctx, int i, int j); /* NULL without periodic boundaries */
   void *ctx;
@@ -57,8 +65,8 @@ typedef struct {
 } WetdemWall;
 
 /* What the core asks of the other ranks; every rank makes the same calls in the same order. */
-#define WETDEM_FORWARD_LIQUID 0 /* liquid, film, nbridges */
-#define WETDEM_FORWARD_SCALES 1 /* scale */
+#define WETDEM_FORWARD_LIQUID 0 /* the columns liquid, film, bridges */
+#define WETDEM_FORWARD_SCALES 1 /* the column scale */
 typedef struct {
   int nprocs;
   /* n values summed (op 0) or maximised (op 1) over all ranks, in place */
@@ -73,7 +81,6 @@ typedef struct {
 } WetdemRanks;
 
 /* One step as LIGGGHTS has it. */
-#define WETDEM_OUTPUT_COLUMNS 5
 typedef struct {
   int advance;    /* 0 in the setup passes of a run: forces only */
   int recount;    /* atoms moved in LIGGGHTS's arrays or arrived since the last step */
@@ -86,10 +93,6 @@ typedef struct {
   const WetdemNeighbours *neighbours;           /* the fix's list */
   const WetdemWall *walls;
   int nwalls;
-  /* the local atoms' outputs[i][0 .. WETDEM_OUTPUT_COLUMNS): liquid, film thickness, bridges, the
-     liquid in them (half of each particle bridge, all of a wall bridge), what the atom gets back
-     should they all rupture now */
-  double *const *outputs;
 } WetdemStep;
 
 /* What a panic inside the core calls with its message (NULL: none; then it prints the message

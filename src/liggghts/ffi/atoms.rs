@@ -2,14 +2,14 @@
 //! the particle passes (every bridge in key order, every neighbour pair that may form one) run
 //! here in one call each, not one call per pair.
 
+use super::OUTPUT_COLUMNS;
 use std::ffi::{c_int, c_void};
 use wetdem_core::bridge::{film, Relative, Vec3};
 use wetdem_core::liquid::{Body, Tag};
 
 /// The atoms of one rank, local then ghost (`WetdemAtoms` in wetdem_ffi.h). Per-atom arrays are
-/// LIGGGHTS's own (`x[i][k]` style for vectors); `liquid`, `film`, `nbridges`, `own_tag` and
-/// `scale` are the fix's (a liquid below 0: an atom whose liquid is not given yet; `own_tag`:
-/// the tag the fix first saw the atom with).
+/// LIGGGHTS's own (`x[i][k]` style for vectors), but for `fix`: the fix's own per-atom array,
+/// one row of [`Column::COUNT`] per atom.
 #[repr(C)]
 pub struct WetdemAtoms {
     pub nlocal: c_int,
@@ -24,16 +24,32 @@ pub struct WetdemAtoms {
     pub torque: *const *mut f64,
     pub radius: *const f64,
     pub rmass: *const f64,
-    pub liquid: *mut f64,
-    pub film: *mut f64,
-    pub nbridges: *mut f64,
-    pub own_tag: *mut c_int,
-    pub scale: *mut f64,
+    pub fix: *const *mut f64,
     /// `atom->map(tag)`: the local or ghost index of a tag, or -1.
     pub map: extern "C" fn(*mut c_void, c_int) -> c_int,
     /// `domain->closest_image(i, j)`, or NULL in a box without periodic boundaries.
     pub closest_image: Option<extern "C" fn(*mut c_void, c_int, c_int) -> c_int>,
     pub ctx: *mut c_void,
+}
+
+/// The columns of the fix's per-atom rows after its outputs (wetdem_ffi.h): one LIGGGHTS array,
+/// so that it grows, migrates and is copied as one.
+#[derive(Clone, Copy)]
+pub enum Column {
+    /// Below 0: an atom whose liquid is not given yet.
+    Liquid = OUTPUT_COLUMNS as isize,
+    Film,
+    /// Bridges held at the start of the step.
+    Bridges,
+    /// The share of the liquid it was asked for that the atom gives this step.
+    Scale,
+    /// The tag the fix first saw the atom with, -1 before.
+    OwnTag,
+}
+
+impl Column {
+    /// Columns per atom: the outputs, then these.
+    pub const COUNT: usize = Column::OwnTag as usize + 1;
 }
 
 /// A half neighbour list (`WetdemNeighbours` in wetdem_ffi.h).
@@ -95,9 +111,20 @@ impl<'a> Atoms<'a> {
         unsafe { *p.add(i) }
     }
 
-    fn set(p: *mut f64, i: usize, value: f64) {
-        // SAFETY: as for `scalar`; the fix's own arrays are written by nothing else meanwhile.
-        unsafe { *p.add(i) = value }
+    fn get(&self, i: usize, c: Column) -> f64 {
+        // SAFETY: as for `scalar`; each row holds `Column::COUNT` values.
+        unsafe { *(*self.raw.fix.add(i)).add(c as usize) }
+    }
+
+    fn put(&self, i: usize, c: Column, value: f64) {
+        // SAFETY: as for `get`; the fix's own array is written by nothing else meanwhile.
+        unsafe { *(*self.raw.fix.add(i)).add(c as usize) = value }
+    }
+
+    /// Atom `i`'s output columns, for the caller to write.
+    pub fn outputs(&self, i: usize) -> *mut [f64; OUTPUT_COLUMNS] {
+        // SAFETY: as for `get`.
+        unsafe { *self.raw.fix.add(i) as *mut [f64; OUTPUT_COLUMNS] }
     }
 
     fn int(p: *const c_int, i: usize) -> c_int {
@@ -147,45 +174,44 @@ impl<'a> Atoms<'a> {
     }
 
     pub fn film(&self, i: usize) -> f64 {
-        Atoms::scalar(self.raw.film, i)
+        self.get(i, Column::Film)
     }
 
     /// The atom's liquid, `None` while it is not given yet.
     pub fn liquid(&self, i: usize) -> Option<f64> {
-        Some(Atoms::scalar(self.raw.liquid, i)).filter(|&l| l >= 0.0)
+        Some(self.get(i, Column::Liquid)).filter(|&l| l >= 0.0)
     }
 
     /// Sets the atom's liquid and the film thickness it makes.
     pub fn set_liquid(&self, i: usize, liquid: f64) {
-        Atoms::set(self.raw.liquid, i, liquid);
-        Atoms::set(self.raw.film, i, film::thickness(self.radius(i), liquid));
+        self.put(i, Column::Liquid, liquid);
+        self.put(i, Column::Film, film::thickness(self.radius(i), liquid));
     }
 
     pub fn set_bridge_count(&self, i: usize, count: f64) {
-        Atoms::set(self.raw.nbridges, i, count);
+        self.put(i, Column::Bridges, count);
     }
 
     pub fn scale(&self, i: usize) -> f64 {
-        Atoms::scalar(self.raw.scale, i)
+        self.get(i, Column::Scale)
     }
 
     pub fn set_scale(&self, i: usize, scale: f64) {
-        Atoms::set(self.raw.scale, i, scale);
+        self.put(i, Column::Scale, scale);
     }
 
     /// The tag the fix first saw atom `i` with, `None` before.
     pub fn own_tag(&self, i: usize) -> Option<Tag> {
-        let tag = Atoms::int(self.raw.own_tag, i);
-        (tag >= 0).then_some(tag as Tag)
+        let tag = self.get(i, Column::OwnTag);
+        (tag >= 0.0).then_some(tag as Tag)
     }
 
     pub fn keep_own_tag(&self, i: usize) {
-        // SAFETY: as for `set`.
-        unsafe { *self.raw.own_tag.add(i) = self.tag(i) as c_int }
+        self.put(i, Column::OwnTag, self.tag(i) as f64);
     }
 
     pub fn has_bridges(&self, i: usize) -> bool {
-        Atoms::scalar(self.raw.nbridges, i) > 0.0
+        self.get(i, Column::Bridges) > 0.0
     }
 
     /// Whether the films of `i` and `j` reach each other (centre distance within both radii
@@ -195,8 +221,8 @@ impl<'a> Atoms<'a> {
         let (dx, dy, dz) = (xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
         let touch = Atoms::scalar(self.raw.radius, i)
             + Atoms::scalar(self.raw.radius, j)
-            + Atoms::scalar(self.raw.film, i)
-            + Atoms::scalar(self.raw.film, j);
+            + self.get(i, Column::Film)
+            + self.get(j, Column::Film);
         dx * dx + dy * dy + dz * dz <= touch * touch
     }
 
@@ -218,7 +244,7 @@ impl<'a> Atoms<'a> {
             tag: self.tag(i),
             radius: Atoms::scalar(self.raw.radius, i),
             theta: theta(Atoms::int(self.raw.atom_type, i)),
-            liquid: Atoms::scalar(self.raw.liquid, i),
+            liquid: self.get(i, Column::Liquid),
         }
     }
 

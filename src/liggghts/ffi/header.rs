@@ -33,6 +33,12 @@ const fn field_size<S, F>(_project: fn(&S) -> &F) -> usize {
 }
 
 const _: () = assert!(header::WETDEM_OUTPUT_COLUMNS as usize == super::OUTPUT_COLUMNS);
+const _: () = assert!(header::WETDEM_ATOM_COLUMNS as usize == super::atoms::Column::COUNT);
+const _: () =
+    assert!(header::WETDEM_COLUMN_LIQUID as isize == super::atoms::Column::Liquid as isize);
+const _: () = assert!(header::WETDEM_COLUMN_SCALE as isize == super::atoms::Column::Scale as isize);
+const _: () =
+    assert!(header::WETDEM_COLUMN_OWN_TAG as isize == super::atoms::Column::OwnTag as isize);
 const _: () = assert!(header::WETDEM_STOP_ONE as i32 == super::STOP_ONE);
 const _: () = assert!(header::WETDEM_STOP_ALL as i32 == super::STOP_ALL);
 const _: () = assert!(header::WETDEM_FORWARD_LIQUID as i32 == super::ranks::Forward::Liquid as i32);
@@ -60,8 +66,7 @@ same_layout!(WetdemWall {
 same_layout!(WetdemAtoms {
     nlocal = nlocal, tag = tag, atom_type = type_, mask = mask, groupbit = groupbit, x = x,
     v = v, omega = omega, f = f, torque = torque, radius = radius, rmass = rmass,
-    liquid = liquid, film = film, nbridges = nbridges, own_tag = own_tag, scale = scale,
-    map = map, closest_image = closest_image, ctx = ctx,
+    fix = fix, map = map, closest_image = closest_image, ctx = ctx,
 });
 same_layout!(WetdemRanks {
     nprocs = nprocs, allreduce = allreduce, allgather_counts = allgather_counts,
@@ -71,7 +76,7 @@ same_layout!(WetdemStep {
     advance = advance, recount = recount, rebuilt = rebuilt, atoms_left = atoms_left,
     integrated = integrated, step = step, dt = dt, cutoff = cutoff, skin = skin,
     contact_distance_factor = contact_distance_factor, neighbours = neighbours, walls = walls,
-    nwalls = nwalls, outputs = outputs,
+    nwalls = nwalls,
 });
 same_layout!(WetdemNeighbours {
     inum = inum, ilist = ilist, numneigh = numneigh, firstneigh = firstneigh,

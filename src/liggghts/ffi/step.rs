@@ -45,8 +45,6 @@ pub struct WetdemStep {
     pub neighbours: *const WetdemNeighbours,
     pub walls: *const WetdemWall,
     pub nwalls: c_int,
-    /// The local atoms' output rows, [`OUTPUT_COLUMNS`] each.
-    pub outputs: *const *mut f64,
 }
 
 /// Why a step stops the run: on this rank alone (LIGGGHTS's `error->one`), or on every rank
@@ -409,10 +407,9 @@ impl WetdemFix {
     /// atoms moved in LIGGGHTS's arrays.
     fn refresh_outputs(&mut self, atoms: &Atoms, step: &WetdemStep) {
         let n = atoms.nlocal();
-        // SAFETY: the shim passes `nlocal` rows of OUTPUT_COLUMNS (wetdem_ffi.h).
-        let mut rows: Vec<&mut [f64; OUTPUT_COLUMNS]> = (0..n)
-            .map(|i| unsafe { &mut *(*step.outputs.add(i) as *mut [f64; OUTPUT_COLUMNS]) })
-            .collect();
+        // SAFETY: one reference per row, and nothing else reads or writes the outputs meanwhile.
+        let mut rows: Vec<&mut [f64; OUTPUT_COLUMNS]> =
+            (0..n).map(|i| unsafe { &mut *atoms.outputs(i) }).collect();
         let generation = self.liquid.bridges.generation();
         if step.recount != 0 || self.outputs_generation != Some(generation) {
             for row in rows.iter_mut() {
