@@ -37,6 +37,11 @@ pub enum ValidationError {
     Plot(#[from] PlotError),
     #[error(transparent)]
     Io(#[from] std::io::Error),
+    #[error("{}: {source}", path.display())]
+    Output {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
 }
 
 /// Gaps per curve, equally spaced from contact to the larger rupture gap.
@@ -429,7 +434,11 @@ fn time_per_call<F: FnMut(usize) -> f64>(calls: usize, mut f: F) -> f64 {
 
 /// Writes `dir`/report.md and its PNGs; returns the report's path.
 pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
-    std::fs::create_dir_all(dir)?;
+    let output = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| ValidationError::Output { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(output(dir))?;
     let cases = cases();
     let results = cases
         .iter()
@@ -455,7 +464,7 @@ pub fn write_report(dir: &Path) -> Result<std::path::PathBuf, ValidationError> {
     pareto_section(w, dir)?;
 
     let path = dir.join("report.md");
-    write_atomic(&path, |f| f.write_all(md.as_bytes()))?;
+    write_atomic(&path, |f| f.write_all(md.as_bytes())).map_err(output(&path))?;
     Ok(path)
 }
 
