@@ -7,7 +7,7 @@ pub mod figures;
 pub mod paper;
 mod results;
 
-use crate::dem::scene::Scene;
+use crate::dem::scene::{Scene, Setting};
 use crate::output::write_csv;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -82,6 +82,8 @@ pub struct Plan {
     pub scale: f64,
     /// Time between two particle dumps \[s\].
     pub dump_interval: f64,
+    /// Scene keys set in every case (`--set`).
+    pub settings: Vec<Setting>,
     pub out: PathBuf,
 }
 
@@ -127,7 +129,7 @@ impl Plan {
                             return Err(CampaignError::Run {
                                 path: earlier,
                                 message: format!(
-                                    "this run was started with another scene than case {case} seed {seed} of this campaign (another --duration, --scale or --dump-interval, or a wetdem whose cases differ): use another --out, or move that run away"
+                                    "this run was started with another scene than case {case} seed {seed} of this campaign (another --duration, --scale, --dump-interval or --set, or a wetdem whose cases differ): use another --out, or move that run away"
                                 ),
                             })
                         }
@@ -161,7 +163,8 @@ impl Plan {
             &file,
             &header,
             &format!("<campaign case {case} seed {seed}>"),
-        )?)
+        )?
+        .with_settings(&self.settings)?)
     }
 
     /// The summary of the finished runs.
@@ -363,6 +366,7 @@ mod tests {
             duration: 1.0,
             scale: 0.1,
             dump_interval: 0.5,
+            settings: Vec::new(),
             out: work.path().into(),
         };
         let dir = work.path().join("native").join("case02-s1");
@@ -385,5 +389,20 @@ mod tests {
             refused.contains("case02-s1/scene.toml") && refused.contains("another scene"),
             "{refused}"
         );
+
+        // A sensitivity campaign: its settings in every run's scene, and its runs not taken
+        // for the plain campaign's.
+        let law = Plan {
+            settings: vec!["liquid.capillary=young-laplace".parse().unwrap()],
+            ..plan.clone()
+        };
+        let scene = law.scene(2, 1).unwrap();
+        assert_eq!(
+            scene.file.liquid.unwrap().capillary,
+            crate::bridge::CapillaryModel::YoungLaplace
+        );
+        std::fs::write(dir.join("scene.toml"), &scene.source).unwrap();
+        assert!(law.runs().is_ok());
+        assert!(plan.runs().is_err());
     }
 }

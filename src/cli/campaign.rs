@@ -39,6 +39,10 @@ pub struct Args {
     /// Seconds of run time between two checkpoints of a native run.
     #[arg(long, default_value_t = 300.0, value_name = "SECONDS", value_parser = non_negative)]
     checkpoint_every: f64,
+    /// Set a key of every case's scene (repeatable), as `wetdem screen --set` does, e.g.
+    /// `liquid.capillary=young-laplace` (a sensitivity campaign: give it an --out of its own).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    settings: Vec<wetdem::dem::scene::Setting>,
 }
 
 fn positive(text: &str) -> Result<f64, String> {
@@ -59,6 +63,7 @@ pub fn run(args: Args) -> CliResult {
         duration: args.duration,
         scale: args.scale,
         dump_interval: args.dump_interval,
+        settings: args.settings.clone(),
         out: args.out.clone(),
     };
     let runs = plan.runs()?;

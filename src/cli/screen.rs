@@ -2,7 +2,7 @@
 
 use super::CliResult;
 use std::path::{Path, PathBuf};
-use wetdem::dem::scene::Scene;
+use wetdem::dem::scene::{Scene, Setting};
 use wetdem::liggghts_case::{Case, RESUME_SCRIPT, SAMPLES, SCRIPT, WALL_DUMPS};
 use wetdem::screening::{post_settings, run as run_scene, Options, Progress};
 
@@ -48,6 +48,11 @@ pub struct Args {
     /// Write the scene's LIGGGHTS case (in.screen, STL meshes, start.data) into DIR and stop.
     #[arg(long, value_name = "DIR")]
     write_case: Option<PathBuf>,
+    /// Set a key of the scene (repeatable): its dotted path and a TOML value, e.g.
+    /// `liquid.capillary=young-laplace`, `motion.amplitude=[3.5e-5, 0, 4.5e-4]`,
+    /// `particles.class.0.diameter=0.005`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    settings: Vec<Setting>,
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -55,7 +60,8 @@ pub fn run(args: Args) -> CliResult {
         (Some(path), _) => Scene::load(path)?,
         (None, Some(n)) => Scene::case(n as usize)?,
         (None, None) => Scene::builtin(),
-    };
+    }
+    .with_settings(&args.settings)?;
     if let Some(path) = &args.write_scene {
         let text = scene.to_toml();
         wetdem::output::write_atomic(path, |w| std::io::Write::write_all(w, text.as_bytes()))?;

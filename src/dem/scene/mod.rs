@@ -6,10 +6,12 @@ mod build;
 mod check;
 mod errors;
 mod schema;
+mod settings;
 mod table4;
 
 pub use errors::{SceneError, Seg};
 pub use schema::*;
+pub use settings::Setting;
 use std::path::{Path, PathBuf};
 
 /// The built-in moist scene (`wetdem screen` without a file).

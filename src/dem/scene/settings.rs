@@ -1,0 +1,191 @@
+//! Scene keys set from the command line (`--set liquid.capillary=young-laplace`): a variant of
+//! a scene or of a Table 4 case without a copy of its file, checked as any scene file is.
+
+use super::{Scene, SceneError};
+
+use toml_edit::{DocumentMut, Item, Table, TableLike, Value};
+
+/// One `KEY=VALUE`: a key by its dotted path in the scene file (`liquid.capillary`,
+/// `particles.class.0.diameter` for the first class) and a TOML value (`0.45`, `[0, 0, 4.5e-4]`,
+/// `"willett"`; a bare word is a string).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setting {
+    pub key: String,
+    /// The value as TOML text.
+    pub value: String,
+}
+
+/// `text` as a TOML value, if it is one.
+fn toml_value(text: &str) -> Option<Value> {
+    let doc: DocumentMut = format!("v = {text}").parse().ok()?;
+    doc.get("v")?.as_value().cloned()
+}
+
+impl std::str::FromStr for Setting {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Setting, String> {
+        let Some((key, value)) = text.split_once('=') else {
+            return Err(format!("`{text}` is not KEY=VALUE"));
+        };
+        let key = key.trim();
+        if key.is_empty() || key.split('.').any(str::is_empty) {
+            return Err(format!(
+                "`{key}` is not a dotted scene key such as liquid.capillary"
+            ));
+        }
+        let value = value.trim();
+        let value = match toml_value(value) {
+            Some(_) => value.to_string(),
+            None => Value::from(value).to_string(),
+        };
+        Ok(Setting {
+            key: key.into(),
+            value,
+        })
+    }
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}={}", self.key, self.value.trim())
+    }
+}
+
+/// Sets `value` at the dotted path `parts` below `table`: tables by name, elements of a list
+/// by number; a table not there is made (the scene's check then names the key it does not
+/// know).
+fn set_in(table: &mut dyn TableLike, parts: &[&str], value: Value) -> Result<(), String> {
+    let (first, rest) = parts.split_first().expect("a key has a name");
+    if rest.is_empty() {
+        table.insert(first, Item::Value(value));
+        return Ok(());
+    }
+    if table.get(first).is_none() {
+        table.insert(first, Item::Table(Table::new()));
+    }
+    let element = |len: usize| -> Result<usize, String> {
+        rest[0]
+            .parse::<usize>()
+            .ok()
+            .filter(|&k| k < len)
+            .ok_or_else(|| {
+                format!(
+                    "`{}`: the list has elements 0 to {}",
+                    rest[0],
+                    len.saturating_sub(1)
+                )
+            })
+    };
+    match table.get_mut(first).expect("made above") {
+        Item::Table(t) => set_in(t, rest, value),
+        Item::Value(Value::InlineTable(t)) => set_in(t, rest, value),
+        Item::ArrayOfTables(list) if rest.len() > 1 => {
+            let k = element(list.len())?;
+            set_in(list.get_mut(k).expect("in range"), &rest[1..], value)
+        }
+        Item::Value(Value::Array(list)) if rest.len() == 1 => {
+            let k = element(list.len())?;
+            list.replace(k, value);
+            Ok(())
+        }
+        _ => Err(format!("`{first}` has no part `{}`", rest.join("."))),
+    }
+}
+
+impl Scene {
+    /// This scene with `settings` applied in order, its comments kept, read and checked again:
+    /// an error names the key, or the line and field of the value as for a file.
+    pub fn with_settings(&self, settings: &[Setting]) -> Result<Scene, SceneError> {
+        if settings.is_empty() {
+            return Ok(self.clone());
+        }
+        let refuse = |key: &str, message: String| SceneError {
+            file: self.name.clone(),
+            line: None,
+            field: key.into(),
+            message,
+        };
+        let mut doc: DocumentMut = self
+            .source
+            .parse()
+            .map_err(|e| refuse("", format!("cannot be read as TOML: {e}")))?;
+        for s in settings {
+            let value = toml_value(&s.value)
+                .ok_or_else(|| refuse(&s.key, format!("`{}` is not a TOML value", s.value)))?;
+            let parts: Vec<&str> = s.key.split('.').collect();
+            set_in(doc.as_table_mut(), &parts, value).map_err(|m| refuse(&s.key, m))?;
+        }
+        let listed: Vec<String> = settings.iter().map(Setting::to_string).collect();
+        let text = format!(
+            "# {} with --set {}\n{doc}",
+            self.name,
+            listed.join(" --set ")
+        );
+        let mut scene = Scene::parse(&text, &self.name)?;
+        scene.dir = self.dir.clone();
+        Ok(scene)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wetdem_core::bridge::CapillaryModel;
+
+    fn set(text: &str) -> Result<Scene, SceneError> {
+        let settings: Vec<Setting> = text.split(' ').map(|s| s.parse().unwrap()).collect();
+        Scene::builtin().with_settings(&settings)
+    }
+
+    #[test]
+    fn a_setting_replaces_a_key_and_the_scene_is_checked_again() {
+        let s = set("liquid.capillary=young-laplace particles.class.0.diameter=0.0055").unwrap();
+        assert_eq!(
+            s.file.liquid.as_ref().unwrap().capillary,
+            CapillaryModel::YoungLaplace
+        );
+        assert_eq!(s.file.particles.class[0].diameter, 0.0055);
+        let builtin = Scene::builtin();
+        assert_eq!(
+            s.file.particles.class[1].diameter,
+            builtin.file.particles.class[1].diameter
+        );
+        assert!(s
+            .source
+            .starts_with("# <built-in scene> with --set liquid.capillary"));
+        // TOML values keep their type: a number is a number, a quoted word a string.
+        assert_eq!("run.duration=0.5".parse::<Setting>().unwrap().value, "0.5");
+        assert_eq!(
+            "liquid.capillary=willett".parse::<Setting>().unwrap().value,
+            r#""willett""#
+        );
+        // The file's comments stay, and the changed line is where it was, one line down.
+        let line = |text: &str, key: &str| text.lines().position(|l| l.starts_with(key));
+        let builtin_text = Scene::builtin().source;
+        assert!(s
+            .source
+            .contains(builtin_text.lines().find(|l| l.starts_with('#')).unwrap()));
+        assert_eq!(
+            line(&s.source, "capillary"),
+            line(&builtin_text, "capillary").map(|k| k + 1)
+        );
+    }
+
+    #[test]
+    fn a_bad_setting_names_its_key() {
+        let typo = set("liquid.capilary=willett").unwrap_err().to_string();
+        assert!(typo.contains("capilary"), "{typo}");
+        let range = set("moisture.percent=-1").unwrap_err().to_string();
+        assert!(range.contains("moisture.percent"), "{range}");
+        let past = set("particles.class.7.diameter=0.005")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            past.contains("particles.class.7.diameter") && past.contains("0 to 2"),
+            "{past}"
+        );
+        assert!("liquid.capillary".parse::<Setting>().is_err());
+        assert!("..x=1".parse::<Setting>().is_err());
+    }
+}
