@@ -9,7 +9,7 @@ use wetdem_core::liquid::{Body, Tag};
 
 /// The atoms of one rank, local then ghost (`WetdemAtoms` in wetdem_ffi.h). Per-atom arrays are
 /// LIGGGHTS's own (`x[i][k]` style for vectors), but for `fix`: the fix's own per-atom array,
-/// one row of [`Column::COUNT`] per atom.
+/// one row of `Column::COUNT` per atom.
 #[repr(C)]
 pub struct WetdemAtoms {
     pub nlocal: c_int,
