@@ -343,18 +343,21 @@ pub fn passing_phase(bands: Bands, dry: usize) -> Result<f64, Verdict> {
         )));
     };
     let (start, end) = (y.mean[0], y.mean[y.mean.len() - 1]);
+    let does_not_pass = || {
+        Verdict::NotRun(format!(
+            "case {dry} does not pass: mean Y {start:.4} at the release, {end:.4} at the end"
+        ))
+    };
+    if start <= end {
+        return Err(does_not_pass());
+    }
     let fallen: Curve = y
         .times
         .iter()
         .zip(&y.mean)
         .map(|(&t, &m)| (t, (m - end) / (start - end)))
         .collect();
-    match passing_time(&fallen, 0.9) {
-        Some(t) if start > end => Ok(t),
-        _ => Err(Verdict::NotRun(format!(
-            "case {dry} does not pass: mean Y {start:.4} at the release, {end:.4} at the end"
-        ))),
-    }
+    passing_time(&fallen, 0.9).ok_or_else(does_not_pass)
 }
 
 /// A time in the verdicts' texts: to the hundredth of a second, no trailing zeros.

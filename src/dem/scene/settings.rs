@@ -8,11 +8,10 @@ use toml_edit::{DocumentMut, Item, Table, TableLike, Value};
 /// One `KEY=VALUE`: a key by its dotted path in the scene file (`liquid.capillary`,
 /// `particles.class.0.diameter` for the first class) and a TOML value (`0.45`, `[0, 0, 4.5e-4]`,
 /// `"willett"`; a bare word is a string).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Setting {
     pub key: String,
-    /// The value as TOML text.
-    pub value: String,
+    pub value: Value,
 }
 
 /// `text` as a TOML value, if it is one.
@@ -35,10 +34,7 @@ impl std::str::FromStr for Setting {
             ));
         }
         let value = value.trim();
-        let value = match toml_value(value) {
-            Some(_) => value.to_string(),
-            None => Value::from(value).to_string(),
-        };
+        let value = toml_value(value).unwrap_or_else(|| Value::from(value));
         Ok(Setting {
             key: key.into(),
             value,
@@ -48,7 +44,7 @@ impl std::str::FromStr for Setting {
 
 impl std::fmt::Display for Setting {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        write!(f, "{}={}", self.key, self.value.trim())
+        write!(f, "{}={}", self.key, self.value.to_string().trim())
     }
 }
 
@@ -111,10 +107,8 @@ impl Scene {
             .parse()
             .map_err(|e| refuse("", format!("cannot be read as TOML: {e}")))?;
         for s in settings {
-            let value = toml_value(&s.value)
-                .ok_or_else(|| refuse(&s.key, format!("`{}` is not a TOML value", s.value)))?;
             let parts: Vec<&str> = s.key.split('.').collect();
-            set_in(doc.as_table_mut(), &parts, value).map_err(|m| refuse(&s.key, m))?;
+            set_in(doc.as_table_mut(), &parts, s.value.clone()).map_err(|m| refuse(&s.key, m))?;
         }
         let listed: Vec<String> = settings.iter().map(Setting::to_string).collect();
         let text = format!(
@@ -155,11 +149,11 @@ mod tests {
             .source
             .starts_with("# <built-in scene> with --set liquid.capillary"));
         // TOML values keep their type: a number is a number, a quoted word a string.
-        assert_eq!("run.duration=0.5".parse::<Setting>().unwrap().value, "0.5");
-        assert_eq!(
-            "liquid.capillary=willett".parse::<Setting>().unwrap().value,
-            r#""willett""#
-        );
+        let duration: Setting = "run.duration=0.5".parse().unwrap();
+        assert_eq!(duration.value.as_float(), Some(0.5));
+        let bare: Setting = "liquid.capillary=willett".parse().unwrap();
+        assert_eq!(bare.value.as_str(), Some("willett"));
+        assert_eq!(bare.to_string(), r#"liquid.capillary="willett""#);
         // The file's comments stay, and the changed line is where it was, one line down.
         let line = |text: &str, key: &str| text.lines().position(|l| l.starts_with(key));
         let builtin_text = Scene::builtin().source;
