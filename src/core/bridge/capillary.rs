@@ -8,7 +8,9 @@ use std::f64::consts::PI;
 
 /// One capillary law. Engines are generic over it so the law is chosen once per scene.
 pub trait CapillaryLaw: Clone + Send + Sync + 'static {
-    /// The force with the pair's [`Pair::constants`] at hand (engines keep them per bridge).
+    /// The force with the pair's [`Pair::constants`] at hand (engines keep them per bridge),
+    /// for a bridge that could form: [`Pair::is_valid`], a finite volume > 0 and a finite
+    /// surface tension, which the kernel checks once at formation instead of at every step.
     fn force_with(
         &self,
         pair: &Pair,
@@ -18,7 +20,11 @@ pub trait CapillaryLaw: Clone + Send + Sync + 'static {
         sigma: f64,
     ) -> f64;
 
+    /// The force for any input: zero where no bridge could form.
     fn force(&self, pair: &Pair, volume: f64, gap: f64, sigma: f64) -> f64 {
+        if !usable(pair, volume, sigma) {
+            return 0.0;
+        }
         self.force_with(pair, &pair.constants(), volume, gap, sigma)
     }
 
@@ -48,7 +54,8 @@ pub struct WillettSimple;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct WeigertRipperger;
 
-fn usable(pair: &Pair, volume: f64, sigma: f64) -> bool {
+/// Whether a bridge of this pair and volume could form ([`CapillaryLaw::force_with`]).
+pub(crate) fn usable(pair: &Pair, volume: f64, sigma: f64) -> bool {
     pair.is_valid() && volume > 0.0 && volume.is_finite() && sigma.is_finite()
 }
 
@@ -137,9 +144,6 @@ fn sin_cos_half_filling(phi: f64) -> (f64, f64) {
 impl CapillaryLaw for Rabinovich {
     #[inline]
     fn force_with(&self, pair: &Pair, c: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
-        if !usable(pair, volume, sigma) {
-            return 0.0;
-        }
         let s = contact_gap(gap);
         let r = c.r_h;
         let d = Rabinovich::immersion_depth_with(pair, c, volume, s);
@@ -199,9 +203,6 @@ impl CapillaryLaw for WillettFull {
     /// the fit's f2 turns negative the force would grow with the gap, so it is capped at its
     /// contact value `2 pi R sigma exp(f1)`; the inner exponent is bounded to stay finite.
     fn force_with(&self, pair: &Pair, _: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
-        if !usable(pair, volume, sigma) {
-            return 0.0;
-        }
         let s = contact_gap(gap);
         let r = pair.sphere_equivalent_radius();
         let th = pair.theta_mean();
@@ -237,9 +238,6 @@ impl CapillaryLaw for WillettFull {
 
 impl CapillaryLaw for WillettSimple {
     fn force_with(&self, pair: &Pair, c: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
-        if !usable(pair, volume, sigma) {
-            return 0.0;
-        }
         let r = pair.sphere_equivalent_radius();
         let sp = half_gap_plus(contact_gap(gap), r, volume);
         2.0 * PI * r * sigma * c.cos_mean / (1.0 + 2.1 * sp + 10.0 * sp * sp)
@@ -300,9 +298,6 @@ impl CapillaryLaw for WeigertRipperger {
     /// The half-filling angle is capped at 90 deg; see [`WeigertRipperger::toroid_force`] for
     /// the toroid's clamps.
     fn force_with(&self, pair: &Pair, _: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
-        if !usable(pair, volume, sigma) {
-            return 0.0;
-        }
         let beta = WeigertRipperger::filling_angle(pair, volume, gap);
         WeigertRipperger::toroid_force(pair, beta, gap, sigma)
     }

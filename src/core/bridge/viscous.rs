@@ -156,12 +156,17 @@ impl Viscous {
         })
     }
 
+    /// The forces for any input: zero where no bridge could form or no term is active.
     pub fn force(&self, pair: &Pair, volume: f64, gap: f64, rel: &Relative) -> ViscousForce {
+        if volume.is_nan() || volume <= 0.0 || !self.is_active() || !pair.is_valid() {
+            return ViscousForce::ZERO;
+        }
         self.force_with(pair, &pair.constants(), volume, gap, rel)
     }
 
-    /// [`Viscous::force`] with the pair's constants at hand (engines keep them per bridge):
-    /// one division by the gap, the rest products.
+    /// [`Viscous::force`] with the pair's constants at hand (engines keep them per bridge), for
+    /// a bridge that could form (as [`CapillaryLaw::force_with`](super::CapillaryLaw::force_with))
+    /// and laws that are active: one division by the gap, the rest products.
     #[inline]
     pub fn force_with(
         &self,
@@ -171,12 +176,9 @@ impl Viscous {
         gap: f64,
         rel: &Relative,
     ) -> ViscousForce {
-        if volume.is_nan() || volume <= 0.0 || !self.is_active() || !pair.is_valid() {
-            return ViscousForce::ZERO;
-        }
         let r_star = c.r_star;
         let s = gap.max(0.0) + self.s_min(r_star);
-        if s.is_nan() || s <= 0.0 || r_star.is_nan() || r_star <= 0.0 {
+        if s.is_nan() || s <= 0.0 {
             return ViscousForce::ZERO;
         }
         let inv_s = 1.0 / s;

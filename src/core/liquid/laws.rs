@@ -3,6 +3,7 @@
 use super::step::{Formation, StepEvents};
 use super::store::{Bridge, BridgeConstants, BridgeHint, BridgeKey, Tag, WallId};
 use super::Liquid;
+use crate::bridge::capillary::usable;
 use crate::bridge::formation::{large_wall_volumes, small_wall_volumes, sphere_sphere_volumes};
 use crate::bridge::rupture::capillary_number;
 use crate::bridge::tables::YoungLaplace;
@@ -511,7 +512,8 @@ impl<C: CapillaryLaw> LawSet<C> {
         events: &mut StepEvents,
     ) -> bool {
         let volume = given[0] + given[1];
-        if volume.is_nan() || volume <= 0.0 || gap >= self.rupture_gap(pair, volume, rel) {
+        // What the laws need of every bridge they hold, checked once here.
+        if !usable(pair, volume, self.sigma) || gap >= self.rupture_gap(pair, volume, rel) {
             return false;
         }
         if !(self.capillary.in_fit_range(pair, volume)
