@@ -760,17 +760,10 @@ impl Engine {
             chunks
                 .into_par_iter()
                 .fold(
-                    || {
-                        (
-                            P::Events::default(),
-                            HeldChunk::default(),
-                            Deepest::default(),
-                        )
-                    },
+                    || (P::Events::default(), Vec::new(), Deepest::default()),
                     |(mut events, mut held, mut deepest),
                      (load, acting, history, hint, first, second)| {
-                        held.slots.clear();
-                        held.bridges.clear();
+                        held.clear();
                         for m in 0..load.len() {
                             let (i, j) = (first[m] as usize, second[m] as usize);
                             let delta = x[i] - x[j];
@@ -790,8 +783,7 @@ impl Engine {
                             if bridging {
                                 let h = between.bridge(i, j, delta, r, &mut hint[m], &mut events);
                                 if let Some(h) = h {
-                                    held.slots.push(m as u32);
-                                    held.bridges.push(h);
+                                    held.push((m as u32, h));
                                     acting[m] = true;
                                 }
                             }
@@ -809,9 +801,9 @@ impl Engine {
                                 load[m] = PairLoad::ZERO;
                             }
                         }
-                        pass.act_all(&held.bridges, &mut held.forces);
-                        for (&m, b) in held.slots.iter().zip(&held.forces) {
-                            load[m as usize].add(b.force_a, b.torque_a, b.torque_b);
+                        for (m, h) in &held {
+                            let b = pass.act(h);
+                            load[*m as usize].add(b.force_a, b.torque_a, b.torque_b);
                         }
                         (events, held, deepest)
                     },
@@ -878,24 +870,6 @@ impl Engine {
                     |a, b| (P::merge(a.0, b.0), a.1.merge(b.1)),
                 )
         })
-    }
-}
-
-/// The bridges of one chunk of pairs that hold this step: their pair slots, what their laws
-/// need, and then their forces.
-struct HeldChunk<H> {
-    slots: Vec<u32>,
-    bridges: Vec<H>,
-    forces: Vec<BridgeForce>,
-}
-
-impl<H> Default for HeldChunk<H> {
-    fn default() -> Self {
-        HeldChunk {
-            slots: Vec::new(),
-            bridges: Vec::new(),
-            forces: Vec::new(),
-        }
     }
 }
 
@@ -1136,8 +1110,7 @@ trait Pass: Sync {
         hint: &mut BridgeHint,
         events: &mut Self::Events,
     ) -> Option<Self::Held>;
-    /// The forces of the held bridges, in order, into `forces`.
-    fn act_all(&self, held: &[Self::Held], forces: &mut Vec<BridgeForce>);
+    fn act(&self, held: &Self::Held) -> BridgeForce;
     /// A particle and the closest element of one wall; `hint` is [`BridgeHint::NONE`] when
     /// the particle holds no wall bridge.
     #[allow(clippy::too_many_arguments)]
@@ -1182,7 +1155,9 @@ impl Pass for Dry {
     ) -> Option<Self::Held> {
         None
     }
-    fn act_all(&self, _: &[Self::Held], _: &mut Vec<BridgeForce>) {}
+    fn act(&self, held: &Self::Held) -> BridgeForce {
+        match *held {}
+    }
     fn wall(
         &self,
         _: &Body,
@@ -1244,8 +1219,8 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
             .hold_particles(&self.wet.liquid, a, b, gap, rel, hint, events)
     }
     #[inline]
-    fn act_all(&self, held: &[Held], forces: &mut Vec<BridgeForce>) {
-        self.laws.act_all(held, forces)
+    fn act(&self, held: &Held) -> BridgeForce {
+        self.laws.act(held)
     }
     #[inline]
     fn wall(

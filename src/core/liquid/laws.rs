@@ -219,58 +219,29 @@ impl<C: CapillaryLaw> LawSet<C> {
     /// The forces of a bridge that holds.
     #[inline]
     pub fn act(&self, held: &Held) -> BridgeForce {
-        let mut out = self.capillary_force(held);
-        self.add_viscous(held, &mut out);
-        out
-    }
-
-    /// [`LawSet::act`] on many bridges, into `forces` (cleared first): the capillary forces of
-    /// all, then the viscous ones. Each loop's iterations are short and independent, so the
-    /// processor overlaps the square roots and divisions of several bridges, where one loop
-    /// with both laws is longer than its window. The same operations as `act`, so the same
-    /// forces to the bit.
-    pub fn act_all(&self, held: &[Held], forces: &mut Vec<BridgeForce>) {
-        forces.clear();
-        forces.extend(held.iter().map(|h| self.capillary_force(h)));
-        if self.viscous.is_some() {
-            for (h, out) in held.iter().zip(forces.iter_mut()) {
-                self.add_viscous(h, out);
-            }
-        }
-    }
-
-    #[inline]
-    fn capillary_force(&self, held: &Held) -> BridgeForce {
-        let capillary = self.capillary.force_with(
-            &held.pair,
-            &held.constants,
-            held.volume,
-            held.gap,
-            self.sigma,
-        );
-        BridgeForce {
-            force_a: capillary * held.rel.n,
+        let Held {
+            pair,
+            constants,
+            volume,
+            gap,
+            rel,
+        } = held;
+        let capillary = self
+            .capillary
+            .force_with(pair, constants, *volume, *gap, self.sigma);
+        let mut out = BridgeForce {
+            force_a: capillary * rel.n,
             torque_a: Vec3::zeros(),
             torque_b: Vec3::zeros(),
             capillary,
-        }
-    }
-
-    #[inline]
-    fn add_viscous(&self, held: &Held, out: &mut BridgeForce) {
+        };
         if let Some(viscous) = &self.viscous {
-            let Held {
-                pair,
-                constants,
-                volume,
-                gap,
-                rel,
-            } = held;
             let v = viscous.force_with(pair, constants, *volume, *gap, rel);
             out.force_a += v.force_i;
             out.torque_a = v.torque_i;
             out.torque_b = v.torque_j;
         }
+        out
     }
 
     /// One particle pair at surface gap `gap`, `rel` seen from `a` (n from a to b). Either
