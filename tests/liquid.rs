@@ -1021,3 +1021,56 @@ fn pairs_beyond_the_formation_bound_never_form_a_bridge() {
         );
     }
 }
+
+/// The laws take every bridge they hold as one that could form (a valid pair, a finite volume
+/// above zero), checked once when the kernel proposes it: a pair the laws cannot evaluate never
+/// forms one, touching and wet as it is, with a particle or with a wall.
+#[test]
+fn a_pair_the_laws_cannot_evaluate_never_forms_a_bridge() {
+    let laws = law_set(&laws(FormationCriterion::Contact));
+    let body = |tag, radius: f64, theta: f64| Body {
+        tag,
+        radius,
+        theta,
+        liquid: 1e-10,
+    };
+    let good = body(1, 1e-3, 0.5);
+    let rel = Relative {
+        n: Vec3::new(0.0, 0.0, 1.0),
+        v: Vec3::zeros(),
+        w_s: Vec3::zeros(),
+    };
+    let liquid = Liquid::new();
+    // The good pair forms: the sweep below tests the bodies, not the setting.
+    let mut events = StepEvents::default();
+    assert!(laws.form_particles(&good, &body(2, 1e-3, 0.5), 0.0, &rel, &mut events));
+    let broken = [
+        body(2, 1e-3, f64::NAN),
+        body(2, 1e-3, f64::INFINITY),
+        body(2, f64::NAN, 0.5),
+        body(2, f64::INFINITY, 0.5),
+    ];
+    for b in &broken {
+        let mut events = StepEvents::default();
+        assert!(
+            !laws.form_particles(&good, b, 0.0, &rel, &mut events),
+            "{b:?} formed a bridge"
+        );
+        let mut liquid = liquid.clone();
+        let wall = liquid.add_wall(1.0, 0.0);
+        let site = WallSite {
+            wall,
+            element: 0,
+            theta: 0.5,
+            size: WallSize::Large,
+        };
+        let mut events = StepEvents::default();
+        assert!(laws
+            .wall(&liquid, b, &site, 0.0, &rel, &mut events)
+            .is_none());
+        assert!(
+            events.proposed_wall_bridges().next().is_none(),
+            "{b:?} formed a wall bridge"
+        );
+    }
+}
