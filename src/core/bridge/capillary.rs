@@ -54,9 +54,10 @@ pub struct WillettSimple;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct WeigertRipperger;
 
-/// Whether a bridge of this pair and volume could form ([`CapillaryLaw::force_with`]).
+/// Whether a bridge of this pair and volume could form under this surface tension
+/// ([`CapillaryLaw::force_with`]).
 pub(crate) fn usable(pair: &Pair, volume: f64, sigma: f64) -> bool {
-    pair.is_valid() && volume > 0.0 && volume.is_finite() && sigma.is_finite()
+    pair.could_hold(volume) && sigma.is_finite()
 }
 
 fn contact_gap(gap: f64) -> f64 {

@@ -203,6 +203,12 @@ impl Pair {
             && self.theta_j.is_finite()
     }
 
+    /// Whether a bridge of `volume` between this pair is one the laws can evaluate: a valid
+    /// pair and a finite volume above zero.
+    pub fn could_hold(&self, volume: f64) -> bool {
+        self.is_valid() && volume > 0.0 && volume.is_finite()
+    }
+
     /// The same bridge seen from the other sphere (a wall pair is returned unchanged).
     pub fn swapped(&self) -> Pair {
         match self.partner {

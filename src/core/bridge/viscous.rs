@@ -158,7 +158,7 @@ impl Viscous {
 
     /// The forces for any input: zero where no bridge could form or no term is active.
     pub fn force(&self, pair: &Pair, volume: f64, gap: f64, rel: &Relative) -> ViscousForce {
-        if volume.is_nan() || volume <= 0.0 || !self.is_active() || !pair.is_valid() {
+        if !(self.is_active() && pair.could_hold(volume)) {
             return ViscousForce::ZERO;
         }
         self.force_with(pair, &pair.constants(), volume, gap, rel)
