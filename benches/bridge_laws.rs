@@ -41,6 +41,7 @@ impl CapillaryVisitor for Combined<'_, '_> {
             v: Vec3::new(0.01, -0.02, 0.03),
             w_s: Vec3::new(1e-4, 0.0, -2e-4),
         };
+        let constants = pair.constants();
         self.c
             .bench_function(format!("combined/{}", self.name), |b| {
                 b.iter(|| {
@@ -50,8 +51,8 @@ impl CapillaryVisitor for Combined<'_, '_> {
                         if gap > rupture.gap(black_box(&pair), volume, ca) {
                             continue;
                         }
-                        let f = law.force(black_box(&pair), volume, gap, 0.07);
-                        let v = viscous.force(&pair, volume, gap, &rel);
+                        let f = law.force_with(black_box(&pair), &constants, volume, gap, 0.07);
+                        let v = viscous.force_with(&pair, &constants, volume, gap, &rel);
                         acc += f * rel.n + v.force_i + v.torque_i;
                     }
                     acc
@@ -60,7 +61,8 @@ impl CapillaryVisitor for Combined<'_, '_> {
     }
 }
 
-/// One capillary law alone over a bridge's gaps.
+/// One capillary law alone over a bridge's gaps, called as the engines call it: the pair's
+/// constants kept, the formation checks done once.
 struct Alone<'a, 'b> {
     c: &'a mut BenchmarkGroup<'b, WallTime>,
     name: &'static str,
@@ -73,11 +75,12 @@ impl CapillaryVisitor for Alone<'_, '_> {
         let volume = 2e-3 * self.pair.r_h().powi(3);
         let gaps = gaps(&self.pair, volume);
         let pair = self.pair;
+        let constants = pair.constants();
         self.c
             .bench_function(format!("capillary/{}/{}", self.tag, self.name), |b| {
                 b.iter(|| {
                     gaps.iter()
-                        .map(|&g| law.force(black_box(&pair), volume, g, 0.07))
+                        .map(|&g| law.force_with(black_box(&pair), &constants, volume, g, 0.07))
                         .sum::<f64>()
                 })
             });
