@@ -317,3 +317,56 @@ fn the_table_4_cases_follow_the_paper() {
     assert!((amplitudes[0] / amplitudes[1] - 0.8).abs() < 1e-12);
     assert!(Scene::case(0).is_err() && Scene::case(19).is_err());
 }
+
+/// The comment lines right above the first line of `source` that starts with `line`.
+fn comment_above(source: &str, line: &str) -> String {
+    let lines: Vec<&str> = source.lines().collect();
+    let at = lines
+        .iter()
+        .position(|l| l.starts_with(line))
+        .unwrap_or_else(|| panic!("no line `{line}`"));
+    let start = lines[..at]
+        .iter()
+        .rposition(|l| !l.starts_with('#'))
+        .map_or(0, |k| k + 1);
+    lines[start..at].join("\n")
+}
+
+/// Every choice a Table 4 case makes where the paper's text is silent or ambiguous is stated in
+/// the case's scene file, in the paper's words, right above the value it sets; and what the
+/// built-in scene says of itself (a tenth of case 2's charge, a 1 mm set amplitude) is not
+/// carried into the cases.
+#[test]
+fn every_case_scene_quotes_the_paper_above_the_values_it_sets() {
+    let quoted = [
+        ("[particles]", "3 x 250 g"),
+        ("[particles]", "volume equivalent"),
+        ("aperture = ", "8.00 / 2.00 and 5.60 / 1.60"),
+        ("sieve_diameter = ", "Haver and Boecker"),
+        ("sieve_diameter = ", "200 mm"),
+        ("[motion]", "z- direction of the screen of about 0.9 mm"),
+        ("[motion]", "peak to peak"),
+        ("duration = ", "\"20 s\""),
+        ("release = ", "pulled out"),
+        ("steps_per_contact = ", "validation/knobs-case2.md"),
+    ];
+    for n in 1..=18 {
+        let scene = Scene::case(n).unwrap();
+        let source = &scene.source;
+        let title = scene.file.title.clone().unwrap();
+        assert!(source.starts_with(&format!("# {title}\n")), "case {n}");
+        for (line, words) in quoted {
+            let comment = comment_above(source, line);
+            assert!(
+                comment.contains(words),
+                "case {n}: above `{line}`: {comment}"
+            );
+        }
+        for builtin in [
+            "The built-in moist screening scene",
+            "for the set amplitude of 1 mm",
+        ] {
+            assert!(!source.contains(builtin), "case {n}: {builtin}");
+        }
+    }
+}

@@ -11,7 +11,7 @@ mod table4;
 
 pub use errors::{SceneError, Seg};
 pub use schema::*;
-pub use settings::Setting;
+pub use settings::{Note, Setting};
 use std::path::{Path, PathBuf};
 
 /// The built-in moist scene (`wetdem screen` without a file).
@@ -57,18 +57,6 @@ impl Scene {
         };
         scene.check().map_err(|f| scene.locate(f))?;
         Ok(scene)
-    }
-
-    /// A scene made by a program (a Table 4 case, a campaign's run) from `file`: written as TOML
-    /// under the comment `header`, then read and checked as any scene file is.
-    pub fn generated(file: &SceneFile, header: &str, name: &str) -> Result<Scene, SceneError> {
-        let toml = toml::to_string(file).map_err(|e| SceneError {
-            file: name.into(),
-            line: None,
-            field: String::new(),
-            message: format!("cannot be written as TOML: {e}"),
-        })?;
-        Scene::parse(&format!("# {header}\n{toml}"), name)
     }
 
     /// The scene as TOML text (what was read, or what a template generated).

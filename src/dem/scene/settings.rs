@@ -3,7 +3,7 @@
 
 use super::{Scene, SceneError};
 
-use toml_edit::{DocumentMut, Item, Table, TableLike, Value};
+use toml_edit::{Decor, DocumentMut, Item, Table, TableLike, Value};
 
 /// One `KEY=VALUE`: a key by its dotted path in the scene file (`liquid.capillary`,
 /// `particles.class.0.diameter` for the first class) and a TOML value (`0.45`, `[0, 0, 4.5e-4]`,
@@ -89,13 +89,92 @@ fn set_in(table: &mut dyn TableLike, parts: &[&str], value: Value) -> Result<(),
     }
 }
 
-impl Scene {
-    /// This scene with `settings` applied in order, its comments kept, read and checked again:
-    /// an error names the key, or the line and field of the value as for a file.
-    pub fn with_settings(&self, settings: &[Setting]) -> Result<Scene, SceneError> {
-        if settings.is_empty() {
-            return Ok(self.clone());
+/// A comment that a program deriving a scene writes above a key or a table: where the value
+/// comes from, in the source's words.
+#[derive(Clone, Debug)]
+pub struct Note {
+    /// The dotted path of the key or table (`run.release`, `motion`, `particles.class.0`).
+    pub path: String,
+    /// The comment's lines, without their `#`.
+    pub text: String,
+}
+
+impl Note {
+    pub fn new(path: &str, text: &str) -> Note {
+        Note {
+            path: path.into(),
+            text: text.into(),
         }
+    }
+}
+
+/// `text` as comment lines, each ending its line.
+fn comment_lines(text: &str) -> String {
+    text.lines()
+        .map(|l| format!("# {l}").trim_end().to_string() + "\n")
+        .collect()
+}
+
+/// The comment right above a key or a table header (the lines after the last blank line of
+/// its TOML decor), without the `#`s.
+pub fn comment_text(decor: &Decor) -> String {
+    let raw = decor.prefix().and_then(|p| p.as_str()).unwrap_or("");
+    let lines: Vec<&str> = raw.lines().map(str::trim).collect();
+    let block = lines
+        .rsplit(|l| l.is_empty())
+        .find(|b| !b.is_empty())
+        .unwrap_or(&[]);
+    block
+        .iter()
+        .filter_map(|l| l.strip_prefix('#'))
+        .map(|l| l.strip_prefix(' ').unwrap_or(l))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Puts `comment` above the key or table at the dotted path `parts` below `table`, in place of
+/// the comment there; a table keeps a blank line above it.
+fn note_in(table: &mut dyn TableLike, parts: &[&str], comment: &str) -> Result<(), String> {
+    let (first, rest) = parts.split_first().expect("a path has a name");
+    match (table.get_mut(first), rest) {
+        (Some(Item::Table(t)), []) => {
+            t.decor_mut().set_prefix(format!("\n{comment}"));
+            Ok(())
+        }
+        (Some(Item::Value(_)), []) => {
+            let mut key = table.key_mut(first).expect("the key is there");
+            key.leaf_decor_mut().set_prefix(comment);
+            Ok(())
+        }
+        (Some(Item::Table(t)), rest) => note_in(t, rest, comment),
+        (Some(Item::ArrayOfTables(list)), [k, rest @ ..]) => {
+            let len = list.len();
+            let element = k
+                .parse::<usize>()
+                .ok()
+                .and_then(|k| list.get_mut(k))
+                .ok_or_else(|| {
+                    format!(
+                        "`{k}`: the list has elements 0 to {}",
+                        len.saturating_sub(1)
+                    )
+                })?;
+            if rest.is_empty() {
+                element.decor_mut().set_prefix(format!("\n{comment}"));
+                Ok(())
+            } else {
+                note_in(element, rest, comment)
+            }
+        }
+        (None, _) => Err(format!("no key `{first}` to comment")),
+        _ => Err(format!("`{first}` has no part `{}`", rest.join("."))),
+    }
+}
+
+impl Scene {
+    /// This scene's text as TOML with `settings` applied in order and `notes` written, its
+    /// other comments kept.
+    fn edited(&self, settings: &[Setting], notes: &[Note]) -> Result<DocumentMut, SceneError> {
         let refuse = |key: &str, message: String| SceneError {
             file: self.name.clone(),
             line: None,
@@ -110,6 +189,21 @@ impl Scene {
             let parts: Vec<&str> = s.key.split('.').collect();
             set_in(doc.as_table_mut(), &parts, s.value.clone()).map_err(|m| refuse(&s.key, m))?;
         }
+        for n in notes {
+            let parts: Vec<&str> = n.path.split('.').collect();
+            note_in(doc.as_table_mut(), &parts, &comment_lines(&n.text))
+                .map_err(|m| refuse(&n.path, m))?;
+        }
+        Ok(doc)
+    }
+
+    /// This scene with `settings` applied in order, its comments kept, read and checked again:
+    /// an error names the key, or the line and field of the value as for a file.
+    pub fn with_settings(&self, settings: &[Setting]) -> Result<Scene, SceneError> {
+        if settings.is_empty() {
+            return Ok(self.clone());
+        }
+        let doc = self.edited(settings, &[])?;
         let listed: Vec<String> = settings.iter().map(Setting::to_string).collect();
         let text = format!(
             "# {} with --set {}\n{doc}",
@@ -117,6 +211,31 @@ impl Scene {
             listed.join(" --set ")
         );
         let mut scene = Scene::parse(&text, &self.name)?;
+        scene.dir = self.dir.clone();
+        Ok(scene)
+    }
+
+    /// A scene a program derives from this one (a Table 4 case, a campaign's run), named
+    /// `name`: `settings` applied, each of `notes` above its key, and `header` in place of the
+    /// comment that opens the text (which describes the scene it came from). Read and checked
+    /// as any scene file is.
+    pub fn derived(
+        &self,
+        settings: &[Setting],
+        notes: &[Note],
+        header: &str,
+        name: &str,
+    ) -> Result<Scene, SceneError> {
+        let mut doc = self.edited(settings, notes)?;
+        let header = comment_lines(header);
+        let root = doc.as_table_mut();
+        let first = root.iter().next().map(|(k, _)| k.to_string());
+        match first.and_then(|k| root.get_key_value_mut(&k)) {
+            Some((_, Item::Table(t))) => t.decor_mut().set_prefix(header),
+            Some((mut key, _)) => key.leaf_decor_mut().set_prefix(header),
+            None => root.decor_mut().set_prefix(header),
+        }
+        let mut scene = Scene::parse(&doc.to_string(), name)?;
         scene.dir = self.dir.clone();
         Ok(scene)
     }

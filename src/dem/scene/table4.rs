@@ -1,10 +1,11 @@
 //! The study's 18 Table 4 cases as scenes: the built-in template with the data of
 //! `scenes/table4.toml`.
 
-use super::schema::{ClassSpec, MoistureSpec};
+use super::settings::{comment_text, Note, Setting};
 use super::Scene;
 use serde::Deserialize;
 use std::collections::BTreeMap;
+use toml_edit::{Array, DocumentMut, Value};
 
 /// The 18 cases of the study's Table 4 and the data of its Tables 1 and 2 they use, with the
 /// paper's words beside every choice its text leaves open.
@@ -19,6 +20,7 @@ struct Table4 {
     /// Spheres per class by diameter [mm].
     count: BTreeMap<String, u32>,
     screen: Vec<Table4Screen>,
+    sieve: Table4Sieve,
     stroke: Table4Stroke,
     run: Table4Run,
     case: Vec<Table4Case>,
@@ -29,6 +31,13 @@ struct Table4 {
 struct Table4Screen {
     aperture_mm: f64,
     wire_diameter: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table4Sieve {
+    diameter: f64,
+    frame_height: f64,
 }
 
 #[derive(Deserialize)]
@@ -90,10 +99,7 @@ impl Scene {
             .find(|s| s.aperture_mm == c.aperture_mm)
             .map(|s| s.wire_diameter)
             .ok_or_else(|| missing("wire diameter"))?;
-        let mut file = Scene::builtin().file;
-        let f = &mut file;
-
-        f.title = Some(format!(
+        let title = format!(
             "Table 4 case {n}: {} {}/{}/{} mm, a = {} mm, A = {} mm, M = {} %",
             c.material,
             sizes[0],
@@ -102,42 +108,110 @@ impl Scene {
             c.aperture_mm,
             c.amplitude_mm,
             c.moisture_percent
-        ));
-        f.particles.material = c.material.clone();
-        f.particles.scale = 1.0;
+        );
+        let mut settings = vec![
+            set("title", title.as_str()),
+            set("particles.material", c.material.as_str()),
+            set("particles.scale", 1.0),
+        ];
         let names = ["small", "near-mesh", "large"];
-        f.particles.class = (0..3)
-            .map(|k| {
-                Ok(ClassSpec {
-                    name: names[k].into(),
-                    diameter: sizes[k] as f64 * 1e-3,
-                    mass: Some(mass_g(sizes[k])? * 1e-3),
-                    count: count(sizes[k])?,
-                    material: None,
-                })
-            })
-            .collect::<Result<_, String>>()?;
-        f.apparatus.geometry.aperture = c.aperture_mm * 1e-3;
-        f.apparatus.geometry.wire_diameter = wire_diameter;
-        f.motion.amplitude = [
+        for (k, name) in names.iter().enumerate() {
+            let class = |key: &str| format!("particles.class.{k}.{key}");
+            settings.extend([
+                set(&class("name"), *name),
+                set(&class("diameter"), sizes[k] as f64 * 1e-3),
+                set(&class("mass"), mass_g(sizes[k])? * 1e-3),
+                set(&class("count"), i64::from(count(sizes[k])?)),
+            ]);
+        }
+        let stroke = [
             table.stroke.horizontal,
             0.0,
             table.stroke.vertical_per_set_mm * c.amplitude_mm,
         ];
-        f.moisture = Some(MoistureSpec {
-            percent: c.moisture_percent,
-        });
-        f.run.duration = table.run.duration;
-        f.run.release = table.run.release;
-        f.apparatus.geometry.feed_bin_height = table.run.feed_bin_height;
-        f.run.steps_per_contact = table.run.steps_per_contact;
-        f.output.dump_interval = table.run.dump_interval;
-        f.output.sample_interval = table.run.sample_interval;
-        Scene::generated(
-            &file,
-            &format!("Generated from the built-in template: `wetdem screen --case {n}`."),
-            &format!("<Table 4 case {n}>"),
-        )
-        .map_err(|e| e.to_string())
+        settings.extend([
+            set("apparatus.aperture", c.aperture_mm * 1e-3),
+            set("apparatus.wire_diameter", wire_diameter),
+            set("apparatus.sieve_diameter", table.sieve.diameter),
+            set("apparatus.frame_height", table.sieve.frame_height),
+            set("motion.amplitude", stroke.into_iter().collect::<Array>()),
+            set("moisture.percent", c.moisture_percent),
+            set("run.duration", table.run.duration),
+            set("run.release", table.run.release),
+            set("apparatus.feed_bin_height", table.run.feed_bin_height),
+            set("run.steps_per_contact", table.run.steps_per_contact),
+            set("output.dump_interval", table.run.dump_interval),
+            set("output.sample_interval", table.run.sample_interval),
+        ]);
+        Scene::builtin()
+            .derived(
+                &settings,
+                &paper_words(),
+                &format!(
+                    "{title}\n\
+                     `wetdem screen --case {n}`: the built-in scene with the data of\n\
+                     {TABLE4_NAME}, whose words from the paper stand beside\n\
+                     the values they set. SI units; angles in degrees."
+                ),
+                &format!("<Table 4 case {n}>"),
+            )
+            .map_err(|e| e.to_string())
     }
+}
+
+fn set(key: &str, value: impl Into<Value>) -> Setting {
+    Setting {
+        key: key.into(),
+        value: value.into(),
+    }
+}
+
+/// What the Table 4 data says of the values a case sets, as the case scene's comments: the
+/// comments of `scenes/table4.toml`, each above the scene key its data becomes.
+fn paper_words() -> Vec<Note> {
+    let doc: DocumentMut = TABLE4.parse().expect("the Table 4 data is valid");
+    let table = |path: &[&str]| {
+        path.iter()
+            .fold(doc.as_item(), |item, key| &item[*key])
+            .as_table()
+            .expect("a table of the Table 4 data")
+    };
+    let on_key = |path: &[&str], key: &str| {
+        comment_text(
+            table(path)
+                .key(key)
+                .expect("a key of the Table 4 data")
+                .leaf_decor(),
+        )
+    };
+    let screen = doc["screen"]
+        .as_array_of_tables()
+        .and_then(|list| list.get(0))
+        .expect("the screens of the Table 4 data");
+    vec![
+        Note::new(
+            "particles",
+            &format!(
+                "{}\n{}",
+                comment_text(table(&["mass_g", "POM"]).decor()),
+                comment_text(table(&["count"]).decor())
+            ),
+        ),
+        Note::new("apparatus.aperture", &comment_text(screen.decor())),
+        Note::new(
+            "apparatus.sieve_diameter",
+            &comment_text(table(&["sieve"]).decor()),
+        ),
+        Note::new("motion", &comment_text(table(&["stroke"]).decor())),
+        Note::new("run.release", &on_key(&["run"], "release")),
+        Note::new("run.duration", &on_key(&["run"], "duration")),
+        Note::new(
+            "apparatus.feed_bin_height",
+            &on_key(&["run"], "feed_bin_height"),
+        ),
+        Note::new(
+            "run.steps_per_contact",
+            &on_key(&["run"], "steps_per_contact"),
+        ),
+    ]
 }
