@@ -6,6 +6,7 @@
 //! (elements in ascending index) itself, so no cross-thread reduction exists and the result is
 //! bit-identical for any number of threads.
 
+use super::cells::CellList;
 use super::contact::{evaluate, History, Touch};
 use super::material::{ContactTable, ParticleType};
 use super::pairs::{Carried, PairList, PairLoad};
@@ -16,7 +17,6 @@ use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use wetdem_core::bridge::{CapillaryLaw, Relative};
-use wetdem_core::hashing::KeyMap;
 use wetdem_core::liquid::{
     Body, BridgeForce, BridgeHint, BridgeKey, FormationBound, Held, LawSet, LawSetVisitor,
     StepEvents, Unvisited, WallSite,
@@ -599,12 +599,7 @@ impl Engine {
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
         let s = &self.settings;
         let range = 2.0 * r_max + formation + s.skin;
-        let cell = |x: &Vec3| x.map(|c| (c / range).floor() as i32);
-        let mut grid: KeyMap<[i32; 3], Vec<u32>> = KeyMap::default();
-        for i in 0..n {
-            let c = cell(&p.x[i]);
-            grid.entry([c.x, c.y, c.z]).or_default().push(i as u32);
-        }
+        let cells = CellList::new(&p.x, range);
         // Each particle lists its partners of higher index.
         let mut partners: Vec<Vec<u32>> = vec![Vec::new(); n];
         self.wall_bridged.clear();
@@ -632,26 +627,13 @@ impl Engine {
                 .into_par_iter()
                 .enumerate()
                 .for_each(|(i, (list, cands))| {
-                    let c = cell(&p.x[i]);
-                    for dx in -1..=1 {
-                        for dy in -1..=1 {
-                            for dz in -1..=1 {
-                                let Some(bucket) = grid.get(&[c.x + dx, c.y + dy, c.z + dz]) else {
-                                    continue;
-                                };
-                                for &j in bucket {
-                                    let j_ = j as usize;
-                                    if j_ <= i {
-                                        continue;
-                                    }
-                                    let lim = p.radius[i] + p.radius[j_] + formation + skin;
-                                    if (p.x[i] - p.x[j_]).norm_squared() < lim * lim {
-                                        list.push(j);
-                                    }
-                                }
-                            }
+                    cells.around(&p.x[i], |j| {
+                        let j_ = j as usize;
+                        let lim = p.radius[i] + p.radius[j_] + formation + skin;
+                        if j_ > i && (p.x[i] - p.x[j_]).norm_squared() < lim * lim {
+                            list.push(j);
                         }
-                    }
+                    });
                     list.sort_unstable();
                     list.dedup();
                     let wall_reach = if wall_bridged[i] {

@@ -6,6 +6,7 @@
 //! walls are triangle meshes or exact shapes (cylindrical wires, tubes, discs).
 
 pub mod apparatus;
+mod cells;
 pub mod checkpoint;
 pub mod contact;
 pub mod dump;
