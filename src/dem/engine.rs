@@ -618,7 +618,7 @@ impl Engine {
             }
         }
         let (reach, skin, time) = (s.reach, s.skin, self.time);
-        let walls = &self.walls;
+        let walls = &self.walls.at(time);
         let wall_bridged = &self.wall_bridged;
         self.candidates.resize_with(n, Vec::new);
         self.books.resize_with(n, Book::default);
@@ -641,7 +641,7 @@ impl Engine {
                     } else {
                         wall_formation
                     };
-                    walls.candidates(&p.x[i], p.radius[i] + wall_reach + skin, time, cands);
+                    walls.candidates(&p.x[i], p.radius[i] + wall_reach + skin, cands);
                 });
         });
         self.pairs = PairList::build(&partners, &carried, &p.id);
@@ -670,7 +670,8 @@ impl Engine {
                     self.wall_bridged[i] = true;
                     let range = p.radius[i] + s.reach + 2.0 * s.skin;
                     self.walls
-                        .candidates(&p.x[i], range, self.time, &mut self.candidates[i]);
+                        .at(self.time)
+                        .candidates(&p.x[i], range, &mut self.candidates[i]);
                 }
             }
         }

@@ -207,19 +207,37 @@ impl Walls {
             .reduce(|(a, b), (c, d)| (a.inf(&c), b.sup(&d)))
     }
 
-    /// Elements of active walls that come within `reach` of `p` (world position at time `t`),
-    /// ascending.
-    pub fn candidates(&self, p: &Vec3, reach: f64, t: f64, out: &mut Vec<u32>) {
+    /// The walls at time `t`, for many queries: each group's displacement is computed once.
+    pub fn at(&self, t: f64) -> WallsAt<'_> {
+        WallsAt {
+            walls: self,
+            time: t,
+            displacements: self.groups.iter().map(|g| g.displacement(t)).collect(),
+        }
+    }
+}
+
+/// [`Walls`] at one time.
+pub struct WallsAt<'a> {
+    walls: &'a Walls,
+    time: f64,
+    displacements: Vec<Vec3>,
+}
+
+impl WallsAt<'_> {
+    /// Elements of active walls that come within `reach` of `p` (a world position), ascending.
+    pub fn candidates(&self, p: &Vec3, reach: f64, out: &mut Vec<u32>) {
+        let (w, t) = (self.walls, self.time);
         out.clear();
-        for g in &self.groups {
-            let q = p - g.displacement(t);
+        for (g, shift) in w.groups.iter().zip(&self.displacements) {
+            let q = p - shift;
             let before = out.len();
             g.index.near(&q, reach, out);
             let mut kept = before;
             for i in before..out.len() {
                 let e = out[i] as usize;
-                if self.walls[self.elements[e].wall as usize].active(t)
-                    && (q - self.closest_point(e, &q)).norm() <= reach
+                if w.walls[w.elements[e].wall as usize].active(t)
+                    && (q - w.closest_point(e, &q)).norm() <= reach
                 {
                     out[kept] = e as u32;
                     kept += 1;
@@ -230,7 +248,9 @@ impl Walls {
         out.sort_unstable();
         out.dedup();
     }
+}
 
+impl Walls {
     /// The closest point of element `e` to `q` (both in the group's reference frame), whatever
     /// the contact rule says.
     pub fn closest_point(&self, e: usize, q: &Vec3) -> Vec3 {
@@ -417,9 +437,9 @@ mod tests {
         let c = w.contact_point(1, &Vec3::new(0.06, 0.08, 0.02)).unwrap();
         assert!((c - Vec3::new(0.06, 0.08, 0.02) / 0.1 * 0.1).norm() < 1e-15);
         let mut out = Vec::new();
-        w.candidates(&q, 0.005, 0.0, &mut out);
+        w.at(0.0).candidates(&q, 0.005, &mut out);
         assert_eq!(out, vec![0]);
-        w.candidates(&q, 0.005, 2.0, &mut out);
+        w.at(2.0).candidates(&q, 0.005, &mut out);
         assert!(out.is_empty(), "removed walls are no candidates");
     }
 }
