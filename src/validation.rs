@@ -824,16 +824,18 @@ fn wall_split_rows(w: &mut String) {
 }
 
 /// One law's time per force call over the first part of a bridge: (pair, volume, its
-/// rupture gap).
+/// rupture gap). Called as the engines call it, with the pair's constants kept.
 struct TimeLaw<'a>(&'a Pair, f64, f64);
 
 impl CapillaryVisitor for TimeLaw<'_> {
     type Out = f64;
     fn visit<C: CapillaryLaw>(self, law: C) -> f64 {
         let TimeLaw(pair, volume, s_rup) = self;
+        let constants = pair.constants();
         time_per_call(200_000, |i| {
-            law.force(
+            law.force_with(
                 pair,
+                &constants,
                 volume,
                 black_box(s_rup * (i % 1000) as f64 * 1e-3),
                 0.027,
@@ -856,8 +858,9 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
     let _ = writeln!(
         w,
         "Timed inside `wetdem validate` (wall clock per call, one thread, this machine, the build `wetdem` was run \
-         from; `cargo bench --bench young_laplace` measures the same with criterion). Error: RMS relative force error \
-         against Young-Laplace, mean over the static cases above.\n"
+         from; each law called as the engines call it, with the pair's constants kept; `cargo bench --bench \
+         bridge_laws` measures the same with criterion). Error: RMS relative force error against Young-Laplace, \
+         mean over the static cases above.\n"
     );
     let pair = Pair::spheres(19e-6, 35e-6, 0.0, 0.0);
     let volume = 2e-19;
