@@ -400,6 +400,41 @@ mod in_liggghts {
     /// declares type 1 and screening goes on once the whole smallest class has passed and
     /// left. Here that class is deleted at the start: the case runs to its end, its ledger
     /// balanced; without the declaration it stops at its first run.
+    /// LIGGGHTS's own switches work as with the liggghts executable, `-screen none` included,
+    /// which crashes Debian's liggghts itself on the case's meshes: the run is silent and ends
+    /// with its dumps written.
+    #[test]
+    fn liggghts_switches_run_the_case_silently() {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = short_scene(dir.path());
+        let scene = scene.to_str().unwrap();
+        wetdem(dir.path(), &["screen", scene, "--write-case", "case"]);
+        let case = dir.path().join("case");
+        let out = wetdem(
+            &case,
+            &[
+                "liggghts",
+                "-echo",
+                "none",
+                "-log",
+                "none",
+                "-screen",
+                "none",
+                "-in",
+                "in.screen",
+            ],
+        );
+        assert!(
+            !out.contains("Loop time"),
+            "the screen was not silenced:\n{out}"
+        );
+        assert!(!case.join("log.liggghts").exists(), "-log none wrote a log");
+        assert!(
+            std::fs::read_dir(case.join("dump")).unwrap().count() > 1,
+            "no dumps written"
+        );
+    }
+
     #[test]
     fn the_case_runs_on_once_the_smallest_class_has_left() {
         let dir = tempfile::tempdir().unwrap();

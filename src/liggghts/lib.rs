@@ -122,7 +122,14 @@ impl Run {
             args.extend(["-var".to_string(), name.clone(), value.clone()]);
         }
         for (switch, value) in &self.switches {
-            args.extend([switch.clone(), value.clone()]);
+            // Debian's LIGGGHTS 3.8 writes to its screen unchecked while it reads a mesh
+            // (`InputMeshTri::meshtrifile`): with `-screen none` every `fix mesh/surface`
+            // crashes it. /dev/null is as silent.
+            let value = match (switch.as_str(), value.as_str()) {
+                ("-screen", "none") => "/dev/null",
+                _ => value,
+            };
+            args.extend([switch.clone(), value.to_string()]);
         }
         args
     }
