@@ -11,7 +11,6 @@ use crate::dem::scene::{Note, Scene, Setting};
 use crate::output::write_csv;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use toml_edit::Value;
 
 /// Table 4's cases.
 pub const CASES: std::ops::RangeInclusive<usize> = 1..=18;
@@ -153,15 +152,11 @@ impl Plan {
         let release = scene.file.run.release;
         // Rounded to the nanosecond so that the scene reads as written (0.45, not 0.44999...).
         let end = ((release + self.duration) * 1e9).round() / 1e9;
-        let set = |key: &str, value: Value| Setting {
-            key: key.into(),
-            value,
-        };
         let settings = [
-            set("run.seed", Value::from(seed as i64)),
-            set("run.duration", Value::from(end)),
-            set("particles.scale", Value::from(self.scale)),
-            set("output.dump_interval", Value::from(self.dump_interval)),
+            Setting::new("run.seed", seed as i64),
+            Setting::new("run.duration", end),
+            Setting::new("particles.scale", self.scale),
+            Setting::new("output.dump_interval", self.dump_interval),
         ];
         let notes = [Note::new(
             "run.duration",

@@ -618,7 +618,7 @@ impl Engine {
             }
         }
         let (reach, skin, time) = (s.reach, s.skin, self.time);
-        let walls = &self.walls.at(time);
+        let walls = self.walls.at(time);
         let wall_bridged = &self.wall_bridged;
         self.candidates.resize_with(n, Vec::new);
         self.books.resize_with(n, Book::default);
@@ -663,15 +663,14 @@ impl Engine {
     fn widen_new_wall_bridges(&mut self, proposed: &[BridgeKey]) {
         let Some(wet) = &self.wet else { return };
         let (p, s) = (&self.particles, &self.settings);
+        let walls = self.walls.at(self.time);
         for key in proposed {
             if let BridgeKey::Wall(a, _) = *key {
                 let i = self.index_of[a as usize] as usize;
                 if !self.wall_bridged[i] && wet.liquid.bridges.get(key).is_some() {
                     self.wall_bridged[i] = true;
                     let range = p.radius[i] + s.reach + 2.0 * s.skin;
-                    self.walls
-                        .at(self.time)
-                        .candidates(&p.x[i], range, &mut self.candidates[i]);
+                    walls.candidates(&p.x[i], range, &mut self.candidates[i]);
                 }
             }
         }

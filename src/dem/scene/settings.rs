@@ -14,6 +14,16 @@ pub struct Setting {
     pub value: Value,
 }
 
+impl Setting {
+    /// The key at `key`'s dotted path set to `value`.
+    pub fn new(key: &str, value: impl Into<Value>) -> Setting {
+        Setting {
+            key: key.into(),
+            value: value.into(),
+        }
+    }
+}
+
 /// `text` as a TOML value, if it is one.
 fn toml_value(text: &str) -> Option<Value> {
     let doc: DocumentMut = format!("v = {text}").parse().ok()?;

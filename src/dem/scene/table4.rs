@@ -5,7 +5,7 @@ use super::settings::{comment_text, Note, Setting};
 use super::Scene;
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use toml_edit::{Array, DocumentMut, Value};
+use toml_edit::{Array, DocumentMut};
 
 /// The 18 cases of the study's Table 4 and the data of its Tables 1 and 2 they use, with the
 /// paper's words beside every choice its text leaves open.
@@ -110,18 +110,18 @@ impl Scene {
             c.moisture_percent
         );
         let mut settings = vec![
-            set("title", title.as_str()),
-            set("particles.material", c.material.as_str()),
-            set("particles.scale", 1.0),
+            Setting::new("title", title.as_str()),
+            Setting::new("particles.material", c.material.as_str()),
+            Setting::new("particles.scale", 1.0),
         ];
         let names = ["small", "near-mesh", "large"];
         for (k, name) in names.iter().enumerate() {
             let class = |key: &str| format!("particles.class.{k}.{key}");
             settings.extend([
-                set(&class("name"), *name),
-                set(&class("diameter"), sizes[k] as f64 * 1e-3),
-                set(&class("mass"), mass_g(sizes[k])? * 1e-3),
-                set(&class("count"), i64::from(count(sizes[k])?)),
+                Setting::new(&class("name"), *name),
+                Setting::new(&class("diameter"), sizes[k] as f64 * 1e-3),
+                Setting::new(&class("mass"), mass_g(sizes[k])? * 1e-3),
+                Setting::new(&class("count"), i64::from(count(sizes[k])?)),
             ]);
         }
         let stroke = [
@@ -130,18 +130,18 @@ impl Scene {
             table.stroke.vertical_per_set_mm * c.amplitude_mm,
         ];
         settings.extend([
-            set("apparatus.aperture", c.aperture_mm * 1e-3),
-            set("apparatus.wire_diameter", wire_diameter),
-            set("apparatus.sieve_diameter", table.sieve.diameter),
-            set("apparatus.frame_height", table.sieve.frame_height),
-            set("motion.amplitude", stroke.into_iter().collect::<Array>()),
-            set("moisture.percent", c.moisture_percent),
-            set("run.duration", table.run.duration),
-            set("run.release", table.run.release),
-            set("apparatus.feed_bin_height", table.run.feed_bin_height),
-            set("run.steps_per_contact", table.run.steps_per_contact),
-            set("output.dump_interval", table.run.dump_interval),
-            set("output.sample_interval", table.run.sample_interval),
+            Setting::new("apparatus.aperture", c.aperture_mm * 1e-3),
+            Setting::new("apparatus.wire_diameter", wire_diameter),
+            Setting::new("apparatus.sieve_diameter", table.sieve.diameter),
+            Setting::new("apparatus.frame_height", table.sieve.frame_height),
+            Setting::new("motion.amplitude", stroke.into_iter().collect::<Array>()),
+            Setting::new("moisture.percent", c.moisture_percent),
+            Setting::new("run.duration", table.run.duration),
+            Setting::new("run.release", table.run.release),
+            Setting::new("apparatus.feed_bin_height", table.run.feed_bin_height),
+            Setting::new("run.steps_per_contact", table.run.steps_per_contact),
+            Setting::new("output.dump_interval", table.run.dump_interval),
+            Setting::new("output.sample_interval", table.run.sample_interval),
         ]);
         Scene::builtin()
             .derived(
@@ -156,13 +156,6 @@ impl Scene {
                 &format!("<Table 4 case {n}>"),
             )
             .map_err(|e| e.to_string())
-    }
-}
-
-fn set(key: &str, value: impl Into<Value>) -> Setting {
-    Setting {
-        key: key.into(),
-        value: value.into(),
     }
 }
 
