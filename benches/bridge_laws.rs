@@ -42,6 +42,7 @@ impl CapillaryVisitor for Combined<'_, '_> {
             w_s: Vec3::new(1e-4, 0.0, -2e-4),
         };
         let constants = pair.constants();
+        let terms = law.volume_terms(&pair, volume);
         self.c
             .bench_function(format!("combined/{}", self.name), |b| {
                 b.iter(|| {
@@ -51,7 +52,8 @@ impl CapillaryVisitor for Combined<'_, '_> {
                         if gap > rupture.gap(black_box(&pair), volume, ca) {
                             continue;
                         }
-                        let f = law.force_with(black_box(&pair), &constants, volume, gap, 0.07);
+                        let f =
+                            law.force_with(black_box(&pair), &constants, &terms, volume, gap, 0.07);
                         let v = viscous.force_with(&pair, &constants, volume, gap, &rel);
                         acc += f * rel.n + v.force_i + v.torque_i;
                     }
@@ -61,8 +63,8 @@ impl CapillaryVisitor for Combined<'_, '_> {
     }
 }
 
-/// One capillary law alone over a bridge's gaps, called as the engines call it: the pair's
-/// constants kept, the formation checks done once.
+/// One capillary law alone over a bridge's gaps, called as the engines call it: the bridge's
+/// constants (the pair's and the law's volume terms) kept, the formation checks done once.
 struct Alone<'a, 'b> {
     c: &'a mut BenchmarkGroup<'b, WallTime>,
     name: &'static str,
@@ -76,11 +78,14 @@ impl CapillaryVisitor for Alone<'_, '_> {
         let gaps = gaps(&self.pair, volume);
         let pair = self.pair;
         let constants = pair.constants();
+        let terms = law.volume_terms(&pair, volume);
         self.c
             .bench_function(format!("capillary/{}/{}", self.tag, self.name), |b| {
                 b.iter(|| {
                     gaps.iter()
-                        .map(|&g| law.force_with(black_box(&pair), &constants, volume, g, 0.07))
+                        .map(|&g| {
+                            law.force_with(black_box(&pair), &constants, &terms, volume, g, 0.07)
+                        })
                         .sum::<f64>()
                 })
             });

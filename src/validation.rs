@@ -824,7 +824,7 @@ fn wall_split_rows(w: &mut String) {
 }
 
 /// One law's time per force call over the first part of a bridge: (pair, volume, its
-/// rupture gap). Called as the engines call it, with the pair's constants kept.
+/// rupture gap). Called as the engines call it, with the bridge's constants kept.
 struct TimeLaw<'a>(&'a Pair, f64, f64);
 
 impl CapillaryVisitor for TimeLaw<'_> {
@@ -832,10 +832,12 @@ impl CapillaryVisitor for TimeLaw<'_> {
     fn visit<C: CapillaryLaw>(self, law: C) -> f64 {
         let TimeLaw(pair, volume, s_rup) = self;
         let constants = pair.constants();
+        let terms = law.volume_terms(pair, volume);
         time_per_call(200_000, |i| {
             law.force_with(
                 pair,
                 &constants,
+                &terms,
                 volume,
                 black_box(s_rup * (i % 1000) as f64 * 1e-3),
                 0.027,
@@ -858,7 +860,7 @@ fn timing_section(w: &mut String, results: &[CaseResult]) -> Result<(), Validati
     let _ = writeln!(
         w,
         "Timed inside `wetdem validate` (wall clock per call, one thread, this machine, the build `wetdem` was run \
-         from; each law called as the engines call it, with the pair's constants kept; `cargo bench --bench \
+         from; each law called as the engines call it, with the bridge's constants kept; `cargo bench --bench \
          bridge_laws` measures the same with criterion). Error: RMS relative force error against Young-Laplace, \
          mean over the static cases above.\n"
     );

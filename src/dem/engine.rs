@@ -1161,9 +1161,9 @@ struct WetPass<'a, C: CapillaryLaw> {
     formation: FormationBound,
 }
 
-impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
+impl<'a, C: CapillaryLaw> Pass for WetPass<'a, C> {
     type Events = StepEvents;
-    type Held = Held;
+    type Held = Held<'a>;
     const WET: bool = true;
     fn merge(mut a: StepEvents, b: StepEvents) -> StepEvents {
         a.merge(b);
@@ -1193,7 +1193,7 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
         rel: &Relative,
         hint: &mut BridgeHint,
         events: &mut StepEvents,
-    ) -> Option<Held> {
+    ) -> Option<Held<'a>> {
         if gap > self.reach {
             return None;
         }
@@ -1201,7 +1201,7 @@ impl<C: CapillaryLaw> Pass for WetPass<'_, C> {
             .hold_particles(&self.wet.liquid, a, b, gap, rel, hint, events)
     }
     #[inline]
-    fn act(&self, held: &Held) -> BridgeForce {
+    fn act(&self, held: &Held<'a>) -> BridgeForce {
         self.laws.act(held)
     }
     #[inline]

@@ -3,18 +3,27 @@
 //! value while the bodies overlap, and a NaN gap counts as contact); a volume `<= 0` (or a
 //! non-finite one) or an invalid pair ([`Pair::is_valid`]) gives 0.
 
+use super::tables::TableCell;
 use super::{Pair, PairConstants, Partner};
 use std::f64::consts::PI;
 
 /// One capillary law. Engines are generic over it so the law is chosen once per scene.
 pub trait CapillaryLaw: Clone + Send + Sync + 'static {
-    /// The force with the pair's [`Pair::constants`] at hand (engines keep them per bridge),
-    /// for a bridge that could form: [`Pair::is_valid`], a finite volume > 0 and a finite
-    /// surface tension, which the kernel checks once at formation instead of at every step.
+    /// What the law derives from a bridge's pair and volume, both fixed over the bridge's
+    /// life: engines compute it once per bridge, with the pair's [`Pair::constants`].
+    fn volume_terms(&self, _pair: &Pair, _volume: f64) -> VolumeTerms {
+        VolumeTerms::None
+    }
+
+    /// The force with the bridge's constants at hand (its pair's and this law's
+    /// [`CapillaryLaw::volume_terms`]), for a bridge that could form: [`Pair::is_valid`], a
+    /// finite volume > 0 and a finite surface tension, which the kernel checks once at
+    /// formation instead of at every step.
     fn force_with(
         &self,
         pair: &Pair,
         constants: &PairConstants,
+        terms: &VolumeTerms,
         volume: f64,
         gap: f64,
         sigma: f64,
@@ -25,7 +34,8 @@ pub trait CapillaryLaw: Clone + Send + Sync + 'static {
         if !usable(pair, volume, sigma) {
             return 0.0;
         }
-        self.force_with(pair, &pair.constants(), volume, gap, sigma)
+        let terms = self.volume_terms(pair, volume);
+        self.force_with(pair, &pair.constants(), &terms, volume, gap, sigma)
     }
 
     /// Whether the law is used inside the range it was derived or fitted for; outside it the
@@ -33,6 +43,15 @@ pub trait CapillaryLaw: Clone + Send + Sync + 'static {
     fn in_fit_range(&self, _pair: &Pair, _volume: f64) -> bool {
         true
     }
+}
+
+/// A law's [`CapillaryLaw::volume_terms`]. The closed forms need none (their volume terms are
+/// as cheap as a load); a tabulated law keeps the bridge's place on the volume axis, so that a
+/// step interpolates along the gap only.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VolumeTerms {
+    None,
+    Table(TableCell),
 }
 
 /// Rabinovich et al. (2005) with the exact immersion depth d; `small_gap` uses the S -> 0 limit
@@ -144,7 +163,15 @@ fn sin_cos_half_filling(phi: f64) -> (f64, f64) {
 
 impl CapillaryLaw for Rabinovich {
     #[inline]
-    fn force_with(&self, pair: &Pair, c: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(
+        &self,
+        pair: &Pair,
+        c: &PairConstants,
+        _: &VolumeTerms,
+        volume: f64,
+        gap: f64,
+        sigma: f64,
+    ) -> f64 {
         let s = contact_gap(gap);
         let r = c.r_h;
         let d = Rabinovich::immersion_depth_with(pair, c, volume, s);
@@ -203,7 +230,15 @@ impl CapillaryLaw for WillettFull {
     /// Clamps (active only outside the fit range): V* below 1e-9 is evaluated at 1e-9; where
     /// the fit's f2 turns negative the force would grow with the gap, so it is capped at its
     /// contact value `2 pi R sigma exp(f1)`; the inner exponent is bounded to stay finite.
-    fn force_with(&self, pair: &Pair, _: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(
+        &self,
+        pair: &Pair,
+        _: &PairConstants,
+        _: &VolumeTerms,
+        volume: f64,
+        gap: f64,
+        sigma: f64,
+    ) -> f64 {
         let s = contact_gap(gap);
         let r = pair.sphere_equivalent_radius();
         let th = pair.theta_mean();
@@ -238,7 +273,15 @@ impl CapillaryLaw for WillettFull {
 }
 
 impl CapillaryLaw for WillettSimple {
-    fn force_with(&self, pair: &Pair, c: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(
+        &self,
+        pair: &Pair,
+        c: &PairConstants,
+        _: &VolumeTerms,
+        volume: f64,
+        gap: f64,
+        sigma: f64,
+    ) -> f64 {
         let r = pair.sphere_equivalent_radius();
         let sp = half_gap_plus(contact_gap(gap), r, volume);
         2.0 * PI * r * sigma * c.cos_mean / (1.0 + 2.1 * sp + 10.0 * sp * sp)
@@ -298,7 +341,15 @@ impl WeigertRipperger {
 impl CapillaryLaw for WeigertRipperger {
     /// The half-filling angle is capped at 90 deg; see [`WeigertRipperger::toroid_force`] for
     /// the toroid's clamps.
-    fn force_with(&self, pair: &Pair, _: &PairConstants, volume: f64, gap: f64, sigma: f64) -> f64 {
+    fn force_with(
+        &self,
+        pair: &Pair,
+        _: &PairConstants,
+        _: &VolumeTerms,
+        volume: f64,
+        gap: f64,
+        sigma: f64,
+    ) -> f64 {
         let beta = WeigertRipperger::filling_angle(pair, volume, gap);
         WeigertRipperger::toroid_force(pair, beta, gap, sigma)
     }

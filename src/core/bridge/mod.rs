@@ -122,8 +122,8 @@ pub fn contact_angle(degrees: f64) -> Result<f64, String> {
 }
 
 pub use capillary::{
-    CapillaryLaw, CapillaryModel, CapillaryVisitor, Rabinovich, WeigertRipperger, WillettFull,
-    WillettSimple,
+    CapillaryLaw, CapillaryModel, CapillaryVisitor, Rabinovich, VolumeTerms, WeigertRipperger,
+    WillettFull, WillettSimple,
 };
 pub use formation::FormationCriterion;
 pub use rupture::{Rupture, RuptureCriterion};
@@ -144,9 +144,8 @@ pub enum Partner {
 
 /// What the bridge laws derive from a pair alone, at every step ([`Pair::constants`]): the
 /// angles' trigonometry, R_h and R* with their inverses. Constant over a bridge's life, so
-/// engines compute it once per bridge and hand it to
-/// [`CapillaryLaw::force_with`] and
-/// [`Viscous::force_with`].
+/// engines compute it once per bridge (with the capillary law's [`VolumeTerms`]) and hand it
+/// to [`CapillaryLaw::force_with`] and [`Viscous::force_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairConstants {
     /// `cos theta_i + cos theta_j`

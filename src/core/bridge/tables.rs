@@ -30,7 +30,7 @@
 //! outside the solver's range). Outside it [`ForceTable::force`] returns `None` and the law
 //! falls back to Rabinovich (validation/models.md).
 
-use super::capillary::{CapillaryLaw, Rabinovich};
+use super::capillary::{CapillaryLaw, Rabinovich, VolumeTerms};
 use super::young_laplace::{Branch, YoungLaplaceError};
 use super::{Pair, PairConstants, Partner};
 use rayon::prelude::*;
@@ -262,6 +262,39 @@ fn gap_at(g: f64, s_rup: f64, depth: f64) -> f64 {
         return s_rup;
     }
     (depth * ((1.0 - g * g) * (s_rup / depth).ln_1p()).exp_m1()).min(s_rup)
+}
+
+/// `x.ln_1p()` for `x >= 0`, inlined: the library's costs as much as the rest of a table
+/// evaluation. `1 + x` is split into `2^e m` with `m` in [sqrt(1/2), sqrt(2)), and `ln m` summed
+/// as `2 atanh(s)`, `s = (m - 1)/(m + 1)`, `|s| <= 0.172`, to s^19 (the next term is below 1e-16
+/// of the sum). Forming `1 + x` rounds: the error is at most about 2.3e-16 absolute, which on
+/// the gap axis (ln(1 + S/d) over its span) is far below the table's own error.
+#[inline]
+fn ln_1p_inline(x: f64) -> f64 {
+    let y = 1.0 + x;
+    if !(y.is_finite() && y >= 1.0) {
+        return x.ln_1p();
+    }
+    let bits = y.to_bits();
+    let mut e = ((bits >> 52) as i64) - 1023;
+    let mut m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
+    if m > std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let s4 = s2 * s2;
+    let s8 = s4 * s4;
+    // c[k] multiplies s2^k: 1 / (2k + 1).
+    let c = |k: u32| 1.0 / (2 * k + 1) as f64;
+    let p01 = c(0) + c(1) * s2;
+    let p23 = c(2) + c(3) * s2;
+    let p45 = c(4) + c(5) * s2;
+    let p67 = c(6) + c(7) * s2;
+    let p89 = c(8) + c(9) * s2;
+    let series = (p01 + p23 * s4) + (p45 + p67 * s4) * s8 + p89 * (s8 * s8);
+    e as f64 * std::f64::consts::LN_2 + 2.0 * s * series
 }
 
 /// Four-point Lagrange weights at `t` in [0, 1] between the second and third of nodes at
@@ -522,14 +555,29 @@ impl ForceTable {
         Some(ForceTable::along_volume(&self.rupture, cell, &w))
     }
 
+    /// Where a bridge of `v_star` lies on the volume axis, `None` outside the table's volumes.
+    #[inline]
+    pub fn on_volume(&self, v_star: f64) -> Option<OnVolume> {
+        let (cell, weights) = self.volume_cell(v_star)?;
+        Some(OnVolume {
+            cell: cell as u32,
+            weights,
+            per_gap: ForceTable::along_volume(&self.inv_depth, cell, &weights),
+            inv_span: ForceTable::along_volume(&self.inv_span, cell, &weights),
+        })
+    }
+
     /// F / (sigma r_1) of a bridge of `v_star` at the gap `s_star` = S / r_1 (at contact for
     /// `s_star <= 0`, at the fold past the rupture gap), `None` outside the table's volumes.
-    #[inline]
     pub fn force(&self, v_star: f64, s_star: f64) -> Option<f64> {
-        let (cell, wv) = self.volume_cell(v_star)?;
-        let g = if s_star > 0.0 {
-            let x = s_star * ForceTable::along_volume(&self.inv_depth, cell, &wv);
-            let zeta = x.ln_1p() * ForceTable::along_volume(&self.inv_span, cell, &wv);
+        self.on_volume(v_star).map(|at| self.force_on(&at, s_star))
+    }
+
+    /// F / (sigma r_1) of the bridge `at` at the gap `gap`, in the unit of `at`'s gap scale.
+    #[inline]
+    pub fn force_on(&self, at: &OnVolume, gap: f64) -> f64 {
+        let g = if gap > 0.0 {
+            let zeta = ln_1p_inline(gap * at.per_gap) * at.inv_span;
             (1.0 - zeta).max(0.0).sqrt()
         } else {
             1.0
@@ -539,12 +587,32 @@ impl ForceTable {
         let wq = weights(y - row as f64);
         let stride = self.gaps + 2;
         let mut sum = 0.0;
-        for (a, wa) in wv.iter().enumerate() {
-            let f = &self.force[(cell + a) * stride + row..][..4];
+        for (a, wa) in at.weights.iter().enumerate() {
+            let f = &self.force[(at.cell as usize + a) * stride + row..][..4];
             sum += wa * (wq[0] * f[0] + wq[1] * f[1] + wq[2] * f[2] + wq[3] * f[3]);
         }
-        Some(sum)
+        sum
     }
+}
+
+/// A bridge's place on its family's volume axis, which its fixed volume keeps over its life:
+/// the volume cell, the weights within it, and the gap axis's scales interpolated there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OnVolume {
+    cell: u32,
+    weights: [f64; 4],
+    /// 1 / d per unit of the gap, and 1 / ln(1 + S_rup / d).
+    per_gap: f64,
+    inv_span: f64,
+}
+
+/// A bridge of [`YoungLaplace`] ([`VolumeTerms::Table`]): its family's table, its place on the
+/// volume axis with the gap in metres, and r_1, which scales the table's force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TableCell {
+    table: u32,
+    at: OnVolume,
+    r_1: f64,
 }
 
 /// The capillary law `young-laplace`: the exact static force from the tables of the families a
@@ -656,20 +724,47 @@ impl YoungLaplace {
 }
 
 impl CapillaryLaw for YoungLaplace {
+    fn volume_terms(&self, pair: &Pair, volume: f64) -> VolumeTerms {
+        let (family, r_1) = Family::of(pair);
+        let Some(k) = self.tables.iter().position(|t| t.family == family) else {
+            return VolumeTerms::None;
+        };
+        match self.tables[k].on_volume(volume / (r_1 * r_1 * r_1)) {
+            Some(at) => VolumeTerms::Table(TableCell {
+                table: k as u32,
+                at: OnVolume {
+                    per_gap: at.per_gap / r_1,
+                    ..at
+                },
+                r_1,
+            }),
+            None => VolumeTerms::None,
+        }
+    }
+
+    /// A bridge outside the tables ([`VolumeTerms::None`]) gets Rabinovich's force.
     #[inline]
     fn force_with(
         &self,
         pair: &Pair,
         constants: &PairConstants,
+        terms: &VolumeTerms,
         volume: f64,
         gap: f64,
         sigma: f64,
     ) -> f64 {
-        let (table, r_1) = self.table_of(pair);
-        let scaled = table.and_then(|t| t.force(volume / (r_1 * r_1 * r_1), gap / r_1));
-        match scaled {
-            Some(f) if sigma.is_finite() => sigma * r_1 * f,
-            _ => Rabinovich { small_gap: false }.force_with(pair, constants, volume, gap, sigma),
+        match terms {
+            VolumeTerms::Table(c) if sigma.is_finite() => {
+                sigma * c.r_1 * self.tables[c.table as usize].force_on(&c.at, gap)
+            }
+            _ => Rabinovich { small_gap: false }.force_with(
+                pair,
+                constants,
+                &VolumeTerms::None,
+                volume,
+                gap,
+                sigma,
+            ),
         }
     }
 
@@ -717,6 +812,30 @@ mod tests {
         }
         let ends = padded(&[0.0, 1.0, 8.0, 27.0, 64.0]);
         assert!((ends[0] + 1.0).abs() < 1e-12 && (ends[6] - 125.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_inlined_ln_1p_agrees_with_the_library_to_the_rounding_of_one_plus_x() {
+        let n = 200_000;
+        // 1e-20 to 1e6, and both sides of where the mantissa's split turns (2^j and
+        // sqrt(2) 2^j).
+        let spread = (0..=n).map(|k| 10f64.powf(-20.0 + 26.0 * k as f64 / n as f64));
+        let turns = (0..20).flat_map(|j| {
+            let p = 2f64.powi(j);
+            [p, std::f64::consts::SQRT_2 * p].into_iter().flat_map(|y| {
+                [-1i64, 0, 1].map(|d| f64::from_bits((y.to_bits() as i64 + d) as u64) - 1.0)
+            })
+        });
+        for x in spread.chain(turns).filter(|x| *x >= 0.0) {
+            let (fast, lib) = (ln_1p_inline(x), x.ln_1p());
+            assert!(
+                (fast - lib).abs() <= 2.5e-16 + 1.5 * f64::EPSILON * lib,
+                "ln_1p({x}) = {fast}, library {lib}"
+            );
+        }
+        assert_eq!(ln_1p_inline(0.0), 0.0);
+        assert_eq!(ln_1p_inline(f64::INFINITY), f64::INFINITY);
+        assert!(ln_1p_inline(f64::NAN).is_nan());
     }
 
     #[test]

@@ -9,8 +9,8 @@ use crate::bridge::rupture::capillary_number;
 use crate::bridge::tables::YoungLaplace;
 use crate::bridge::transfer::{TransferPartner, TransferShape};
 use crate::bridge::{
-    film, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, PairConstants,
-    Relative, Rupture, RuptureCriterion, Vec3, Viscous,
+    film, CapillaryLaw, CapillaryModel, CapillaryVisitor, FormationCriterion, Pair, Relative,
+    Rupture, RuptureCriterion, Vec3, Viscous,
 };
 
 /// The laws of one scene, as read from a scene file or a LIGGGHTS fix line; the default is
@@ -175,9 +175,9 @@ pub struct BridgeForce {
 /// it and [`LawSet::act`] gives its forces, so that an engine can evaluate the laws of many
 /// bridges in one loop of independent iterations, whose square roots and divisions overlap.
 #[derive(Clone, Copy, Debug)]
-pub struct Held {
+pub struct Held<'l> {
     pair: Pair,
-    constants: PairConstants,
+    constants: &'l BridgeConstants,
     volume: f64,
     gap: f64,
     rel: Relative,
@@ -226,9 +226,14 @@ impl<C: CapillaryLaw> LawSet<C> {
             gap,
             rel,
         } = held;
-        let capillary = self
-            .capillary
-            .force_with(pair, constants, *volume, *gap, self.sigma);
+        let capillary = self.capillary.force_with(
+            pair,
+            &constants.pair,
+            &constants.capillary,
+            *volume,
+            *gap,
+            self.sigma,
+        );
         let mut out = BridgeForce {
             force_a: capillary * rel.n,
             torque_a: Vec3::zeros(),
@@ -236,7 +241,7 @@ impl<C: CapillaryLaw> LawSet<C> {
             capillary,
         };
         if let Some(viscous) = &self.viscous {
-            let v = viscous.force_with(pair, constants, *volume, *gap, rel);
+            let v = viscous.force_with(pair, &constants.pair, *volume, *gap, rel);
             out.force_a += v.force_i;
             out.torque_a = v.torque_i;
             out.torque_b = v.torque_j;
@@ -282,16 +287,16 @@ impl<C: CapillaryLaw> LawSet<C> {
     /// [`LawSet::act`].
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn hold_particles(
+    pub fn hold_particles<'l>(
         &self,
-        liquid: &Liquid,
+        liquid: &'l Liquid,
         a: &Body,
         b: &Body,
         gap: f64,
         rel: &Relative,
         hint: &mut BridgeHint,
         events: &mut StepEvents,
-    ) -> Option<Held> {
+    ) -> Option<Held<'l>> {
         let key = BridgeKey::particles(a.tag, b.tag);
         let pair = Pair::spheres(a.radius, b.radius, a.theta, b.theta);
         if let Some((bridge, constants)) = self.lookup(liquid, &key, &pair, hint) {
@@ -441,8 +446,8 @@ impl<C: CapillaryLaw> LawSet<C> {
     }
 
     /// The bridge of `key`, stamped as presented this step, with its constants: the pair's
-    /// (angles' trigonometry, R_h, R*) and its rupture gap when that does not depend on the
-    /// relative speed.
+    /// (angles' trigonometry, R_h, R*), the capillary law's volume terms and its rupture gap
+    /// when that does not depend on the relative speed.
     #[inline]
     fn lookup<'l>(
         &self,
@@ -455,6 +460,7 @@ impl<C: CapillaryLaw> LawSet<C> {
             .bridges
             .present(key, hint, liquid.presenting_stamp(), |b| BridgeConstants {
                 pair: pair.constants(),
+                capillary: self.capillary.volume_terms(pair, b.volume),
                 static_gap: (!self.rupture.dynamic).then(|| {
                     self.rupture
                         .gap_in(&self.rupture_tables, pair, b.volume, 0.0)
@@ -464,17 +470,17 @@ impl<C: CapillaryLaw> LawSet<C> {
 
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn existing(
+    fn existing<'l>(
         &self,
         key: BridgeKey,
         bridge: &Bridge,
-        constants: &BridgeConstants,
+        constants: &'l BridgeConstants,
         element: u64,
         pair: &Pair,
         gap: f64,
         rel: &Relative,
         events: &mut StepEvents,
-    ) -> Option<Held> {
+    ) -> Option<Held<'l>> {
         // Rupture gaps are positive: a bridge at contact holds without computing its own.
         if gap > 0.0
             && gap
@@ -490,7 +496,7 @@ impl<C: CapillaryLaw> LawSet<C> {
         }
         Some(Held {
             pair: *pair,
-            constants: constants.pair,
+            constants,
             volume: bridge.volume,
             gap,
             rel: *rel,

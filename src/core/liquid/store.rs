@@ -2,7 +2,7 @@
 //! that moves all bridges of one particle between MPI ranks or into a restart file.
 
 use crate::bridge::transfer::{TransferPartner, TransferShape};
-use crate::bridge::PairConstants;
+use crate::bridge::{PairConstants, VolumeTerms};
 use crate::hashing::KeyMap;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -117,6 +117,7 @@ pub enum PackError {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct BridgeConstants {
     pub pair: PairConstants,
+    pub capillary: VolumeTerms,
     /// The rupture gap when it does not depend on the relative speed.
     pub static_gap: Option<f64>,
 }
