@@ -45,12 +45,14 @@ pub trait CapillaryLaw: Clone + Send + Sync + 'static {
     }
 }
 
-/// A law's [`CapillaryLaw::volume_terms`]. The closed forms need none (their volume terms are
-/// as cheap as a load); a tabulated law keeps the bridge's place on the volume axis, so that a
+/// A law's [`CapillaryLaw::volume_terms`]. Rabinovich's and the other closed forms' volume
+/// terms cost a product or two and are not kept; Willett's full fit keeps its coefficients, a
+/// cubic in ln V* each; a tabulated law keeps the bridge's place on the volume axis, so that a
 /// step interpolates along the gap only.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum VolumeTerms {
     None,
+    Willett(WillettTerms),
     Table(TableCell),
 }
 
@@ -226,44 +228,75 @@ fn half_gap_plus(s: f64, r: f64, volume: f64) -> f64 {
     0.5 * s * (r / volume).sqrt()
 }
 
-impl CapillaryLaw for WillettFull {
-    /// Clamps (active only outside the fit range): V* below 1e-9 is evaluated at 1e-9; where
-    /// the fit's f2 turns negative the force would grow with the gap, so it is capped at its
-    /// contact value `2 pi R sigma exp(f1)`; the inner exponent is bounded to stay finite.
-    fn force_with(
-        &self,
-        pair: &Pair,
-        _: &PairConstants,
-        _: &VolumeTerms,
-        volume: f64,
-        gap: f64,
-        sigma: f64,
-    ) -> f64 {
-        let s = contact_gap(gap);
+/// What Willett's full fit derives from a bridge's volume ([`VolumeTerms::Willett`]): its four
+/// coefficients, `2 pi R` and the factor of S in `S+`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WillettTerms {
+    f1: f64,
+    f2: f64,
+    f3: f64,
+    f4: f64,
+    two_pi_r: f64,
+    /// `sqrt(R/V) / 2`: `S+ = S` times this.
+    per_gap: f64,
+}
+
+impl WillettTerms {
+    /// Clamps (active only outside the fit range): V* below 1e-9 is evaluated at 1e-9.
+    fn of(pair: &Pair, volume: f64) -> WillettTerms {
         let r = pair.sphere_equivalent_radius();
         let th = pair.theta_mean();
         let th2 = th * th;
         let l = (volume / r.powi(3)).max(WILLETT_MIN_V_STAR).ln();
         let l2 = l * l;
         let l3 = l2 * l;
-        let f1 = willett_f1(th, l);
-        let contact = 2.0 * PI * r * sigma;
-        if s == 0.0 {
-            return contact * f1.exp();
+        WillettTerms {
+            f1: willett_f1(th, l),
+            f2: (1.9222 - 0.57473 * th - 1.2918 * th2)
+                + (-0.0668 - 0.1201 * th - 0.22574 * th2) * l
+                + (-0.0013375 - 0.0068988 * th - 0.01137 * th2) * l2,
+            f3: (1.268 - 0.01396 * th - 0.23566 * th2)
+                + (0.198 + 0.092 * th - 0.06418 * th2) * l
+                + (0.02232 + 0.02238 * th - 0.009853 * th2) * l2
+                + (0.0008585 + 0.001318 * th - 0.00053 * th2) * l3,
+            f4: (-0.010703 + 0.073776 * th - 0.34742 * th2)
+                + (0.03345 + 0.04543 * th - 0.09056 * th2) * l
+                + (0.0018574 + 0.004456 * th - 0.006257 * th2) * l2,
+            two_pi_r: 2.0 * PI * r,
+            per_gap: half_gap_plus(1.0, r, volume),
         }
-        let f2 = (1.9222 - 0.57473 * th - 1.2918 * th2)
-            + (-0.0668 - 0.1201 * th - 0.22574 * th2) * l
-            + (-0.0013375 - 0.0068988 * th - 0.01137 * th2) * l2;
-        let f3 = (1.268 - 0.01396 * th - 0.23566 * th2)
-            + (0.198 + 0.092 * th - 0.06418 * th2) * l
-            + (0.02232 + 0.02238 * th - 0.009853 * th2) * l2
-            + (0.0008585 + 0.001318 * th - 0.00053 * th2) * l3;
-        let f4 = (-0.010703 + 0.073776 * th - 0.34742 * th2)
-            + (0.03345 + 0.04543 * th - 0.09056 * th2) * l
-            + (0.0018574 + 0.004456 * th - 0.006257 * th2) * l2;
-        let ln_s = half_gap_plus(s, r, volume).ln();
-        let inner = (f3 * ln_s + f4 * ln_s * ln_s).clamp(-700.0, 700.0);
-        let exponent = (f1 - f2 * inner.exp()).min(f1);
+    }
+}
+
+impl CapillaryLaw for WillettFull {
+    fn volume_terms(&self, pair: &Pair, volume: f64) -> VolumeTerms {
+        VolumeTerms::Willett(WillettTerms::of(pair, volume))
+    }
+
+    /// Clamps (active only outside the fit range): those of [`WillettTerms`]; where the fit's
+    /// f2 turns negative the force would grow with the gap, so it is capped at its contact
+    /// value `2 pi R sigma exp(f1)`; the inner exponent is bounded to stay finite.
+    fn force_with(
+        &self,
+        pair: &Pair,
+        _: &PairConstants,
+        terms: &VolumeTerms,
+        volume: f64,
+        gap: f64,
+        sigma: f64,
+    ) -> f64 {
+        let t = match terms {
+            VolumeTerms::Willett(t) => *t,
+            _ => WillettTerms::of(pair, volume),
+        };
+        let s = contact_gap(gap);
+        let contact = t.two_pi_r * sigma;
+        if s == 0.0 {
+            return contact * t.f1.exp();
+        }
+        let ln_s = (s * t.per_gap).ln();
+        let inner = (t.f3 * ln_s + t.f4 * ln_s * ln_s).clamp(-700.0, 700.0);
+        let exponent = (t.f1 - t.f2 * inner.exp()).min(t.f1);
         contact * exponent.exp()
     }
 

@@ -586,9 +586,11 @@ impl ForceTable {
         let row = (y as usize).min(self.gaps - 2);
         let wq = weights(y - row as f64);
         let stride = self.gaps + 2;
+        // The four volume rows' four gap nodes, one bounds check for all.
+        let block = &self.force[at.cell as usize * stride + row..][..3 * stride + 4];
         let mut sum = 0.0;
         for (a, wa) in at.weights.iter().enumerate() {
-            let f = &self.force[(at.cell as usize + a) * stride + row..][..4];
+            let f = &block[a * stride..a * stride + 4];
             sum += wa * (wq[0] * f[0] + wq[1] * f[1] + wq[2] * f[2] + wq[3] * f[3]);
         }
         sum
