@@ -542,6 +542,11 @@ impl Engine {
         self.rebuild_carrying(carried);
     }
 
+    /// Whether a pair or a wall element may have come within reach of a particle unlisted.
+    /// What counts is relative displacement since the build: a particle's against each wall
+    /// group's, and two particles' against each other's, at most twice the largest distance of
+    /// any particle's displacement from one common displacement (none, or a wall group's: the
+    /// spheres riding the screen move with it, so its stroke alone calls for no build).
     fn needs_rebuild(&self) -> bool {
         let p = &self.particles;
         let active_changed = self
@@ -553,22 +558,39 @@ impl Engine {
         if active_changed {
             return true;
         }
-        let moved = self.pool.install(|| {
+        let frames: Vec<Vec3> = std::iter::once(Vec3::zeros())
+            .chain(
+                self.walls
+                    .groups
+                    .iter()
+                    .zip(&self.walls_at_build)
+                    .map(|(g, d)| g.displacement(self.time) - d),
+            )
+            .collect();
+        // Per frame, the largest squared displacement of a particle relative to it.
+        let farthest = self.pool.install(|| {
             (&p.x, &self.x_at_build)
                 .into_par_iter()
                 .with_min_len(CHEAP_CHUNK)
-                .map(|(a, b)| (a - b).norm_squared())
-                .reduce(|| 0.0, f64::max)
+                .fold(
+                    || vec![0.0; frames.len()],
+                    |mut far, (a, b)| {
+                        let d = a - b;
+                        for (f, frame) in far.iter_mut().zip(&frames) {
+                            *f = f64::max(*f, (d - frame).norm_squared());
+                        }
+                        far
+                    },
+                )
+                .reduce(
+                    || vec![0.0; frames.len()],
+                    |a, b| a.iter().zip(&b).map(|(x, y)| x.max(*y)).collect(),
+                )
         });
-        let moved = moved.sqrt();
-        let walls_moved = self
-            .walls
-            .groups
-            .iter()
-            .zip(&self.walls_at_build)
-            .map(|(g, d)| (g.displacement(self.time) - d).norm())
-            .fold(0.0, f64::max);
-        2.0 * moved > self.settings.skin || moved + walls_moved > self.settings.skin
+        let among_particles = farthest.iter().copied().fold(f64::INFINITY, f64::min);
+        let from_walls = farthest.iter().copied().fold(0.0, f64::max);
+        let skin = self.settings.skin;
+        4.0 * among_particles > skin * skin || from_walls > skin * skin
     }
 
     /// Builds the neighbour lists and the wall candidates. A pair is listed when it touches or
