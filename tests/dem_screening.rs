@@ -399,3 +399,77 @@ fn the_bridges_are_written_as_lines_between_their_partners() {
         "{seen} bridges in all snapshots, {compared} compared"
     );
 }
+
+#[test]
+fn compare_from_release_counts_each_run_from_its_own_release() {
+    use std::process::Command;
+    let scene = small_scene(0.0, true);
+    let release = scene.file.run.release;
+    let (a, b, c) = (
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+    );
+    run_into(&scene, a.path(), 1);
+    let retained = std::fs::read_to_string(a.path().join("fraction_retained.csv")).unwrap();
+    let end: f64 = retained
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    // B: A's curves, from a scene that says its bed was released `later` s after A's.
+    let later = 0.013;
+    for f in ["fraction_retained.csv", "summary.json"] {
+        std::fs::copy(a.path().join(f), b.path().join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(a.path().join("scene.toml")).unwrap();
+    let moved = text.replace(
+        &format!("release = {release}"),
+        &format!("release = {}", release + later),
+    );
+    assert_ne!(moved, text);
+    std::fs::write(b.path().join("scene.toml"), moved).unwrap();
+    let compare = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_wetdem"))
+            .arg("compare")
+            .args([a.path(), b.path()])
+            .arg("--out")
+            .arg(c.path())
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let span = || {
+        let csv = std::fs::read_to_string(c.path().join("compare.csv")).unwrap();
+        let times: Vec<f64> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect();
+        (times[0], *times.last().unwrap())
+    };
+    assert!(compare(&[]).status.success());
+    let (first, last) = span();
+    assert!(
+        first.abs() < 1e-12 && (last - end).abs() < 1e-9,
+        "{first} {last}"
+    );
+    let o = compare(&["--from-release"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // From their releases, A starts at -release and B ends `later` before A does.
+    let (first, last) = span();
+    assert!((first + release).abs() < 1e-12, "{first}");
+    assert!((last - (end - release - later)).abs() < 1e-12, "{last}");
+    std::fs::remove_file(b.path().join("scene.toml")).unwrap();
+    let o = compare(&["--from-release"]);
+    assert!(!o.status.success());
+    let message = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        message.contains("scene.toml") && message.contains("--from-release"),
+        "{message}"
+    );
+}

@@ -4,6 +4,7 @@
 use super::CliResult;
 use std::io::Write;
 use std::path::PathBuf;
+use wetdem::dem::scene::Scene;
 use wetdem::output::{write_atomic, write_csv};
 use wetdem::plot::{line_chart, Chart, Series};
 use wetdem::post::compare::{compare, load, RunCurves};
@@ -25,6 +26,10 @@ pub struct Args {
     /// Where to write compare.png, compare.csv and compare.json (ensemble.* for groups).
     #[arg(long, default_value = "out/compare")]
     out: PathBuf,
+    /// Count each run's time from its own release of the bed (`run.release` of the
+    /// `scene.toml` in its directory), so that runs released at different times compare.
+    #[arg(long)]
+    from_release: bool,
 }
 
 /// The plot and the JSON of a comparison, `STEM.png` and `STEM.json` in `out`, and its table on
@@ -46,13 +51,41 @@ fn finish(
     Ok(())
 }
 
-fn load_all(dirs: &[PathBuf]) -> Result<Vec<RunCurves>, wetdem::post::compare::CompareError> {
-    dirs.iter().map(|d| load(d)).collect()
+/// A run's curves, with its times from its release when `from_release`.
+fn load_run(dir: &std::path::Path, from_release: bool) -> Result<RunCurves, String> {
+    let run = load(dir).map_err(|e| e.to_string())?;
+    if !from_release {
+        return Ok(run);
+    }
+    if run.time_unit != "s" {
+        return Err(format!(
+            "{}: --from-release needs times in seconds, this run's are in `{}`",
+            dir.display(),
+            run.time_unit
+        ));
+    }
+    let scene_file = dir.join("scene.toml");
+    let scene = Scene::load(&scene_file)
+        .map_err(|e| format!("{e} (--from-release reads the release from the run's scene)"))?;
+    Ok(run.from_origin(scene.file.run.release))
+}
+
+fn load_all(dirs: &[PathBuf], from_release: bool) -> Result<Vec<RunCurves>, String> {
+    dirs.iter().map(|d| load_run(d, from_release)).collect()
+}
+
+fn time_label(from_release: bool, unit: &str) -> String {
+    if from_release {
+        format!("time after the release [{unit}]")
+    } else {
+        format!("time [{unit}]")
+    }
 }
 
 /// Two groups: their mean curves and bands, and whether they agree within the spread.
 fn groups(args: &Args) -> CliResult {
-    let (a, b) = (load_all(&args.runs)?, load_all(&args.against)?);
+    let a = load_all(&args.runs, args.from_release)?;
+    let b = load_all(&args.against, args.from_release)?;
     let e = compare_groups(&a, &b)?;
     let fmt = |v: f64| format!("{v:e}");
     let mut header = vec!["time".to_string()];
@@ -103,7 +136,7 @@ fn groups(args: &Args) -> CliResult {
     }
     let chart = Chart {
         title: "Fraction retained: seed bands of A and B".into(),
-        x_label: format!("time [{}]", e.time_unit),
+        x_label: time_label(args.from_release, &e.time_unit),
         y_label: "Y [-]".into(),
     };
     finish(&args.out, "ensemble", &chart, &series, &e, e.table())
@@ -120,8 +153,8 @@ pub fn run(args: Args) -> CliResult {
         )
         .into());
     };
-    let a = load(run_a)?;
-    let b = load(run_b)?;
+    let a = load_run(run_a, args.from_release)?;
+    let b = load_run(run_b, args.from_release)?;
     let c = compare(&a, &b)?;
     let fmt = |v: f64| format!("{v:e}");
     write_csv(
@@ -141,7 +174,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let chart = Chart {
         title: "Fraction retained: A and B".into(),
-        x_label: format!("time [{}]", c.time_unit),
+        x_label: time_label(args.from_release, &c.time_unit),
         y_label: "Y [-]".into(),
     };
     finish(&args.out, "compare", &chart, &series, &c, c.table())

@@ -109,6 +109,21 @@ pub fn load(dir: &Path) -> Result<RunCurves, CompareError> {
     })
 }
 
+impl RunCurves {
+    /// The run with its times counted from `origin` (its bed's release, say), in its time unit.
+    pub fn from_origin(mut self, origin: f64) -> RunCurves {
+        for curve in self.curves.values_mut() {
+            for point in curve.iter_mut() {
+                point.0 -= origin;
+            }
+        }
+        let c = &mut self.characteristics;
+        c.t50 = c.t50.map(|t| t - origin);
+        c.t90 = c.t90.map(|t| t - origin);
+        self
+    }
+}
+
 /// Linear interpolation of `curve` (ascending times) at `t` within its span.
 pub fn interpolate(curve: &Curve, t: f64) -> f64 {
     let i = curve.partition_point(|p| p.0 < t);
