@@ -149,7 +149,8 @@ impl Plan {
     /// The scene of `case` with this campaign's seed, duration, charge and dumps.
     fn scene(&self, case: usize, seed: u64) -> Result<Scene, CampaignError> {
         let scene = Scene::case(case).map_err(CampaignError::Cases)?;
-        let release = scene.file.run.release;
+        // The duration counts from the release the run will have, a --set one included.
+        let release = scene.with_settings(&self.settings)?.file.run.release;
         // Rounded to the nanosecond so that the scene reads as written (0.45, not 0.44999...).
         let end = ((release + self.duration) * 1e9).round() / 1e9;
         let settings = [
@@ -368,6 +369,22 @@ mod tests {
             let e = parse_cases(bad).unwrap_err().to_string();
             assert!(e.starts_with("--cases") && e.contains(says), "{e}");
         }
+    }
+
+    #[test]
+    fn the_duration_counts_from_a_release_that_the_settings_move() {
+        let plan = Plan {
+            cases: vec![1],
+            seeds: 1,
+            engine: "native".into(),
+            duration: 2.0,
+            scale: 0.1,
+            dump_interval: 0.5,
+            settings: vec![Setting::new("run.release", 0.7)],
+            out: std::env::temp_dir(),
+        };
+        let run = plan.scene(1, 1).unwrap().file.run;
+        assert_eq!((run.release, run.duration), (0.7, 2.7));
     }
 
     #[test]
