@@ -1,6 +1,7 @@
 //! A screening run of a scene on the native engine: the time loop with progress, dumps, the
 //! fraction retained over time (total and per class) and the summary, all written atomically.
 
+use crate::dem::apparatus::Part;
 use crate::dem::checkpoint::{self, CheckpointError};
 use crate::dem::dump::{write_bridges_vtk, write_dump, write_particles_vtk, write_walls_vtk};
 use crate::dem::engine::{Engine, EngineError, Timings};
@@ -188,6 +189,7 @@ pub fn post_settings(scene: &Scene) -> Settings {
         },
         aperture: Some(s.apparatus.geometry.aperture),
         wall_liquid: moist.then(|| "liquid_volume".to_string()),
+        bin_walls: vec![Part::CollectingBin.name().to_string()],
         timestep: Some(scene.time_step()),
     }
 }
@@ -216,17 +218,25 @@ fn snapshot(engine: &Engine) -> Snapshot {
     }
 }
 
-/// Adds the engine's state now to the post-processor's record of the run.
+/// Adds the engine's state now to the post-processor's record of the run: each wall's liquid
+/// with its shares of its bridges as if they ruptured now, as the particles' columns hold
+/// theirs, so that the record accounts for every drop.
 fn record(engine: &Engine, settings: &Settings, post: &mut PostRun) -> Result<(), RunError> {
     let tally = analysis::tally(settings, Path::new("<native run>"), &snapshot(engine))
         .map_err(|e| RunError::Io(std::io::Error::other(e.to_string())))?;
     post.tallies.push(tally);
     if let Some(wet) = &engine.wet {
-        for (w, wall) in engine.walls.walls.iter().enumerate() {
+        let mut on_walls: Vec<f64> = (0..engine.walls.walls.len())
+            .map(|w| wet.liquid.wall_liquid(w as u32))
+            .collect();
+        for (w, share) in wet.liquid.bridges.wall_shares() {
+            on_walls[w as usize] += share;
+        }
+        for (wall, liquid) in engine.walls.walls.iter().zip(on_walls) {
             post.walls
                 .entry(wall.name.clone())
                 .or_default()
-                .insert(engine.step, wet.liquid.wall_liquid(w as u32));
+                .insert(engine.step, liquid);
         }
     }
     Ok(())
@@ -257,10 +267,12 @@ impl LiquidSample {
 
 /// The paper's group of each wall: 0 feed bin, side walls, outlet; 1 screen; 2 collecting bin.
 fn wall_group(name: &str) -> usize {
-    match name {
-        "screen" => 1,
-        "collecting_bin" => 2,
-        _ => 0,
+    if name == Part::Screen.name() {
+        1
+    } else if name == Part::CollectingBin.name() {
+        2
+    } else {
+        0
     }
 }
 

@@ -265,58 +265,77 @@ fn a_run_killed_at_any_moment_resumes_from_its_checkpoint_bit_identical() {
     assert_eq!(a.len(), b.len());
 }
 
-/// `liquid.csv` (the post-processor's, both engines) is in kg throughout: its walls are the
-/// native ledger's wall volumes times the liquid density, its particles the ledger's particles
-/// (which hold their bridges' shares as if they ruptured).
+/// `liquid.csv` (the post-processor's, both engines) is in kg throughout and accounts for every
+/// drop: its particles hold their own liquid and their shares of their bridges, its walls
+/// their films (the native ledger's wall volumes times the density) and their shares of their
+/// bridges, and with the liquid the collected spheres took away they add up to all the liquid.
+/// And Y (eq. 44) counts the liquid on the walls outside the bin as retained: while no sphere
+/// has reached the bin, Y is 1 however much of the charge's liquid the walls hold.
 #[test]
-fn the_liquid_table_gives_particles_and_walls_in_one_unit() {
+fn the_liquid_table_accounts_for_every_drop_and_y_keeps_the_walls_liquid() {
     let scene = small_scene(5.0, true);
     let density = scene.file.liquid.as_ref().unwrap().density;
     let dir = tempfile::tempdir().unwrap();
     let outcome = run_into(&scene, dir.path(), 1);
-    let table = |name: &str| -> (Vec<String>, Vec<f64>) {
+    let table = |name: &str| -> (Vec<String>, Vec<Vec<f64>>) {
         let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
         let mut lines = text.lines();
         let header = lines.next().unwrap().split(',').map(String::from).collect();
-        let last = lines
-            .last()
-            .unwrap()
-            .split(',')
-            .map(|v| v.parse().unwrap())
+        let rows = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
             .collect();
-        (header, last)
+        (header, rows)
     };
-    let (post_header, post) = table("liquid.csv");
-    let (native_header, native) = table("liquid_groups.csv");
-    let (mut walls_compared, mut wet_walls) = (0, 0);
+    let (post_header, post_rows) = table("liquid.csv");
+    let (native_header, native_rows) = table("liquid_groups.csv");
+    let (post, native) = (post_rows.last().unwrap(), native_rows.last().unwrap());
+    let native_value = |name: &str| native[native_header.iter().position(|h| h == name).unwrap()];
+    let bridges = native_value("bridges") * density;
+    let (mut on_walls, mut wet_walls) = (0.0, 0);
     for (k, name) in post_header.iter().enumerate() {
         let Some(wall) = name.strip_prefix("wall ") else {
             continue;
         };
-        let at = native_header
-            .iter()
-            .position(|h| *h == format!("wall_{wall}"))
-            .unwrap();
-        let expected = native[at] * density;
+        let film = native_value(&format!("wall_{wall}")) * density;
         assert!(
-            (post[k] - expected).abs() <= 1e-12 * expected.abs().max(1e-12),
-            "{name}: {} vs {expected}",
+            post[k] >= film * (1.0 - 1e-12) && post[k] - film <= bridges * (1.0 + 1e-12),
+            "{name}: {} against a film of {film}",
             post[k]
         );
-        walls_compared += 1;
-        wet_walls += (expected > 0.0) as usize;
+        on_walls += post[k];
+        wet_walls += (film > 0.0) as usize;
     }
+    assert!(wet_walls >= 1, "{wet_walls} wet walls");
+    let everything = post[2] + post[3] + on_walls + native_value("removed") * density;
+    let total = native_value("total") * density;
     assert!(
-        walls_compared >= 5 && wet_walls >= 1,
-        "{wet_walls} wet walls"
+        (everything - total).abs() <= 1e-12 * total,
+        "{everything} against {total}"
     );
     let last = outcome.liquid.last().unwrap();
-    let on_particles = post[2] + post[3];
-    let bridges_as_ruptured = last.particles + last.bridges;
-    assert!(on_particles <= bridges_as_ruptured * density * (1.0 + 1e-12));
+    assert!(post[2] + post[3] >= last.particles * density);
+    // Y while nothing has passed.
+    let (_, retained) = table("fraction_retained.csv");
+    let (counts_header, counts) = table("counts.csv");
+    let passed: Vec<usize> = (0..counts_header.len())
+        .filter(|&k| counts_header[k].starts_with("passed"))
+        .collect();
+    let mut held_by_walls = 0.0_f64;
+    for ((y, count), liquid) in retained.iter().zip(&counts).zip(&post_rows) {
+        if passed.iter().any(|&k| count[k] > 0.0) {
+            break;
+        }
+        assert!(
+            (y[2] - 1.0).abs() <= 1e-12,
+            "Y = {} at t = {} s",
+            y[2],
+            y[0]
+        );
+        held_by_walls = held_by_walls.max(liquid[4..].iter().sum());
+    }
     assert!(
-        on_particles >= last.particles * density,
-        "the particles' own liquid at least"
+        held_by_walls > 0.0,
+        "the walls got no liquid before the first sphere passed"
     );
 }
 

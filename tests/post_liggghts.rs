@@ -24,6 +24,7 @@ fn settings(bin: Bin, mass: Mass) -> Settings {
         classes: Classes::Type { names: Vec::new() },
         aperture: Some(0.0045),
         wall_liquid: Some("area".into()),
+        bin_walls: Vec::new(),
         timestep: Some(TIMESTEP),
     }
 }

@@ -61,6 +61,10 @@ pub struct Args {
     /// Cell array of mesh dumps summed per wall as its liquid.
     #[arg(long, value_name = "ARRAY")]
     wall_liquid: Option<String>,
+    /// A wall inside the collecting bin (repeatable): its liquid has passed; every other
+    /// wall's liquid counts as retained in Y (eq. 44).
+    #[arg(long, value_name = "NAME")]
+    bin_wall: Vec<String>,
     /// Seconds per timestep; times are in steps without it.
     #[arg(long, value_name = "DT")]
     timestep: Option<f64>,
@@ -138,6 +142,7 @@ pub fn settings(args: &Args) -> Result<Settings, String> {
         classes,
         aperture: args.aperture,
         wall_liquid: args.wall_liquid.clone(),
+        bin_walls: args.bin_wall.clone(),
         timestep: args.timestep,
     })
 }

@@ -2,9 +2,13 @@
 //! per size class (eq. 45), the liquid on particles above and in the collecting bin and on each
 //! wall, and the characteristic numbers t50, t90 of the undersize and the final Y.
 //!
-//! Y(t) = m(t) / m(0), m = the mass of the particles plus their liquid that are not in the
-//! collecting bin, m(0) from the first snapshot. Particles that a simulation deletes once they
-//! reach the bin simply no longer count, which is what the definition asks.
+//! Y(t) = m(t) / m(0), m = the mass of the particles and the liquid that are not in the
+//! collecting bin: the particles above the bin with their liquid, and the liquid on every wall
+//! but the bin's, which a wet charge leaves on the feed bin, the frame and the screen (what the
+//! paper's balance, weighing only what arrives, counts as retained); m(0) from the first
+//! snapshot. Particles that a simulation deletes once they reach the bin simply no longer count,
+//! which is what the definition asks. Per class (eq. 45) and for the undersize, m is the
+//! class's particles with their liquid: the walls' liquid belongs to no class.
 
 use super::error::{Location, ReadError};
 use super::snapshot::{Snapshot, Table};
@@ -63,8 +67,19 @@ pub struct Settings {
     pub aperture: Option<f64>,
     /// Mesh-dump cell array summed per wall as that wall's liquid.
     pub wall_liquid: Option<String>,
+    /// Walls inside the collecting bin, by name: their liquid has passed. Every other wall's
+    /// counts as retained in Y.
+    pub bin_walls: Vec<String>,
     /// Seconds per step; without it, times are steps.
     pub timestep: Option<f64>,
+}
+
+impl Settings {
+    /// What turns the walls' liquid into the particles' unit: volumes become masses when a
+    /// liquid density is given (as the tallies convert the particles' columns).
+    pub fn wall_factor(&self) -> f64 {
+        self.liquid.density.unwrap_or(1.0)
+    }
 }
 
 /// Mass and liquid of a set of particles.
@@ -389,11 +404,25 @@ impl Run {
             .collect()
     }
 
-    /// Y(t) of all particles (eq. 44).
+    /// Y(t) (eq. 44): the particles above the bin with their liquid, and the liquid on the
+    /// walls outside it.
     pub fn retained(&self, settings: &Settings) -> Curve {
         self.fraction(settings, |t| {
-            t.classes.values().map(|s| s.retained.mass()).sum()
+            t.classes.values().map(|s| s.retained.mass()).sum::<f64>()
+                + self.liquid_on_walls_outside_the_bin(settings, t.step)
         })
+    }
+
+    /// The liquid on every wall but the bin's at `step` (each wall's last dump at or before
+    /// it), in the particles' unit.
+    pub fn liquid_on_walls_outside_the_bin(&self, settings: &Settings, step: u64) -> f64 {
+        let on_walls: f64 = self
+            .walls
+            .iter()
+            .filter(|(name, _)| !settings.bin_walls.contains(name))
+            .filter_map(|(_, by_step)| by_step.range(..=step).next_back().map(|(_, v)| v))
+            .sum();
+        on_walls * settings.wall_factor()
     }
 
     /// Y(t) of one class (eq. 45).

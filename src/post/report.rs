@@ -152,12 +152,6 @@ fn particle_liquid(t: &Tally) -> (f64, f64) {
     (above, below)
 }
 
-/// What turns the walls' dumped liquid into the particles' unit: their volumes are a mass
-/// already when a density is given (the tallies convert it).
-fn wall_factor(settings: &Settings) -> f64 {
-    settings.liquid.density.unwrap_or(1.0)
-}
-
 fn write_liquid(dir: &Path, settings: &Settings, run: &Run) -> io::Result<()> {
     let mut header = vec![
         "time".to_string(),
@@ -176,7 +170,7 @@ fn write_liquid(dir: &Path, settings: &Settings, run: &Run) -> io::Result<()> {
         ];
         row.extend(run.walls.values().map(|w| {
             w.get(&t.step)
-                .map_or(String::new(), |v| number(v * wall_factor(settings)))
+                .map_or(String::new(), |v| number(v * settings.wall_factor()))
         }));
         row
     });
@@ -224,7 +218,7 @@ fn plot_liquid(dir: &Path, settings: &Settings, run: &Run, time_unit: &str) -> i
         Series::line(
             format!("wall {name}"),
             w.iter()
-                .map(|(s, v)| (time(*s), v * wall_factor(settings)))
+                .map(|(s, v)| (time(*s), v * settings.wall_factor()))
                 .collect(),
         )
     }));

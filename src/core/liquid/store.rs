@@ -414,6 +414,17 @@ impl BridgeStore {
             .map(|(k, _)| k)
     }
 
+    /// Each wall bridge's wall and the wall's share of it (its volume less the particle's), in
+    /// key order: what the wall would keep were the bridge to rupture now.
+    pub fn wall_shares(&self) -> impl Iterator<Item = (WallId, f64)> + '_ {
+        self.in_key_order
+            .range(BridgeKey::Wall(0, 0)..)
+            .filter_map(|(k, (b, _))| match *k {
+                BridgeKey::Wall(_, w) => Some((w, b.volume - b.first_share)),
+                BridgeKey::Particles(..) => None,
+            })
+    }
+
     /// Each particle's part of every bridge, in key order: both partners of a particle bridge,
     /// the particle of a wall bridge. Summed per particle in this order, the totals are the same
     /// in every engine and for any rank count.
