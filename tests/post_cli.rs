@@ -230,6 +230,27 @@ fn bad_input_gives_clear_errors_and_no_output() {
         out.to_str().unwrap(),
     ]));
     assert!(e.contains("--bin-below"), "{e}");
+    // A bin wall that no mesh dump names: refused, whether mesh dumps are given or not.
+    let with_meshes = [
+        vec![text.clone()],
+        dump_files(&runs().serial.join("mesh"), "vtk"),
+    ]
+    .concat();
+    for (inputs, says) in [
+        (vec![text.clone()], "no mesh dumps among the inputs"),
+        (with_meshes, "walls: floor, ramp, walls"),
+    ] {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_wetdem"));
+        command
+            .arg("post")
+            .args(&inputs)
+            .args(["--bin-flag", "v_inbin", "--wall-liquid", "area"])
+            .args(["--bin-wall", "bin", "--out"])
+            .arg(&out);
+        let e = err(command.output().unwrap());
+        assert!(e.contains("--bin-wall `bin`") && e.contains(says), "{e}");
+        assert!(!out.exists(), "nothing written for a bin wall not found");
+    }
     let e = err(wetdem(&[
         "post",
         text.to_str().unwrap(),

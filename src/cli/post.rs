@@ -184,6 +184,19 @@ pub fn run(args: Args) -> CliResult {
     }
     let run =
         analysis::analyse_with_progress(&settings, &files, args.threads, &progress(files.len()))?;
+    if let Some(name) = settings
+        .bin_walls
+        .iter()
+        .find(|name| !run.walls.contains_key(*name))
+    {
+        let known = if run.walls.is_empty() {
+            "no mesh dumps among the inputs".to_string()
+        } else {
+            let names: Vec<&str> = run.walls.keys().map(String::as_str).collect();
+            format!("the mesh dumps' walls: {}", names.join(", "))
+        };
+        return Err(format!("--bin-wall `{name}`: no wall of that name ({known})").into());
+    }
     let c = report::write(&args.out, &settings, &run)
         .map_err(|e| format!("cannot write the outputs: {e}"))?;
     let f = |v: Option<f64>| v.map_or("not reached".to_string(), |v| format!("{v:.6e}"));
