@@ -396,10 +396,6 @@ mod in_liggghts {
         assert_ledger_balanced(&r, "resumed past the cut restart");
     }
 
-    /// LIGGGHTS refuses every run whose smallest atom type in use is not 1, so the case
-    /// declares type 1 and screening goes on once the whole smallest class has passed and
-    /// left. Here that class is deleted at the start: the case runs to its end, its ledger
-    /// balanced; without the declaration it stops at its first run.
     /// LIGGGHTS's own switches work as with the liggghts executable, `-screen none` included,
     /// which crashes Debian's liggghts itself on the case's meshes: the run is silent and ends
     /// with its dumps written.
@@ -435,6 +431,10 @@ mod in_liggghts {
         );
     }
 
+    /// LIGGGHTS refuses every run whose smallest atom type in use is not 1, so the case
+    /// declares type 1 and screening goes on once the whole smallest class has passed and
+    /// left. Here that class is deleted at the start: the case runs to its end, its ledger
+    /// balanced; without the declaration it stops at its first run.
     #[test]
     fn the_case_runs_on_once_the_smallest_class_has_left() {
         let dir = tempfile::tempdir().unwrap();

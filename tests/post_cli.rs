@@ -231,23 +231,21 @@ fn bad_input_gives_clear_errors_and_no_output() {
     ]));
     assert!(e.contains("--bin-below"), "{e}");
     // A bin wall that no mesh dump names: refused, whether mesh dumps are given or not.
+    let meshes: Vec<String> = dump_files(&runs().serial.join("mesh"), "vtk")
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    let bin_wall = ["--wall-liquid", "area", "--bin-wall", "bin"];
     let with_meshes = [
-        vec![text.clone()],
-        dump_files(&runs().serial.join("mesh"), "vtk"),
+        &bin_wall[..],
+        &meshes.iter().map(String::as_str).collect::<Vec<_>>(),
     ]
     .concat();
-    for (inputs, says) in [
-        (vec![text.clone()], "no mesh dumps among the inputs"),
-        (with_meshes, "walls: floor, ramp, walls"),
+    for (extra, says) in [
+        (&bin_wall[..], "no mesh dumps among the inputs"),
+        (&with_meshes[..], "walls: floor, ramp, walls"),
     ] {
-        let mut command = Command::new(env!("CARGO_BIN_EXE_wetdem"));
-        command
-            .arg("post")
-            .args(&inputs)
-            .args(["--bin-flag", "v_inbin", "--wall-liquid", "area"])
-            .args(["--bin-wall", "bin", "--out"])
-            .arg(&out);
-        let e = err(command.output().unwrap());
+        let e = err(post(&runs().serial, &out, extra));
         assert!(e.contains("--bin-wall `bin`") && e.contains(says), "{e}");
         assert!(!out.exists(), "nothing written for a bin wall not found");
     }

@@ -355,6 +355,20 @@ pub(crate) fn liquid_groups(dir: &Path) -> Result<Option<[f64; 3]>, CampaignErro
 mod tests {
     use super::*;
 
+    /// One seed of `case`, a tenth of the charge, `duration` s after the release, into `out`.
+    fn reduced(case: usize, duration: f64, out: &Path) -> Plan {
+        Plan {
+            cases: vec![case],
+            seeds: 1,
+            engine: "native".into(),
+            duration,
+            scale: 0.1,
+            dump_interval: 0.5,
+            settings: Vec::new(),
+            out: out.into(),
+        }
+    }
+
     #[test]
     fn case_lists_take_ranges_and_lists_and_name_what_is_wrong() {
         assert_eq!(parse_cases("1-3,10").unwrap(), vec![1, 2, 3, 10]);
@@ -374,14 +388,8 @@ mod tests {
     #[test]
     fn the_duration_counts_from_a_release_that_the_settings_move() {
         let plan = Plan {
-            cases: vec![1],
-            seeds: 1,
-            engine: "native".into(),
-            duration: 2.0,
-            scale: 0.1,
-            dump_interval: 0.5,
             settings: vec![Setting::new("run.release", 0.7)],
-            out: std::env::temp_dir(),
+            ..reduced(1, 2.0, &std::env::temp_dir())
         };
         let run = plan.scene(1, 1).unwrap().file.run;
         assert_eq!((run.release, run.duration), (0.7, 2.7));
@@ -390,16 +398,7 @@ mod tests {
     #[test]
     fn a_run_resumes_with_its_own_text_of_the_same_scene_and_is_refused_another() {
         let work = tempfile::tempdir().unwrap();
-        let plan = Plan {
-            cases: vec![2],
-            seeds: 1,
-            engine: "native".into(),
-            duration: 1.0,
-            scale: 0.1,
-            dump_interval: 0.5,
-            settings: Vec::new(),
-            out: work.path().into(),
-        };
+        let plan = reduced(2, 1.0, work.path());
         let dir = work.path().join("native").join("case02-s1");
         std::fs::create_dir_all(&dir).unwrap();
         let written = plan.scene(2, 1).unwrap().source;

@@ -558,15 +558,13 @@ impl Engine {
         if active_changed {
             return true;
         }
-        let frames: Vec<Vec3> = std::iter::once(Vec3::zeros())
-            .chain(
-                self.walls
-                    .groups
-                    .iter()
-                    .zip(&self.walls_at_build)
-                    .map(|(g, d)| g.displacement(self.time) - d),
-            )
-            .collect();
+        let walls = self.walls.at(self.time);
+        let moved_walls = walls
+            .displacements()
+            .iter()
+            .zip(&self.walls_at_build)
+            .map(|(now, then)| now - then);
+        let frames: Vec<Vec3> = std::iter::once(Vec3::zeros()).chain(moved_walls).collect();
         // Per frame, the largest squared displacement of a particle relative to it.
         let farthest = self.pool.install(|| {
             (&p.x, &self.x_at_build)
@@ -668,12 +666,7 @@ impl Engine {
         });
         self.pairs = PairList::build(&partners, &carried, &p.id);
         self.x_at_build.clone_from(&p.x);
-        self.walls_at_build = self
-            .walls
-            .groups
-            .iter()
-            .map(|g| g.displacement(time))
-            .collect();
+        self.walls_at_build = walls.displacements().to_vec();
         self.walls_active_at_build = self.walls.walls.iter().map(|w| w.active(time)).collect();
         self.timings.neighbours += started.elapsed();
     }

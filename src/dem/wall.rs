@@ -225,6 +225,11 @@ pub struct WallsAt<'a> {
 }
 
 impl WallsAt<'_> {
+    /// Each wall group's displacement, in group order.
+    pub fn displacements(&self) -> &[Vec3] {
+        &self.displacements
+    }
+
     /// Elements of active walls that come within `reach` of `p` (a world position), ascending.
     pub fn candidates(&self, p: &Vec3, reach: f64, out: &mut Vec<u32>) {
         let (w, t) = (self.walls, self.time);

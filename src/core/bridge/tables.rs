@@ -692,9 +692,9 @@ impl YoungLaplace {
     /// The static rupture gap of `pair`'s bridge of `volume` \[m\] from its family's table,
     /// `None` without one or beyond its volumes.
     pub fn rupture_gap(&self, pair: &Pair, volume: f64) -> Option<f64> {
-        let (table, r_1) = self.table_of(pair);
-        table?
-            .rupture_gap(volume / (r_1 * r_1 * r_1))
+        let (k, v_star, r_1) = self.table_of(pair, volume)?;
+        self.tables[k]
+            .rupture_gap(v_star)
             .map(|s_star| s_star * r_1)
     }
 
@@ -717,21 +717,22 @@ impl YoungLaplace {
         1.1 * per_cbrt_volume * volume.max(0.0).cbrt()
     }
 
-    /// The table of `pair`'s family, with r_1.
+    /// The index of the table of `pair`'s family, with the bridge's V* in it and r_1; `None`
+    /// without one.
     #[inline]
-    fn table_of(&self, pair: &Pair) -> (Option<&ForceTable>, f64) {
+    fn table_of(&self, pair: &Pair, volume: f64) -> Option<(usize, f64, f64)> {
         let (family, r_1) = Family::of(pair);
-        (self.tables.iter().find(|t| t.family == family), r_1)
+        let k = self.tables.iter().position(|t| t.family == family)?;
+        Some((k, volume / (r_1 * r_1 * r_1), r_1))
     }
 }
 
 impl CapillaryLaw for YoungLaplace {
     fn volume_terms(&self, pair: &Pair, volume: f64) -> VolumeTerms {
-        let (family, r_1) = Family::of(pair);
-        let Some(k) = self.tables.iter().position(|t| t.family == family) else {
+        let Some((k, v_star, r_1)) = self.table_of(pair, volume) else {
             return VolumeTerms::None;
         };
-        match self.tables[k].on_volume(volume / (r_1 * r_1 * r_1)) {
+        match self.tables[k].on_volume(v_star) {
             Some(at) => VolumeTerms::Table(TableCell {
                 table: k as u32,
                 at: OnVolume {
@@ -772,8 +773,8 @@ impl CapillaryLaw for YoungLaplace {
 
     /// False outside the tables, and in a volume cell where the table misses [`TARGET_ERROR`].
     fn in_fit_range(&self, pair: &Pair, volume: f64) -> bool {
-        let (table, r_1) = self.table_of(pair);
-        table.is_some_and(|t| t.meets_target_at(volume / (r_1 * r_1 * r_1)))
+        self.table_of(pair, volume)
+            .is_some_and(|(k, v_star, _)| self.tables[k].meets_target_at(v_star))
     }
 }
 
