@@ -1,5 +1,6 @@
 //! Time per bridge evaluation: each capillary law alone, and the combination an engine runs per
-//! bridge and step (capillary + Pitois + Goldman + rupture check).
+//! bridge and step (capillary + Pitois + Goldman + the static rupture check, whose gap the
+//! engines keep with the bridge).
 
 use criterion::measurement::WallTime;
 use criterion::{
@@ -35,7 +36,7 @@ impl CapillaryVisitor for Combined<'_, '_> {
             tangential: TangentialViscous::Goldman,
             s_min_factor: 0.001,
         };
-        let rupture = Rupture::default();
+        let s_rup = Rupture::default().gap(&pair, volume, 0.0);
         let rel = Relative {
             n: Vec3::new(0.0, 0.6, 0.8),
             v: Vec3::new(0.01, -0.02, 0.03),
@@ -48,8 +49,7 @@ impl CapillaryVisitor for Combined<'_, '_> {
                 b.iter(|| {
                     let mut acc = Vec3::zeros();
                     for &gap in &gaps {
-                        let ca = rupture::capillary_number(viscous.eta, rel.v.norm(), 0.07);
-                        if gap > rupture.gap(black_box(&pair), volume, ca) {
+                        if gap > black_box(s_rup) {
                             continue;
                         }
                         let f =

@@ -55,7 +55,7 @@ impl Rupture {
     /// bridge cannot hold); a negative or non-finite capillary number counts as 0. Without
     /// tables, `YoungLaplace` is `Auto` ([`Rupture::gap_in`] has them).
     pub fn gap(&self, pair: &Pair, volume: f64, capillary_number: f64) -> f64 {
-        self.gap_in(&YoungLaplace::default(), pair, volume, capillary_number)
+        self.gap_of(None, pair, volume, capillary_number)
     }
 
     /// [`Rupture::gap`] with the tables that `YoungLaplace` reads its static gap from.
@@ -66,11 +66,22 @@ impl Rupture {
         volume: f64,
         capillary_number: f64,
     ) -> f64 {
+        self.gap_of(Some(tables), pair, volume, capillary_number)
+    }
+
+    /// Without tables (an empty `YoungLaplace` holds two allocations: not for a call).
+    fn gap_of(
+        &self,
+        tables: Option<&YoungLaplace>,
+        pair: &Pair,
+        volume: f64,
+        capillary_number: f64,
+    ) -> f64 {
         if !(volume.is_finite() && volume > 0.0 && pair.is_valid()) {
             return 0.0;
         }
         let exact = match self.criterion {
-            RuptureCriterion::YoungLaplace => tables.rupture_gap(pair, volume),
+            RuptureCriterion::YoungLaplace => tables.and_then(|t| t.rupture_gap(pair, volume)),
             _ => None,
         };
         let s_rup = exact.unwrap_or_else(|| closed_form(self.criterion, pair, volume));

@@ -12,8 +12,10 @@
 //! zeta = ln(1 + S / d) / ln(1 + S_rup / d) is linear in S within d and logarithmic beyond,
 //! and g = sqrt(1 - zeta), 1 at contact and 0 at rupture, turns the fold's square root into a
 //! straight line. The rupture gap S_rup(V*), 1 / d and 1 / ln(1 + S_rup / d) are tabulated on
-//! the volume axis, so that an evaluation takes two logarithms and a square root. All are interpolated by four-point Lagrange cubics (tensor product for the
-//! force); end cells use ghost nodes extrapolated by the cubic through the first (last) four
+//! the volume axis; a bridge's volume fixes them over its life, so a step takes a logarithm
+//! and a square root. All are interpolated by four-point Lagrange cubics (tensor product for
+//! the force, each g cell's cubic kept as its coefficients); end cells use ghost nodes
+//! extrapolated by the cubic through the first (last) four
 //! nodes, so every evaluation reads a fixed 4 x 4 block without branches.
 //!
 //! Error bound. After a table is built, the solver is evaluated at the centre of every cell
@@ -39,7 +41,7 @@ use std::sync::Arc;
 
 /// Changes whenever the solver's results or a table's construction change, so that tables
 /// cached by another version are not read.
-pub const TABLE_VERSION: u32 = 3;
+pub const TABLE_VERSION: u32 = 4;
 
 /// Where tables are kept between runs: `$WETDEM_CACHE`, else `$XDG_CACHE_HOME/wetdem`, else
 /// `$HOME/.cache/wetdem`.
@@ -264,37 +266,15 @@ fn gap_at(g: f64, s_rup: f64, depth: f64) -> f64 {
     (depth * ((1.0 - g * g) * (s_rup / depth).ln_1p()).exp_m1()).min(s_rup)
 }
 
-/// `x.ln_1p()` for `x >= 0`, inlined: the library's costs as much as the rest of a table
-/// evaluation. `1 + x` is split into `2^e m` with `m` in [sqrt(1/2), sqrt(2)), and `ln m` summed
-/// as `2 atanh(s)`, `s = (m - 1)/(m + 1)`, `|s| <= 0.172`, to s^19 (the next term is below 1e-16
-/// of the sum). Forming `1 + x` rounds: the error is at most about 2.3e-16 absolute, which on
-/// the gap axis (ln(1 + S/d) over its span) is far below the table's own error.
-#[inline]
-fn ln_1p_inline(x: f64) -> f64 {
-    let y = 1.0 + x;
-    if !(y.is_finite() && y >= 1.0) {
-        return x.ln_1p();
-    }
-    let bits = y.to_bits();
-    let mut e = ((bits >> 52) as i64) - 1023;
-    let mut m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
-    if m > std::f64::consts::SQRT_2 {
-        m *= 0.5;
-        e += 1;
-    }
-    let s = (m - 1.0) / (m + 1.0);
-    let s2 = s * s;
-    let s4 = s2 * s2;
-    let s8 = s4 * s4;
-    // c[k] multiplies s2^k: 1 / (2k + 1).
-    let c = |k: u32| 1.0 / (2 * k + 1) as f64;
-    let p01 = c(0) + c(1) * s2;
-    let p23 = c(2) + c(3) * s2;
-    let p45 = c(4) + c(5) * s2;
-    let p67 = c(6) + c(7) * s2;
-    let p89 = c(8) + c(9) * s2;
-    let series = (p01 + p23 * s4) + (p45 + p67 * s4) * s8 + p89 * (s8 * s8);
-    e as f64 * std::f64::consts::LN_2 + 2.0 * s * series
+/// The cubic through `f` at nodes -1, 0, 1, 2 as coefficients of 1, t, t^2, t^3: a cell's
+/// four-point Lagrange cubic, evaluated by Horner's scheme without its weights.
+fn cubic_coefficients(f: &[f64]) -> [f64; 4] {
+    [
+        f[1],
+        -f[0] / 3.0 - 0.5 * f[1] + f[2] - f[3] / 6.0,
+        0.5 * (f[0] + f[2]) - f[1],
+        (f[3] - f[0]) / 6.0 + 0.5 * (f[1] - f[2]),
+    ]
 }
 
 /// Four-point Lagrange weights at `t` in [0, 1] between the second and third of nodes at
@@ -340,7 +320,8 @@ pub struct ForceTable {
     rupture: Vec<f64>,
     inv_depth: Vec<f64>,
     inv_span: Vec<f64>,
-    /// F / (sigma r_1) at (volume node, g node), volume-major, with ghosts on both axes.
+    /// F / (sigma r_1) along g: per volume node (ghosts included) and g cell, the coefficients
+    /// of the cell's cubic in its own coordinate (nodes with ghosts on both axes behind them).
     force: Vec<f64>,
     /// The largest V* covered.
     pub v_star_max: f64,
@@ -447,13 +428,20 @@ impl ForceTable {
             let along: Vec<f64> = padded_columns.iter().map(|c| c[k]).collect();
             force.extend(padded(&along));
         }
-        // Stored gap-major above; transpose to volume-major.
-        let mut by_volume = vec![0.0; force.len()];
-        for k in 0..gaps + 2 {
-            for i in 0..volumes + 2 {
-                by_volume[i * (gaps + 2) + k] = force[k * (volumes + 2) + i];
-            }
-        }
+        // Stored gap-major above; per volume row, each g cell's cubic from its four nodes.
+        let row = |i: usize| -> Vec<f64> {
+            (0..gaps + 2)
+                .map(|k| force[k * (volumes + 2) + i])
+                .collect()
+        };
+        let cubics: Vec<f64> = (0..volumes + 2)
+            .flat_map(|i| {
+                let nodes = row(i);
+                (0..gaps - 1)
+                    .flat_map(|k| cubic_coefficients(&nodes[k..k + 4]))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
         ForceTable {
             family: axes.family,
             ln_v_first: axes.ln_first,
@@ -463,7 +451,7 @@ impl ForceTable {
             rupture,
             inv_depth,
             inv_span,
-            force: by_volume,
+            force: cubics,
             v_star_max,
             error: 0.0,
             worst: (0.0, 0.0),
@@ -577,21 +565,23 @@ impl ForceTable {
     #[inline]
     pub fn force_on(&self, at: &OnVolume, gap: f64) -> f64 {
         let g = if gap > 0.0 {
-            let zeta = ln_1p_inline(gap * at.per_gap) * at.inv_span;
+            // ln(1 + x) rather than ln_1p(x): rounding 1 + x moves zeta by about 1e-16, far
+            // below the table's error, and the library's ln is the faster.
+            let zeta = (1.0 + gap * at.per_gap).ln() * at.inv_span;
             (1.0 - zeta).max(0.0).sqrt()
         } else {
             1.0
         };
         let y = g * (self.gaps - 1) as f64;
-        let row = (y as usize).min(self.gaps - 2);
-        let wq = weights(y - row as f64);
-        let stride = self.gaps + 2;
-        // The four volume rows' four gap nodes, one bounds check for all.
-        let block = &self.force[at.cell as usize * stride + row..][..3 * stride + 4];
+        let cell = (y as usize).min(self.gaps - 2);
+        let t = y - cell as f64;
+        let stride = 4 * (self.gaps - 1);
+        // The four volume rows' cubics of this g cell, one bounds check for all.
+        let block = &self.force[at.cell as usize * stride + 4 * cell..][..3 * stride + 4];
         let mut sum = 0.0;
         for (a, wa) in at.weights.iter().enumerate() {
-            let f = &block[a * stride..a * stride + 4];
-            sum += wa * (wq[0] * f[0] + wq[1] * f[1] + wq[2] * f[2] + wq[3] * f[3]);
+            let c = &block[a * stride..a * stride + 4];
+            sum += wa * (c[0] + t * (c[1] + t * (c[2] + t * c[3])));
         }
         sum
     }
@@ -806,39 +796,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_lagrange_weights_reproduce_cubics() {
+    fn the_lagrange_weights_and_a_cells_coefficients_reproduce_cubics() {
         let cubic = |x: f64| 0.3 - 1.2 * x + 0.7 * x * x - 0.25 * x * x * x;
         for t in [0.0, 0.13, 0.5, 0.99, 1.0] {
             let w = weights(t);
             let at = w[0] * cubic(-1.0) + w[1] * cubic(0.0) + w[2] * cubic(1.0) + w[3] * cubic(2.0);
             assert!((at - cubic(t)).abs() < 1e-14, "t = {t}");
         }
+        let c = cubic_coefficients(&[-1.0, 0.0, 1.0, 2.0].map(cubic));
+        for t in [0.0, 0.13, 0.5, 0.99, 1.0] {
+            let at = c[0] + t * (c[1] + t * (c[2] + t * c[3]));
+            assert!((at - cubic(t)).abs() < 1e-14, "t = {t}");
+        }
         let ends = padded(&[0.0, 1.0, 8.0, 27.0, 64.0]);
         assert!((ends[0] + 1.0).abs() < 1e-12 && (ends[6] - 125.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn the_inlined_ln_1p_agrees_with_the_library_to_the_rounding_of_one_plus_x() {
-        let n = 200_000;
-        // 1e-20 to 1e6, and both sides of where the mantissa's split turns (2^j and
-        // sqrt(2) 2^j).
-        let spread = (0..=n).map(|k| 10f64.powf(-20.0 + 26.0 * k as f64 / n as f64));
-        let turns = (0..20).flat_map(|j| {
-            let p = 2f64.powi(j);
-            [p, std::f64::consts::SQRT_2 * p].into_iter().flat_map(|y| {
-                [-1i64, 0, 1].map(|d| f64::from_bits((y.to_bits() as i64 + d) as u64) - 1.0)
-            })
-        });
-        for x in spread.chain(turns).filter(|x| *x >= 0.0) {
-            let (fast, lib) = (ln_1p_inline(x), x.ln_1p());
-            assert!(
-                (fast - lib).abs() <= 2.5e-16 + 1.5 * f64::EPSILON * lib,
-                "ln_1p({x}) = {fast}, library {lib}"
-            );
-        }
-        assert_eq!(ln_1p_inline(0.0), 0.0);
-        assert_eq!(ln_1p_inline(f64::INFINITY), f64::INFINITY);
-        assert!(ln_1p_inline(f64::NAN).is_nan());
     }
 
     #[test]
