@@ -36,7 +36,9 @@ namespace {
 
 // Bridges per atom the exchange buffer holds at first; it grows when an atom holds more.
 const int EXCHANGE_BRIDGES_AT_START = 32;
-// Per element: the wall's film thickness (m) and the liquid it holds (m3, film x element area).
+// Per element: the wall's film thickness (m) and its liquid (m3): the film and the wall's shares
+// of the bridges it holds, spread over the wall by area, so that a mesh dump sums to the wall's
+// part of the fraction retained.
 const char *ELEMENT_PROPERTIES[2] = {"liquid_film", "liquid_volume"};
 
 // A panic inside the core ends the run as any LIGGGHTS error does, with its message.
@@ -343,7 +345,7 @@ void FixLiquidBridge::post_force(int) {
   refresh_wall_films();
 }
 
-// The walls' films as per-element properties, for LIGGGHTS's mesh dumps.
+// The walls' films and liquid as per-element properties, for LIGGGHTS's mesh dumps.
 void FixLiquidBridge::refresh_wall_films() {
   for (size_t w = 0; w < walls.size(); w++) {
     if (!walls[w]) continue;
@@ -351,10 +353,11 @@ void FixLiquidBridge::refresh_wall_films() {
     ScalarContainer<double> *film = mesh->prop().getElementProperty<ScalarContainer<double> >(ELEMENT_PROPERTIES[0]);
     ScalarContainer<double> *held = mesh->prop().getElementProperty<ScalarContainer<double> >(ELEMENT_PROPERTIES[1]);
     const double h = wetdem_fix_wall_film(core, static_cast<int>(w));
+    const double per_area = wetdem_fix_wall_liquid_per_area(core, static_cast<int>(w));
     const int n = mesh->sizeLocal() + mesh->sizeGhost();
     for (int t = 0; t < n; t++) {
       (*film)(t) = h;
-      (*held)(t) = h * mesh->areaElem(t);
+      (*held)(t) = per_area * mesh->areaElem(t);
     }
   }
 }

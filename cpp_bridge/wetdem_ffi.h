@@ -136,6 +136,8 @@ int wetdem_fix_restart_record(const WetdemFix *fix, const WetdemRanks *ranks, do
 int wetdem_fix_restart(WetdemFix *fix, const double *record, int rank, char *msg, size_t len);
 
 double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
+/* The wall's liquid per unit area: its film and its shares of the bridges it holds. */
+double wetdem_fix_wall_liquid_per_area(const WetdemFix *fix, int wall);
 /* An atom's record for exchange and restart: its liquid, then its bridges (count first); the
    store keeps them. record_size: the doubles of a record of that many bridges; pack returns the
    doubles written, or -1 past cap; unpack gives atom i its liquid, film, bridges and their count

@@ -111,6 +111,9 @@ pub struct WetdemFix {
     atoms_last_step: f64,
     /// The atoms this rank deleted since the last step, with their liquid.
     deleted: Vec<(Tag, f64)>,
+    /// Per wall, over all ranks: its shares of the bridges it holds after the last step (what
+    /// it would keep were they to rupture then).
+    wall_bridge_shares: Vec<f64>,
     /// Whether the walls hold liquid already (their initial film, or a restart's).
     walls_wetted: bool,
 }
@@ -142,6 +145,7 @@ impl Default for WetdemFix {
             atoms_last_step: 0.0,
             deleted: Vec::new(),
             walls_wetted: false,
+            wall_bridge_shares: Vec::new(),
         }
     }
 }
@@ -423,6 +427,30 @@ pub unsafe extern "C" fn wetdem_fix_wall_id(fix: *const WetdemFix, wall: c_int) 
 #[no_mangle]
 pub unsafe extern "C" fn wetdem_fix_wall_film(fix: *const WetdemFix, wall: c_int) -> f64 {
     guarded(|| (*fix).liquid.wall_film(wall.max(0) as WallId))
+}
+
+/// The liquid of wall `wall` per unit of its area: its film and its shares of the bridges it
+/// holds, spread over it, so that its mesh dump's per-element liquid sums to what the wall
+/// would keep were every bridge to rupture now (its part of the fraction retained, eq. 44).
+///
+/// # Safety
+/// `fix` is live.
+#[no_mangle]
+pub unsafe extern "C" fn wetdem_fix_wall_liquid_per_area(
+    fix: *const WetdemFix,
+    wall: c_int,
+) -> f64 {
+    guarded(|| {
+        let fix = &*fix;
+        let w = wall.max(0) as usize;
+        let area = fix.liquid.wall_area(w as WallId);
+        let shares = fix.wall_bridge_shares.get(w).copied().unwrap_or(0.0);
+        if area > 0.0 {
+            (fix.liquid.wall_liquid(w as WallId) + shares) / area
+        } else {
+            0.0
+        }
+    })
 }
 
 /// # Safety

@@ -46,8 +46,17 @@ impl<'a> Ranks<'a> {
     }
 
     fn reduce<const N: usize>(&self, mut values: [f64; N], op: c_int) -> [f64; N] {
-        (self.raw.allreduce)(self.raw.ctx, values.as_mut_ptr(), N as c_int, op);
+        self.reduce_in_place(&mut values, op);
         values
+    }
+
+    fn reduce_in_place(&self, values: &mut [f64], op: c_int) {
+        (self.raw.allreduce)(self.raw.ctx, values.as_mut_ptr(), values.len() as c_int, op);
+    }
+
+    /// `values` summed over all ranks, element by element, in place.
+    pub fn sum_each(&self, values: &mut [f64]) {
+        self.reduce_in_place(values, SUM);
     }
 
     pub fn sums<const N: usize>(&self, values: [f64; N]) -> [f64; N] {

@@ -185,8 +185,20 @@ impl WetdemFix {
         if advance {
             self.finish_shared(atoms, ranks, !walls.is_empty())?;
         }
+        self.sum_wall_bridge_shares(ranks);
         self.refresh_outputs(atoms, step);
         Ok(())
+    }
+
+    /// Each wall's shares of the bridges it holds, over all ranks (each wall bridge is held by
+    /// its atom's owner), for the mesh dumps ([`wetdem_fix_wall_liquid_per_area`](super::wetdem_fix_wall_liquid_per_area)).
+    fn sum_wall_bridge_shares(&mut self, ranks: &Ranks) {
+        let mut shares = vec![0.0; self.walls.len()];
+        for (w, share) in self.liquid.bridges.wall_shares() {
+            shares[w as usize] += share;
+        }
+        ranks.sum_each(&mut shares);
+        self.wall_bridge_shares = shares;
     }
 
     /// Bridges, removals and ledgers are keyed by atom tag: `delete_atoms ... compress yes`
