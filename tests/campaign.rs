@@ -1,5 +1,6 @@
 //! `wetdem campaign` on a reduced campaign (two cases, a fiftieth of the charge, 0.05 s after
-//! the release): the runs, the summary, the resume after a kill mid-run, and bad input.
+//! the release): the runs, the summary, the resume after a kill mid-run, runs at once, and bad
+//! input.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -109,7 +110,7 @@ fn the_liquid_of_the_collected_spheres_counts_with_the_fines() {
 }
 
 #[test]
-fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
+fn a_reduced_campaign_runs_every_case_resumes_a_killed_run_and_runs_at_once_bit_identical() {
     let work = tempfile::tempdir().unwrap();
     let (whole, stopped) = (work.path().join("whole"), work.path().join("stopped"));
     let log = ok(campaign(&whole, &["--checkpoint-every", "0"])
@@ -237,19 +238,30 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
         log.contains("1 finished before") && log.contains("resuming at t ="),
         "{log}"
     );
-    for case in ["case01-s1", "case02-s1"] {
-        for file in [
-            "fraction_retained.csv",
-            "liquid.csv",
-            "counts.csv",
-            "summary.json",
-        ] {
-            let read =
-                |dir: &Path| std::fs::read(dir.join("native").join(case).join(file)).unwrap();
-            assert!(
-                read(&whole) == read(&stopped),
-                "{case}/{file} differs after the resume"
-            );
+    // Both runs at once, a thread each: the same outputs as one after the other.
+    let at_once = work.path().join("at_once");
+    let log = ok(campaign(
+        &at_once,
+        &["--jobs", "2", "--threads", "1", "--checkpoint-every", "0"],
+    )
+    .output()
+    .unwrap());
+    assert!(
+        log.contains("run 1 of 2") && log.contains("run 2 of 2"),
+        "{log}"
+    );
+    for (other, how) in [(&stopped, "after the resume"), (&at_once, "with --jobs 2")] {
+        for case in ["case01-s1", "case02-s1"] {
+            for file in [
+                "fraction_retained.csv",
+                "liquid.csv",
+                "counts.csv",
+                "summary.json",
+            ] {
+                let read =
+                    |dir: &Path| std::fs::read(dir.join("native").join(case).join(file)).unwrap();
+                assert!(read(&whole) == read(other), "{case}/{file} differs {how}");
+            }
         }
     }
     let strip = |rows: Vec<std::collections::BTreeMap<String, String>>| -> Vec<_> {
@@ -264,6 +276,7 @@ fn a_reduced_campaign_runs_every_case_and_resumes_a_killed_run_bit_identical() {
             .collect()
     };
     assert_eq!(strip(summary(&whole)), strip(summary(&stopped)));
+    assert_eq!(strip(summary(&whole)), strip(summary(&at_once)));
 
     // Another duration under the same directory: refused by name, nothing of the runs lost.
     let before = std::fs::read(whole.join("summary-native.csv")).unwrap();

@@ -3,6 +3,8 @@
 use super::screen::{non_negative, run_liggghts, Engine};
 use super::CliResult;
 use std::io::Write;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
 use wetdem::output::write_atomic;
@@ -36,6 +38,11 @@ pub struct Args {
     /// MPI ranks of a LIGGGHTS run.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
     np: u32,
+    /// Runs at once, each with its own --threads (or --np): on a machine of C cores,
+    /// `--jobs C --threads 1` gives more runs per hour than one run on C threads, since a run
+    /// with few spheres left gains little from a second thread.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
+    jobs: u32,
     /// Seconds of run time between two checkpoints of a native run.
     #[arg(long, default_value_t = 300.0, value_name = "SECONDS", value_parser = non_negative)]
     checkpoint_every: f64,
@@ -77,54 +84,32 @@ pub fn run(args: Args) -> CliResult {
         plan.engine,
         plan.out.display()
     );
-    let (mut done_here, mut seconds_here) = (0usize, 0.0);
-    for (k, spec) in runs.iter().enumerate() {
-        if spec.is_finished() {
-            continue;
+    let pending: Vec<usize> = (0..runs.len())
+        .filter(|&k| !runs[k].is_finished())
+        .collect();
+    let next = AtomicUsize::new(0);
+    let failed: Mutex<Option<Box<dyn std::error::Error + Send + Sync>>> = Mutex::new(None);
+    // Runs done in this call and their run time, for the estimate; the results are written
+    // by one run at a time.
+    let done = Mutex::new((0usize, 0.0));
+    std::thread::scope(|scope| {
+        for _ in 0..(args.jobs as usize).min(pending.len()) {
+            scope.spawn(|| {
+                while failed.lock().expect("no run panics").is_none() {
+                    let Some(&k) = pending.get(next.fetch_add(1, Ordering::SeqCst)) else {
+                        break;
+                    };
+                    if let Err(e) = run_one(&plan, &runs, k, &args, &done) {
+                        failed.lock().expect("no run panics").get_or_insert(e);
+                    }
+                }
+            });
         }
-        let left = runs.len() - k;
-        // Runs differ in cost (wet against dry, fine against coarse): a rough figure.
-        let estimate = if done_here > 0 {
-            let per_run = seconds_here / done_here as f64;
-            format!(", about {:.0} s left", per_run * left as f64)
-        } else {
-            String::new()
-        };
-        eprintln!(
-            "campaign: run {} of {}: {} ({}){estimate}",
-            k + 1,
-            runs.len(),
-            spec.label(),
-            spec.scene.file.title.as_deref().unwrap_or("")
-        );
-        let scene = spec.dir.join("scene.toml");
-        write_atomic(&scene, |w| w.write_all(spec.scene.source.as_bytes()))?;
-        let started = Instant::now();
-        let timing = match args.engine {
-            Engine::Native => {
-                let outcome = run_one_native(spec, &args)?;
-                let growth = memory_growth(&outcome.memory);
-                serde_json::json!({
-                    "run_seconds": outcome.wall_seconds,
-                    "peak_memory_bytes": outcome.peak_memory,
-                    "memory_half_way_bytes": growth.map(|g| g.0),
-                    "memory_most_after_half_bytes": growth.map(|g| g.1),
-                })
-            }
-            Engine::Liggghts => {
-                run_liggghts(&spec.scene, &spec.dir, args.np as usize, true)?;
-                serde_json::json!({ "run_seconds": started.elapsed().as_secs_f64() })
-            }
-        };
-        write_atomic(&spec.dir.join(TIMING), |w| {
-            serde_json::to_writer_pretty(&mut *w, &timing)?;
-            Ok(())
-        })?;
-        done_here += 1;
-        seconds_here += started.elapsed().as_secs_f64();
-        plan.write_results(&runs)?;
+    });
+    if let Some(e) = failed.into_inner().expect("no run panics") {
+        return Err(e);
     }
-    if done_here == 0 {
+    if pending.is_empty() {
         plan.write_results(&runs)?;
     }
     eprintln!(
@@ -138,6 +123,61 @@ pub fn run(args: Args) -> CliResult {
     Ok(())
 }
 
+/// Run `k` of `runs`, its timing, then the campaign's results with it.
+fn run_one(
+    plan: &Plan,
+    runs: &[RunSpec],
+    k: usize,
+    args: &Args,
+    done: &Mutex<(usize, f64)>,
+) -> CliResult {
+    let spec = &runs[k];
+    let (done_here, seconds_here) = *done.lock().expect("no run panics");
+    let left = runs.len() - k;
+    // Runs differ in cost (wet against dry, fine against coarse): a rough figure.
+    let estimate = if done_here > 0 {
+        let per_run = seconds_here / done_here as f64 / args.jobs as f64;
+        format!(", about {:.0} s left", per_run * left as f64)
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "campaign: run {} of {}: {} ({}){estimate}",
+        k + 1,
+        runs.len(),
+        spec.label(),
+        spec.scene.file.title.as_deref().unwrap_or("")
+    );
+    let scene = spec.dir.join("scene.toml");
+    write_atomic(&scene, |w| w.write_all(spec.scene.source.as_bytes()))?;
+    let started = Instant::now();
+    let timing = match args.engine {
+        Engine::Native => {
+            let outcome = run_one_native(spec, args)?;
+            let growth = memory_growth(&outcome.memory);
+            serde_json::json!({
+                "run_seconds": outcome.wall_seconds,
+                "peak_memory_bytes": outcome.peak_memory,
+                "memory_half_way_bytes": growth.map(|g| g.0),
+                "memory_most_after_half_bytes": growth.map(|g| g.1),
+            })
+        }
+        Engine::Liggghts => {
+            run_liggghts(&spec.scene, &spec.dir, args.np as usize, true)?;
+            serde_json::json!({ "run_seconds": started.elapsed().as_secs_f64() })
+        }
+    };
+    write_atomic(&spec.dir.join(TIMING), |w| {
+        serde_json::to_writer_pretty(&mut *w, &timing)?;
+        Ok(())
+    })?;
+    let mut done = done.lock().expect("no run panics");
+    done.0 += 1;
+    done.1 += started.elapsed().as_secs_f64();
+    plan.write_results(runs)?;
+    Ok(())
+}
+
 /// One native run, from its checkpoint if an earlier call left one.
 fn run_one_native(
     spec: &RunSpec,
@@ -146,7 +186,12 @@ fn run_one_native(
     let opts = Options {
         out: Some(spec.dir.clone()),
         threads: args.threads as usize,
-        progress: Progress::auto(),
+        // Bars of runs at once would overwrite each other: lines, each naming its run.
+        progress: if args.jobs > 1 {
+            Progress::Lines
+        } else {
+            Progress::auto()
+        },
         checkpoint_every: (args.checkpoint_every > 0.0)
             .then(|| Duration::from_secs_f64(args.checkpoint_every)),
         resume: true,
