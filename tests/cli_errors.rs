@@ -28,6 +28,7 @@ const CORPUS: &[(&[&str], &str)] = &[
     (&["campaign", "--cases", "3-1"], "3-1"),
     (&["campaign", "--cases", "1,,2"], "--cases"),
     (&["campaign", "--seeds", "0"], "--seeds"),
+    (&["campaign", "--jobs", "0"], "--jobs"),
     (&["campaign", "--duration", "nan"], "--duration"),
     (&["campaign", "--duration", "inf"], "--duration"),
     (&["campaign", "--scale", "0"], "--scale"),
