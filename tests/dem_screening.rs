@@ -1,5 +1,7 @@
 //! Whole screening runs of the native engine: thread-count independence and outputs.
 
+mod run_outputs;
+
 use wetdem::dem::scene::{Scene, BUILTIN};
 use wetdem::screening::{run, Options, Outcome};
 
@@ -277,15 +279,7 @@ fn the_liquid_table_accounts_for_every_drop_and_y_keeps_the_walls_liquid() {
     let density = scene.file.liquid.as_ref().unwrap().density;
     let dir = tempfile::tempdir().unwrap();
     let outcome = run_into(&scene, dir.path(), 1);
-    let table = |name: &str| -> (Vec<String>, Vec<Vec<f64>>) {
-        let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
-        let mut lines = text.lines();
-        let header = lines.next().unwrap().split(',').map(String::from).collect();
-        let rows = lines
-            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-            .collect();
-        (header, rows)
-    };
+    let table = |name: &str| run_outputs::table(dir.path(), name);
     let (post_header, post_rows) = table("liquid.csv");
     let (native_header, native_rows) = table("liquid_groups.csv");
     let (post, native) = (post_rows.last().unwrap(), native_rows.last().unwrap());
@@ -316,15 +310,9 @@ fn the_liquid_table_accounts_for_every_drop_and_y_keeps_the_walls_liquid() {
     assert!(post[2] + post[3] >= last.particles * density);
     // Y while nothing has passed.
     let (_, retained) = table("fraction_retained.csv");
-    let (counts_header, counts) = table("counts.csv");
-    let passed: Vec<usize> = (0..counts_header.len())
-        .filter(|&k| counts_header[k].starts_with("passed"))
-        .collect();
+    let before_any_pass = run_outputs::samples_before_any_pass(dir.path());
     let mut held_by_walls = 0.0_f64;
-    for ((y, count), liquid) in retained.iter().zip(&counts).zip(&post_rows) {
-        if passed.iter().any(|&k| count[k] > 0.0) {
-            break;
-        }
+    for (y, liquid) in retained.iter().zip(&post_rows).take(before_any_pass) {
         assert!(
             (y[2] - 1.0).abs() <= 1e-12,
             "Y = {} at t = {} s",

@@ -81,6 +81,8 @@ fn the_case_splits_ruptured_bridges_as_the_scene_says() {
 
 #[cfg(wetdem_liggghts)]
 mod liggghts_support;
+#[cfg(wetdem_liggghts)]
+mod run_outputs;
 
 #[cfg(wetdem_liggghts)]
 mod in_liggghts {
@@ -208,33 +210,16 @@ mod in_liggghts {
         // they hold included: 1 until a sphere reaches the bin, in both engines, though the
         // charge holds bridges to the feed plate from its first milliseconds.
         for run in ["native", "lig"] {
-            let table = |file: &str| -> (Vec<String>, Vec<Vec<f64>>) {
-                let text = std::fs::read_to_string(dir.path().join(run).join(file)).unwrap();
-                let mut lines = text.lines();
-                let header = lines.next().unwrap().split(',').map(String::from).collect();
-                let rows = lines
-                    .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-                    .collect();
-                (header, rows)
-            };
-            let (_, retained) = table("fraction_retained.csv");
-            let (counts_header, counts) = table("counts.csv");
-            let passed: Vec<usize> = (0..counts_header.len())
-                .filter(|&k| counts_header[k].starts_with("passed"))
-                .collect();
-            let before_any_pass = retained
-                .iter()
-                .zip(&counts)
-                .take_while(|(_, count)| passed.iter().all(|&k| count[k] == 0.0));
-            let mut checked = 0;
-            for (y, _) in before_any_pass {
+            let run_dir = dir.path().join(run);
+            let (_, retained) = super::run_outputs::table(&run_dir, "fraction_retained.csv");
+            let checked = super::run_outputs::samples_before_any_pass(&run_dir);
+            for y in &retained[..checked] {
                 assert!(
                     (y[2] - 1.0).abs() <= 1e-12,
                     "{run}: Y = {} at t = {} s, before any sphere passed",
                     y[2],
                     y[0]
                 );
-                checked += 1;
             }
             assert!(
                 checked >= 3,
