@@ -16,6 +16,8 @@ use crate::post::snapshot::{Snapshot, Table};
 use serde::{Deserialize, Serialize};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Longest silence of the plain progress lines [s] (long runs advance 5 % in hours).
@@ -54,7 +56,14 @@ pub struct Options {
     pub resume: bool,
     /// Names the run in progress lines (a campaign's case and seed).
     pub label: String,
+    /// Threads the run may take up while it runs, read every [`THREADS_READ_EVERY`] steps (a
+    /// campaign raises it as its other runs end); `None`: `threads` throughout. Outputs do not
+    /// depend on it.
+    pub threads_allowed: Option<Arc<AtomicUsize>>,
 }
+
+/// Steps between two readings of [`Options::threads_allowed`].
+pub const THREADS_READ_EVERY: u64 = 4096;
 
 impl Default for Options {
     fn default() -> Self {
@@ -65,6 +74,7 @@ impl Default for Options {
             checkpoint_every: None,
             resume: false,
             label: "screen".into(),
+            threads_allowed: None,
         }
     }
 }
@@ -371,30 +381,50 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     let earlier = rec.earlier_seconds;
     let mut progress = Reporter::new(opts, total_steps, &engine);
     let mut last_checkpoint = Instant::now();
-    // The whole loop runs on the engine's pool: one hand-over, not one per step.
-    engine.on_pool(|engine| -> Result<(), RunError> {
-        while engine.step < total_steps {
-            rec.particle_steps += engine.particles.len() as u64;
-            engine.advance()?;
-            let writing = Instant::now();
-            if engine.step % sample_every == 0 || engine.step == total_steps {
-                rec.sample(engine, &settings)?;
-            }
-            if dump_every.is_some_and(|n| engine.step % n == 0) || engine.step == total_steps {
-                write_snapshot(scene, opts, bounds, engine, &mut rec.files)?;
-            }
-            if let (Some(file), Some(every)) = (&checkpoint_file, opts.checkpoint_every) {
-                if last_checkpoint.elapsed() >= every && engine.step < total_steps {
-                    rec.earlier_seconds = earlier + started.elapsed().as_secs_f64();
-                    checkpoint::save(file, &scene.source, engine, &rec)?;
-                    last_checkpoint = Instant::now();
+    let allowed = || {
+        (opts.threads_allowed.as_ref()).map_or(opts.threads, |a| a.load(Ordering::Relaxed).max(1))
+    };
+    let mut threads = opts.threads;
+    while engine.step < total_steps {
+        // The loop runs on the engine's pool (one hand-over, not one per step), left only to
+        // take up another thread count.
+        engine.on_pool(|engine| -> Result<(), RunError> {
+            while engine.step < total_steps {
+                rec.particle_steps += engine.particles.len() as u64;
+                engine.advance()?;
+                let writing = Instant::now();
+                if engine.step % sample_every == 0 || engine.step == total_steps {
+                    rec.sample(engine, &settings)?;
+                }
+                if dump_every.is_some_and(|n| engine.step % n == 0) || engine.step == total_steps {
+                    write_snapshot(scene, opts, bounds, engine, &mut rec.files)?;
+                }
+                if let (Some(file), Some(every)) = (&checkpoint_file, opts.checkpoint_every) {
+                    if last_checkpoint.elapsed() >= every && engine.step < total_steps {
+                        rec.earlier_seconds = earlier + started.elapsed().as_secs_f64();
+                        checkpoint::save(file, &scene.source, engine, &rec)?;
+                        last_checkpoint = Instant::now();
+                    }
+                }
+                rec.output_seconds += writing.elapsed().as_secs_f64();
+                progress.show(engine, &rec, &settings);
+                if engine.step % THREADS_READ_EVERY == 0 && allowed() != threads {
+                    break;
                 }
             }
-            rec.output_seconds += writing.elapsed().as_secs_f64();
-            progress.show(engine, &rec, &settings);
+            Ok(())
+        })?;
+        if allowed() != threads {
+            threads = allowed();
+            engine.set_threads(threads)?;
+            if opts.progress != Progress::Quiet {
+                eprintln!(
+                    "{}: on {threads} threads from t = {:.4} s",
+                    opts.label, engine.time
+                );
+            }
         }
-        Ok(())
-    })?;
+    }
     progress.finish();
     let wall_seconds = earlier + started.elapsed().as_secs_f64();
     let p = &engine.particles;

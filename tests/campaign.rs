@@ -238,7 +238,8 @@ fn a_reduced_campaign_runs_every_case_resumes_a_killed_run_and_runs_at_once_bit_
         log.contains("1 finished before") && log.contains("resuming at t ="),
         "{log}"
     );
-    // Both runs at once, a thread each: the same outputs as one after the other.
+    // Both runs at once, a thread each, then the second on both: the same outputs as one after
+    // the other.
     let at_once = work.path().join("at_once");
     let log = ok(campaign(
         &at_once,
@@ -248,6 +249,11 @@ fn a_reduced_campaign_runs_every_case_resumes_a_killed_run_and_runs_at_once_bit_
     .unwrap());
     assert!(
         log.contains("run 1 of 2") && log.contains("run 2 of 2"),
+        "{log}"
+    );
+    // The dry run ends first and leaves its thread to the wet one, mid-run.
+    assert!(
+        log.contains("case 2 seed 1: on 2 threads from t ="),
         "{log}"
     );
     for (other, how) in [(&stopped, "after the resume"), (&at_once, "with --jobs 2")] {

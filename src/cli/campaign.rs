@@ -4,7 +4,7 @@ use super::screen::{non_negative, run_liggghts, Engine};
 use super::CliResult;
 use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
 use wetdem::output::write_atomic;
@@ -40,7 +40,8 @@ pub struct Args {
     np: u32,
     /// Runs at once, each with its own --threads (or --np): on a machine of C cores,
     /// `--jobs C --threads 1` gives more runs per hour than one run on C threads, since a run
-    /// with few spheres left gains little from a second thread.
+    /// with few spheres left gains little from a second thread. Once every run has started,
+    /// the native runs still under way share the threads of those that ended.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
     jobs: u32,
     /// Seconds of run time between two checkpoints of a native run.
@@ -87,21 +88,45 @@ pub fn run(args: Args) -> CliResult {
     let pending: Vec<usize> = (0..runs.len())
         .filter(|&k| !runs[k].is_finished())
         .collect();
-    let next = AtomicUsize::new(0);
+    // The next pending run and the thread allowances of the runs under way: once every run
+    // has started, a run that ends leaves its threads to the others.
+    let slots = Mutex::new((0usize, Vec::<Arc<AtomicUsize>>::new()));
+    let cores = (args.jobs * args.threads) as usize;
     let failed: Mutex<Option<Box<dyn std::error::Error + Send + Sync>>> = Mutex::new(None);
     // Runs done in this call and their run time, for the estimate; the results are written
     // by one run at a time.
     let done = Mutex::new((0usize, 0.0));
     std::thread::scope(|scope| {
         for _ in 0..(args.jobs as usize).min(pending.len()) {
-            scope.spawn(|| {
-                while failed.lock().expect("no run panics").is_none() {
-                    let Some(&k) = pending.get(next.fetch_add(1, Ordering::SeqCst)) else {
+            scope.spawn(|| loop {
+                let (k, allowed) = {
+                    let mut slots = slots.lock().expect("no run panics");
+                    let Some(&k) = pending.get(slots.0) else {
                         break;
                     };
-                    if let Err(e) = run_one(&plan, &runs, k, &args, &done) {
-                        failed.lock().expect("no run panics").get_or_insert(e);
+                    if failed.lock().expect("no run panics").is_some() {
+                        break;
                     }
+                    slots.0 += 1;
+                    let allowed = Arc::new(AtomicUsize::new(args.threads as usize));
+                    slots.1.push(Arc::clone(&allowed));
+                    (k, allowed)
+                };
+                let outcome = run_one(&plan, &runs, k, &args, &done, &allowed);
+                {
+                    let mut slots = slots.lock().expect("no run panics");
+                    slots.1.retain(|a| !Arc::ptr_eq(a, &allowed));
+                    if slots.0 >= pending.len() && !slots.1.is_empty() {
+                        let each = (cores / slots.1.len()).max(args.threads as usize);
+                        slots
+                            .1
+                            .iter()
+                            .for_each(|a| a.store(each, Ordering::Relaxed));
+                    }
+                }
+                if let Err(e) = outcome {
+                    failed.lock().expect("no run panics").get_or_insert(e);
+                    break;
                 }
             });
         }
@@ -130,6 +155,7 @@ fn run_one(
     k: usize,
     args: &Args,
     done: &Mutex<(usize, f64)>,
+    threads_allowed: &Arc<AtomicUsize>,
 ) -> CliResult {
     let spec = &runs[k];
     let (done_here, seconds_here) = *done.lock().expect("no run panics");
@@ -153,7 +179,7 @@ fn run_one(
     let started = Instant::now();
     let timing = match args.engine {
         Engine::Native => {
-            let outcome = run_one_native(spec, args)?;
+            let outcome = run_one_native(spec, args, threads_allowed)?;
             let growth = memory_growth(&outcome.memory);
             serde_json::json!({
                 "run_seconds": outcome.wall_seconds,
@@ -182,6 +208,7 @@ fn run_one(
 fn run_one_native(
     spec: &RunSpec,
     args: &Args,
+    threads_allowed: &Arc<AtomicUsize>,
 ) -> Result<Outcome, Box<dyn std::error::Error + Send + Sync>> {
     let opts = Options {
         out: Some(spec.dir.clone()),
@@ -196,6 +223,7 @@ fn run_one_native(
             .then(|| Duration::from_secs_f64(args.checkpoint_every)),
         resume: true,
         label: spec.label(),
+        threads_allowed: Some(Arc::clone(threads_allowed)),
     };
     Ok(run_native(&spec.scene, &opts)?)
 }

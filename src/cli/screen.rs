@@ -95,6 +95,7 @@ pub fn run(args: Args) -> CliResult {
             .then(|| std::time::Duration::from_secs_f64(args.checkpoint_every)),
         resume: args.resume,
         label: "screen".into(),
+        threads_allowed: None,
     };
     let outcome = run_scene(&scene, &opts)?;
     let last = outcome.samples.last().expect("a run has samples");
