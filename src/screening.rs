@@ -239,9 +239,7 @@ fn record(engine: &Engine, settings: &Settings, post: &mut PostRun) -> Result<()
         let mut on_walls: Vec<f64> = (0..engine.walls.walls.len())
             .map(|w| wet.liquid.wall_liquid(w as u32))
             .collect();
-        for (w, share) in wet.liquid.bridges.wall_shares() {
-            on_walls[w as usize] += share;
-        }
+        wet.liquid.bridges.add_wall_shares(&mut on_walls);
         for (wall, liquid) in engine.walls.walls.iter().zip(on_walls) {
             post.walls
                 .entry(wall.name.clone())

@@ -414,15 +414,15 @@ impl BridgeStore {
             .map(|(k, _)| k)
     }
 
-    /// Each wall bridge's wall and the wall's share of it (its volume less the particle's), in
-    /// key order: what the wall would keep were the bridge to rupture now.
-    pub fn wall_shares(&self) -> impl Iterator<Item = (WallId, f64)> + '_ {
-        self.in_key_order
-            .range(BridgeKey::Wall(0, 0)..)
-            .filter_map(|(k, (b, _))| match *k {
-                BridgeKey::Wall(_, w) => Some((w, b.volume - b.first_share)),
-                BridgeKey::Particles(..) => None,
-            })
+    /// Adds to each wall's value in `walls` (indexed by wall) its shares of the bridges it holds
+    /// (each bridge's volume less the particle's), in key order: what the wall would keep were
+    /// they to rupture now.
+    pub fn add_wall_shares(&self, walls: &mut [f64]) {
+        for (k, (b, _)) in self.in_key_order.range(BridgeKey::Wall(0, 0)..) {
+            if let BridgeKey::Wall(_, w) = *k {
+                walls[w as usize] += b.volume - b.first_share;
+            }
+        }
     }
 
     /// Each particle's part of every bridge, in key order: both partners of a particle bridge,

@@ -194,9 +194,7 @@ impl WetdemFix {
     /// its atom's owner), for the mesh dumps ([`wetdem_fix_wall_liquid_per_area`](super::wetdem_fix_wall_liquid_per_area)).
     fn sum_wall_bridge_shares(&mut self, ranks: &Ranks) {
         let mut shares = vec![0.0; self.walls.len()];
-        for (w, share) in self.liquid.bridges.wall_shares() {
-            shares[w as usize] += share;
-        }
+        self.liquid.bridges.add_wall_shares(&mut shares);
         ranks.sum_each(&mut shares);
         self.wall_bridge_shares = shares;
     }
