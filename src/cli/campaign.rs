@@ -88,9 +88,7 @@ pub fn run(args: Args) -> CliResult {
     let pending: Vec<usize> = (0..runs.len())
         .filter(|&k| !runs[k].is_finished())
         .collect();
-    // The next pending run and the thread allowances of the runs under way: once every run
-    // has started, a run that ends leaves its threads to the others.
-    let slots = Mutex::new((0usize, Vec::<Arc<AtomicUsize>>::new()));
+    let slots = Mutex::new(Slots::default());
     let cores = (args.jobs * args.threads) as usize;
     let failed: Mutex<Option<Box<dyn std::error::Error + Send + Sync>>> = Mutex::new(None);
     // Runs done in this call and their run time, for the estimate; the results are written
@@ -101,27 +99,24 @@ pub fn run(args: Args) -> CliResult {
             scope.spawn(|| loop {
                 let (k, allowed) = {
                     let mut slots = slots.lock().expect("no run panics");
-                    let Some(&k) = pending.get(slots.0) else {
+                    let Some(&k) = pending.get(slots.next) else {
                         break;
                     };
                     if failed.lock().expect("no run panics").is_some() {
                         break;
                     }
-                    slots.0 += 1;
+                    slots.next += 1;
                     let allowed = Arc::new(AtomicUsize::new(args.threads as usize));
-                    slots.1.push(Arc::clone(&allowed));
+                    slots.under_way.push(Arc::clone(&allowed));
                     (k, allowed)
                 };
                 let outcome = run_one(&plan, &runs, k, &args, &done, &allowed);
                 {
                     let mut slots = slots.lock().expect("no run panics");
-                    slots.1.retain(|a| !Arc::ptr_eq(a, &allowed));
-                    if slots.0 >= pending.len() && !slots.1.is_empty() {
-                        let each = (cores / slots.1.len()).max(args.threads as usize);
-                        slots
-                            .1
-                            .iter()
-                            .for_each(|a| a.store(each, Ordering::Relaxed));
+                    slots.under_way.retain(|a| !Arc::ptr_eq(a, &allowed));
+                    if slots.next >= pending.len() && !slots.under_way.is_empty() {
+                        let each = (cores / slots.under_way.len()).max(args.threads as usize);
+                        (slots.under_way.iter()).for_each(|a| a.store(each, Ordering::Relaxed));
                     }
                 }
                 if let Err(e) = outcome {
@@ -146,6 +141,15 @@ pub fn run(args: Args) -> CliResult {
         plan.checks_file().display()
     );
     Ok(())
+}
+
+/// What the runs at once share: the index of the next pending run to start, and the thread
+/// allowances of the runs under way (once every run has started, a run that ends leaves its
+/// threads to the others).
+#[derive(Default)]
+struct Slots {
+    next: usize,
+    under_way: Vec<Arc<AtomicUsize>>,
 }
 
 /// Run `k` of `runs`, its timing, then the campaign's results with it.
