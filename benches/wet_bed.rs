@@ -73,9 +73,12 @@ fn wet_bed(c: &mut Criterion) {
                 for _ in 0..iterations {
                     engine.restore(state.clone());
                     let started = Instant::now();
-                    for _ in 0..steps {
-                        engine.advance().expect("the bed runs");
-                    }
+                    // On the pool once, as a screening run steps.
+                    engine.on_pool(|engine| {
+                        for _ in 0..steps {
+                            engine.advance().expect("the bed runs");
+                        }
+                    });
                     spent += started.elapsed();
                 }
                 spent

@@ -3,89 +3,149 @@
 //! group's frame, the LIGGGHTS fix over the mesh elements of its rank).
 
 use crate::bridge::Vec3;
-use crate::hashing::KeyMap;
-use nalgebra::Vector3;
 
 /// An element spanning more cells than this is checked for every query instead (a tube, a
 /// floor): bucketing it would fill the grid with copies of it.
 const MAX_CELLS_PER_ITEM: usize = 64 * 64;
 
-/// Boxes with ids, bucketed by the cells they overlap.
+/// The most cells a grid spans (4 M: 16 MiB of starts); boxes spread wider than that are
+/// bucketed in coarser cells, which changes what a query visits, never what it finds.
+const MAX_CELLS: usize = 1 << 22;
+
+/// Boxes with ids, bucketed by the cells they overlap in a dense box of cells, so that a
+/// query's cells are a few contiguous runs of one array (no hashing: the neighbour lists'
+/// builds query it for every particle).
 #[derive(Clone, Debug, Default)]
 pub struct BoxGrid {
     cell: f64,
-    /// Positions into `items` per cell, ascending.
-    cells: KeyMap<[i32; 3], Vec<u32>>,
+    /// The grid's first cell and its cells per axis (none when no box is bucketed).
+    lo: [i64; 3],
+    dims: [usize; 3],
+    /// `bucketed[starts[c]..starts[c + 1]]`: positions into `items` of the boxes overlapping
+    /// cell c (z fastest, then y, x), ascending.
+    starts: Vec<u32>,
+    bucketed: Vec<u32>,
     /// Positions of the items too large to bucket.
     everywhere: Vec<u32>,
     /// (id, lower corner, upper corner), ids ascending.
     items: Vec<(u32, Vec3, Vec3)>,
 }
 
+/// The cells from `lo` to `hi` (inclusive) of a box, per axis.
+type CellRange = ([i64; 3], [i64; 3]);
+
 impl BoxGrid {
-    /// Buckets `items` (id and box, in ascending id order) in cells of side `cell`.
+    /// Buckets `items` (id and box, in ascending id order) in cells of side `cell`, or coarser
+    /// ones when they spread over more than [`MAX_CELLS`] of those.
     pub fn new(cell: f64, items: impl IntoIterator<Item = (u32, (Vec3, Vec3))>) -> BoxGrid {
+        let items: Vec<(u32, Vec3, Vec3)> = items
+            .into_iter()
+            .map(|(id, (lo, hi))| (id, lo, hi))
+            .collect();
+        debug_assert!(items.windows(2).all(|w| w[0].0 < w[1].0));
         let mut grid = BoxGrid {
             cell,
             ..BoxGrid::default()
         };
-        for (id, (lo, hi)) in items {
-            debug_assert!(grid.items.last().is_none_or(|last| last.0 < id));
-            let position = grid.items.len() as u32;
-            grid.items.push((id, lo, hi));
-            let a = grid.cell_of(&lo);
-            let b = grid.cell_of(&hi);
-            let cells: f64 = (0..3).map(|d| b[d] as f64 - a[d] as f64 + 1.0).product();
-            if cells > MAX_CELLS_PER_ITEM as f64 {
-                grid.everywhere.push(position);
-                continue;
-            }
-            for i in a.x..=b.x {
-                for j in a.y..=b.y {
-                    for k in a.z..=b.z {
-                        grid.cells.entry([i, j, k]).or_default().push(position);
-                    }
+        let spans = loop {
+            // Per item, the cells its box spans, or none when it is to be checked for every
+            // query (too large, or not finite).
+            let spans: Vec<Option<CellRange>> = (items.iter())
+                .map(|(_, lo, hi)| {
+                    let finite = lo.iter().chain(hi.iter()).all(|v| v.is_finite());
+                    let (a, b) = (grid.cell_of(lo), grid.cell_of(hi));
+                    (finite && cells_between(&a, &b) <= MAX_CELLS_PER_ITEM as f64).then_some((a, b))
+                })
+                .collect();
+            let (mut lo, mut hi) = ([i64::MAX; 3], [i64::MIN; 3]);
+            for (a, b) in spans.iter().flatten() {
+                for d in 0..3 {
+                    lo[d] = lo[d].min(a[d]);
+                    hi[d] = hi[d].max(b[d]);
                 }
             }
+            if lo[0] > hi[0] {
+                break spans;
+            }
+            if cells_between(&lo, &hi) <= MAX_CELLS as f64 {
+                grid.lo = lo;
+                grid.dims = [0, 1, 2].map(|d| (hi[d] - lo[d] + 1) as usize);
+                break spans;
+            }
+            grid.cell *= 2.0;
+        };
+        let cells = grid.dims.iter().product::<usize>();
+        let mut starts = vec![0u32; cells + 1];
+        for (a, b) in spans.iter().flatten() {
+            grid.each_run(a, b, |first, last| {
+                for c in first..=last {
+                    starts[c + 1] += 1;
+                }
+            });
         }
-        grid
+        for c in 1..starts.len() {
+            starts[c] += starts[c - 1];
+        }
+        let mut next = starts.clone();
+        let mut bucketed = vec![0u32; starts[cells] as usize];
+        let mut everywhere = Vec::new();
+        for (position, span) in spans.iter().enumerate() {
+            let Some((a, b)) = span else {
+                everywhere.push(position as u32);
+                continue;
+            };
+            grid.each_run(a, b, |first, last| {
+                for c in first..=last {
+                    bucketed[next[c] as usize] = position as u32;
+                    next[c] += 1;
+                }
+            });
+        }
+        BoxGrid {
+            starts,
+            bucketed,
+            everywhere,
+            items,
+            ..grid
+        }
     }
 
-    fn cell_of(&self, p: &Vec3) -> Vector3<i32> {
-        p.map(|v| (v / self.cell).floor() as i32)
+    fn cell_of(&self, p: &Vec3) -> [i64; 3] {
+        [0, 1, 2].map(|d| (p[d] / self.cell).floor() as i64)
+    }
+
+    /// The grid's cells from `a` to `b` (clamped to the grid), as runs of consecutive cell
+    /// indices, one per (x, y).
+    fn each_run(&self, a: &[i64; 3], b: &[i64; 3], mut run: impl FnMut(usize, usize)) {
+        let mut from = [0usize; 3];
+        let mut to = [0usize; 3];
+        for d in 0..3 {
+            let last = self.lo[d] + self.dims[d] as i64 - 1;
+            if self.dims[d] == 0 || b[d] < self.lo[d] || a[d] > last {
+                return;
+            }
+            from[d] = (a[d].max(self.lo[d]) - self.lo[d]) as usize;
+            to[d] = (b[d].min(last) - self.lo[d]) as usize;
+        }
+        let [_, ny, nz] = self.dims;
+        for x in from[0]..=to[0] {
+            for y in from[1]..=to[1] {
+                let column = (x * ny + y) * nz;
+                run(column + from[2], column + to[2]);
+            }
+        }
     }
 
     /// Appends to `out` the ids of the items whose box comes within `reach` of `q`, ascending,
     /// each once.
     pub fn near(&self, q: &Vec3, reach: f64, out: &mut Vec<u32>) {
         let start = out.len();
-        let lo = self.cell_of(&(q - Vec3::repeat(reach)));
-        let hi = self.cell_of(&(q + Vec3::repeat(reach)));
-        let span = |a: i32, b: i32| (b as f64 - a as f64 + 1.0).max(0.0);
-        let cells_in_reach = span(lo.x, hi.x) * span(lo.y, hi.y) * span(lo.z, hi.z);
-        if cells_in_reach > self.cells.len() as f64 {
-            // A reach wider than the occupied cells (up to the whole range of cell indices):
-            // the occupied cells are fewer to visit.
-            for (c, list) in &self.cells {
-                let inside = (0..3).all(|d| {
-                    let (l, h) = ([lo.x, lo.y, lo.z][d], [hi.x, hi.y, hi.z][d]);
-                    (l..=h).contains(&c[d])
-                });
-                if inside {
-                    out.extend_from_slice(list);
-                }
-            }
-        } else {
-            for i in lo.x..=hi.x {
-                for j in lo.y..=hi.y {
-                    for k in lo.z..=hi.z {
-                        if let Some(list) = self.cells.get(&[i, j, k]) {
-                            out.extend_from_slice(list);
-                        }
-                    }
-                }
-            }
-        }
+        let a = self.cell_of(&(q - Vec3::repeat(reach)));
+        let b = self.cell_of(&(q + Vec3::repeat(reach)));
+        self.each_run(&a, &b, |first, last| {
+            let cells = self.starts[first] as usize..self.starts[last + 1] as usize;
+            out.extend_from_slice(&self.bucketed[cells]);
+        });
         out.extend_from_slice(&self.everywhere);
         // An item spanning several of the cells is listed once per cell: each is tested once.
         out[start..].sort_unstable();
@@ -104,6 +164,13 @@ impl BoxGrid {
         }
         out.truncate(kept);
     }
+}
+
+/// How many cells the range from `a` to `b` spans (as a float: it may not fit an integer).
+fn cells_between(a: &[i64; 3], b: &[i64; 3]) -> f64 {
+    (0..3)
+        .map(|d| (b[d] as f64 - a[d] as f64 + 1.0).max(0.0))
+        .product()
 }
 
 #[cfg(test)]
@@ -128,7 +195,11 @@ mod tests {
             let hi = lo + Vec3::new(next(), next(), next()) * size;
             boxes.push((id * 3, (lo, hi)));
         }
-        for cell in [0.005, 0.01, 0.05] {
+        // A box without an end (never bucketed).
+        let unbounded = Vec3::new(f64::INFINITY, 0.15, 0.15);
+        boxes.push((900, (Vec3::repeat(0.1), unbounded)));
+        // The finest cells spread the boxes over more cells than a grid spans: coarsened.
+        for cell in [1e-6, 0.005, 0.01, 0.05] {
             let grid = BoxGrid::new(cell, boxes.iter().copied());
             for n in 0..200 {
                 let q = Vec3::new(next(), next(), next()) * 0.25;
