@@ -843,7 +843,7 @@ fn write_summary(out: &Path, o: &Outcome, engine: &Engine) -> Result<(), RunErro
         if let (Some(l), Some(wet)) = (o.liquid.last(), engine.wet.as_ref()) {
             writeln!(
                 w,
-                "liquid [m3]: particles {:e}, bridges {:e} ({} bridges), walls {:e}, collected {:e}; ledger drift at most {:e}",
+                "liquid [m3]: particles {:e}, bridges {:e} ({} bridges), walls {:e}, collected {:e}; ledger drift at most {:e} of the liquid",
                 l.particles,
                 l.bridges,
                 wet.liquid.bridges.len(),
