@@ -636,6 +636,71 @@ mod restart_and_insertion {
         );
     }
 
+    /// The same at np 2, the row split between the ranks at x = 0: atoms 1 and 2 (rank 0) are
+    /// deleted, so bridge 1-2 leaves whole and atom 2's share of bridge 2-3 (held by both ranks,
+    /// 3 on rank 1) leaves once in all. With `crossing`, a fifth atom crosses x = 0 during the
+    /// first run, so LIGGGHTS moves it to the other rank at the deletion's setup: the fix's
+    /// rank 0 then drops the bridges no local atom holds, which had taken the deleted atoms'
+    /// shares with them (the ledger fell short of the liquid put in by bridge 1-2's volume; on a
+    /// full Table 4 charge at np 2, by 7e-5 of the liquid over 20 s). Without it, each rank
+    /// had booked atom 2's share of bridge 2-3 (the ledger exceeded what was put in).
+    fn deleted_atoms_across_ranks_keep_the_ledger(crossing: bool) {
+        let dir = tempfile::tempdir().unwrap();
+        let script = dir.path().join("in.delete2");
+        let fifth = if crossing {
+            "-0.0001 0.006 0"
+        } else {
+            "-0.006 0.006 0"
+        };
+        std::fs::write(
+            &script,
+            format!("units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n\
+             processors 2 1 1\nregion box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box\ncreate_box 1 box\nneighbor 0.003 bin\n\
+             fix m1 all property/global kn peratomtypepair 1 2000\nfix m2 all property/global kt peratomtypepair 1 1000\n\
+             fix m3 all property/global gamman peratomtypepair 1 200\nfix m4 all property/global gammat peratomtypepair 1 100\n\
+             fix m5 all property/global coefficientFriction peratomtypepair 1 0.4\n\
+             pair_style gran model hooke/stiffness tangential history\npair_coeff * *\ntimestep 1e-5\n\
+             create_atoms 1 single -0.003003 0 0 units box\ncreate_atoms 1 single -0.001001 0 0 units box\n\
+             create_atoms 1 single 0.001001 0 0 units box\ncreate_atoms 1 single 0.003003 0 0 units box\n\
+             create_atoms 1 single {fifth} units box\n\
+             set group all diameter 0.002 density 2500\nset atom 5 vx 1.0\n\
+             fix integrate all nve/sphere\n\
+             fix wet all liquidbridge surface_tension 0.07 contact_angle 30 film_thickness 1e-5\n\
+             thermo_style custom step atoms f_wet[1] f_wet[3] f_wet[6] f_wet[7] f_wet[5]\nthermo_modify format float %.17g\nthermo 10\n\
+             run 20\nregion gone block -0.005 -0.00001 -0.001 0.001 INF INF units box\n\
+             delete_atoms region gone compress no\nrun 20\n"),
+        )
+        .unwrap();
+        let out = run_ok(dir.path(), script.to_str().unwrap(), 2, &[]);
+        let rows = thermo(&out, "Step");
+        assert!(
+            rows.iter().any(|r| r[1] == 5.0 && r[2] == 3.0),
+            "three bridges before the deletion: {rows:?}"
+        );
+        let end = rows.last().unwrap();
+        assert_eq!(
+            (end[1], end[2]),
+            (3.0, 1.0),
+            "atoms 1 and 2 and their bridges are gone"
+        );
+        assert!(
+            (end[4] - end[5]).abs() <= 1e-12 * end[5],
+            "ledger {:e} != put in {:e} (crossing: {crossing})",
+            end[4],
+            end[5]
+        );
+    }
+
+    #[test]
+    fn deleted_atoms_across_ranks_keep_the_ledger_when_an_atom_changes_rank() {
+        deleted_atoms_across_ranks_keep_the_ledger(true);
+    }
+
+    #[test]
+    fn deleted_atoms_across_ranks_keep_the_ledger_when_none_changes_rank() {
+        deleted_atoms_across_ranks_keep_the_ledger(false);
+    }
+
     /// Renumbered atom IDs would hand bridges and liquid to other atoms: the fix stops the run.
     #[test]
     fn compressed_atom_ids_are_an_error() {

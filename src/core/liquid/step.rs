@@ -228,7 +228,7 @@ impl Liquid {
             Giver::Particle(tag) => global_scale(tag),
             Giver::Wall(_) => None,
         };
-        self.finish(events, transfer, unvisited, scale, false)
+        self.finish(events, transfer, unvisited, scale, None)
     }
 
     /// [`finish_step_scaled`](Self::finish_step_scaled) for stores that also share walls: each
@@ -236,15 +236,18 @@ impl Liquid {
     /// gives the agreed scale of each giver (walls: [`Liquid::wall_scales`] of every store's
     /// [`StepEvents::wall_requests`]), `None` to decide from the local requests. Wall liquid is
     /// left alone: gather every store's [`StepOutcome::walls`] and give them all to each
-    /// store's [`Liquid::apply_wall_changes`].
+    /// store's [`Liquid::apply_wall_changes`]. `accounted` is the part of a bridge this store's
+    /// ledger counts (a bridge held by two stores, each half): a removed particle's share of it
+    /// leaves from this store in that part, so that every store holding it books it once in all.
     pub fn finish_step_shared(
         &mut self,
         events: StepEvents,
         transfer: &impl TransferRatio,
         unvisited: Unvisited,
         scale: impl Fn(Giver) -> Option<f64>,
+        accounted: impl Fn(&BridgeKey) -> f64,
     ) -> StepOutcome {
-        self.finish(events, transfer, unvisited, scale, true)
+        self.finish(events, transfer, unvisited, scale, Some(&accounted))
     }
 
     /// The scale of each wall that new bridges ask more of than it holds, from the requests of
@@ -292,7 +295,8 @@ impl Liquid {
         transfer: &impl TransferRatio,
         unvisited: Unvisited,
         global_scale: impl Fn(Giver) -> Option<f64>,
-        shared_walls: bool,
+        // For stores that share walls: the part of each bridge the store accounts for.
+        shared: Option<&dyn Fn(&BridgeKey) -> f64>,
     ) -> StepOutcome {
         let mut outcome = StepOutcome {
             out_of_fit_range: events.out_of_fit_range,
@@ -303,13 +307,14 @@ impl Liquid {
         events.removed.sort_by_key(|a| a.0);
         events.removed.dedup_by(|a, b| a.0 == b.0);
 
+        let shared_walls = shared.is_some();
         self.step += 1;
         for (key, element) in &events.held_on_walls {
             self.bridges.move_to_element(key, *element);
         }
         let ruptures = self.ruptures(&mut events, unvisited);
         let (returned, mut removed) =
-            self.rupture(&ruptures, &events.removed, shared_walls, &mut outcome);
+            self.rupture(&ruptures, &events.removed, shared, &mut outcome);
         if unvisited == Unvisited::Keep {
             outcome.unvisited = self.bridges.unseen(self.step).count();
         }
@@ -347,13 +352,14 @@ impl Liquid {
     }
 
     /// Removes the `ruptures` from the store: what each giver gets back, and the shares of
-    /// particles that leave (`removed`, sorted by tag). With `shared_walls`, walls get theirs
-    /// back through `outcome.walls` instead.
+    /// particles that leave (`removed`, sorted by tag). With `shared` stores, walls get theirs
+    /// back through `outcome.walls` instead, and a leaving share counts in the part of its
+    /// bridge the store accounts for.
     fn rupture(
         &mut self,
         ruptures: &[BridgeKey],
         removed: &[(Tag, f64)],
-        shared_walls: bool,
+        shared: Option<&dyn Fn(&BridgeKey) -> f64>,
         outcome: &mut StepOutcome,
     ) -> (BTreeMap<Giver, f64>, f64) {
         let mut returned: BTreeMap<Giver, f64> = BTreeMap::new();
@@ -362,13 +368,16 @@ impl Liquid {
             let Some(bridge) = self.bridges.remove(key) else {
                 continue;
             };
+            let accounted = shared.map_or(1.0, |part| part(key));
             for (holder, share) in [
                 (Giver::Particle(key.first()), bridge.first_share),
                 (second_holder(key), bridge.volume - bridge.first_share),
             ] {
                 match holder {
-                    Giver::Particle(tag) if is_removed(removed, tag) => leaving += share,
-                    Giver::Wall(wall) if shared_walls => outcome.walls.push(WallChange {
+                    Giver::Particle(tag) if is_removed(removed, tag) => {
+                        leaving += share * accounted
+                    }
+                    Giver::Wall(wall) if shared.is_some() => outcome.walls.push(WallChange {
                         wall,
                         tag: key.first(),
                         withdrawn: 0.0,

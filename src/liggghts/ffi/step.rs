@@ -304,8 +304,15 @@ impl WetdemFix {
         for &(tag, liquid) in removed {
             self.events.remove_particle(tag, liquid);
         }
+        // With those a setup pass leaves for the next step to book.
+        self.removed_here = (removed.iter().chain(&self.deleted)).map(|r| r.0).collect();
+        self.removed_here.sort_unstable();
         if let Some(is_local) = left_rank {
-            self.liquid.bridges.retain_particles(is_local);
+            // The bridges of atoms deleted here stay until their shares are booked as removed.
+            let removed_here = &self.removed_here;
+            self.liquid
+                .bridges
+                .retain_particles(|tag| is_local(tag) || removed_here.binary_search(&tag).is_ok());
         }
         if let Some(exists) = deleted {
             let mut gone: Vec<Tag> = Vec::new();
@@ -342,7 +349,10 @@ impl WetdemFix {
             let requests = gather_walls(ranks, &self.events.wall_requests());
             self.wall_scales = self.liquid.wall_scales(requests);
         }
-        let lost = self.finish_step(|tag| atoms.index(tag).map_or(1.0, |i| atoms.scale(i)));
+        let lost = self.finish_step(
+            |tag| atoms.index(tag).map_or(1.0, |i| atoms.scale(i)),
+            |tag| atoms.is_local(tag),
+        );
         for change in &self.outcome.particles {
             if let Some(i) = atoms.index(change.tag).filter(|&i| i < atoms.nlocal()) {
                 atoms.set_liquid(i, change.apply(atoms.liquid(i).unwrap_or(0.0)));
@@ -365,16 +375,32 @@ impl WetdemFix {
 
     /// Applies the step with the owners' scales (`scale_of(tag)`, for every atom of this rank,
     /// ghosts included) and the wall scales; returns how many bridges no contact presented.
-    fn finish_step(&mut self, scale_of: impl Fn(Tag) -> f64) -> usize {
+    /// `is_local` tells this rank's atoms: with those deleted here they make the part of each
+    /// bridge this rank's ledger counts, as `WetdemFix::totals` does.
+    fn finish_step(
+        &mut self,
+        scale_of: impl Fn(Tag) -> f64,
+        is_local: impl Fn(Tag) -> bool,
+    ) -> usize {
         let events = std::mem::take(&mut self.events);
         let walls = std::mem::take(&mut self.wall_scales);
         let scale = |giver: Giver| match giver {
             Giver::Particle(tag) => Some(scale_of(tag)),
             Giver::Wall(w) => Some(walls.iter().find(|s| s.0 == w).map_or(1.0, |s| s.1)),
         };
-        self.outcome =
-            self.liquid
-                .finish_step_shared(events, &self.transfer, Unvisited::Keep, scale);
+        let removed_here = &self.removed_here;
+        let mine = |tag: Tag| is_local(tag) || removed_here.binary_search(&tag).is_ok();
+        let accounted = |key: &BridgeKey| match *key {
+            BridgeKey::Particles(a, b) => 0.5 * (mine(a) as u8 + mine(b) as u8) as f64,
+            BridgeKey::Wall(..) => 1.0,
+        };
+        self.outcome = self.liquid.finish_step_shared(
+            events,
+            &self.transfer,
+            Unvisited::Keep,
+            scale,
+            accounted,
+        );
         if self.outcome.out_of_fit_range && !self.outside_fit {
             self.outside_fit = true;
             eprintln!(
