@@ -36,7 +36,7 @@ type CellRange = ([i64; 3], [i64; 3]);
 
 impl BoxGrid {
     /// Buckets `items` (id and box, in ascending id order) in cells of side `cell`, or coarser
-    /// ones when they spread over more than [`MAX_CELLS`] of those.
+    /// ones when they spread over more than `MAX_CELLS` of those.
     pub fn new(cell: f64, items: impl IntoIterator<Item = (u32, (Vec3, Vec3))>) -> BoxGrid {
         let items: Vec<(u32, Vec3, Vec3)> = items
             .into_iter()
