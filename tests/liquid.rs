@@ -825,17 +825,12 @@ fn newton_off_ranks_sharing_walls_match_one_store() {
         }
         let mut wall_changes = Vec::new();
         for (r, e) in events.into_iter().enumerate() {
-            let mine = |tag| (rank_of(tag) == r) as u8 as f64;
-            let accounted = |key: &BridgeKey| match *key {
-                BridgeKey::Particles(a, b) => 0.5 * (mine(a) + mine(b)),
-                BridgeKey::Wall(..) => 1.0,
-            };
             let outcome = ranks[r].finish_step_shared(
                 e,
                 &transfer,
                 Unvisited::Rupture,
                 |g| scales.get(&g).copied(),
-                accounted,
+                |key| key.part_held(|tag| rank_of(tag) == r),
             );
             for c in outcome.particles.iter().filter(|c| rank_of(c.tag) == r) {
                 let b = bodies.iter_mut().find(|b| b.tag == c.tag).unwrap();

@@ -49,6 +49,16 @@ impl BridgeKey {
             BridgeKey::Wall(a, _) => a == tag,
         }
     }
+
+    /// The part of this bridge a store counts in its ledger when stores share bridges (ranks):
+    /// half for each partner it `holds`, a particle pair held by two stores being in both; all
+    /// of a wall bridge, which its particle's store alone holds.
+    pub fn part_held(&self, holds: impl Fn(Tag) -> bool) -> f64 {
+        match *self {
+            BridgeKey::Particles(a, b) => 0.5 * (holds(a) as u8 + holds(b) as u8) as f64,
+            BridgeKey::Wall(..) => 1.0,
+        }
+    }
 }
 
 /// One live bridge.

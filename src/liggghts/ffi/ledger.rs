@@ -58,17 +58,12 @@ impl WetdemFix {
     pub(super) fn totals(&self, atoms: &Atoms, ranks: &Ranks) -> [f64; TOTALS] {
         let (mut pairs, mut walls, mut in_bridges) = (0.0, 0.0, 0.0);
         for (key, b) in self.liquid.bridges.sorted() {
+            let share = key.part_held(|tag| atoms.is_local(tag));
             match key {
-                BridgeKey::Particles(a, c) => {
-                    let share = 0.5 * (atoms.is_local(a) as u8 + atoms.is_local(c) as u8) as f64;
-                    pairs += share;
-                    in_bridges += share * b.volume;
-                }
-                BridgeKey::Wall(..) => {
-                    walls += 1.0;
-                    in_bridges += b.volume;
-                }
+                BridgeKey::Particles(..) => pairs += share,
+                BridgeKey::Wall(..) => walls += share,
             }
+            in_bridges += share * b.volume;
         }
         let on_particles: f64 = (0..atoms.nlocal())
             .map(|i| atoms.liquid(i).unwrap_or(0.0))

@@ -111,8 +111,6 @@ pub struct WetdemFix {
     atoms_last_step: f64,
     /// The atoms this rank deleted since the last step, with their liquid.
     deleted: Vec<(Tag, f64)>,
-    /// The tags of the atoms this rank deleted that this step books, sorted.
-    removed_here: Vec<Tag>,
     /// Per wall, over all ranks: its shares of the bridges it holds after the last step (what
     /// it would keep were they to rupture then).
     wall_bridge_shares: Vec<f64>,
@@ -146,7 +144,6 @@ impl Default for WetdemFix {
             liquid_added: 0.0,
             atoms_last_step: 0.0,
             deleted: Vec::new(),
-            removed_here: Vec::new(),
             walls_wetted: false,
             wall_bridge_shares: Vec::new(),
         }

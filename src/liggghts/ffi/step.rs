@@ -147,9 +147,15 @@ impl WetdemFix {
         } else {
             Vec::new()
         };
+        // This rank's atoms, with those deleted here that this step books or a setup pass
+        // leaves for the next: their bridges stay until their shares are booked as removed.
+        let mut deleted_here: Vec<Tag> =
+            (removed.iter().chain(&self.deleted)).map(|r| r.0).collect();
+        deleted_here.sort_unstable();
+        let mine = |tag| atoms.is_local(tag) || deleted_here.binary_search(&tag).is_ok();
         self.begin_step(
             &removed,
-            (step.atoms_left != 0).then_some(|tag| atoms.is_local(tag)),
+            (step.atoms_left != 0).then_some(mine),
             // Without deletions a partner missing from this rank can only be one the ghost
             // cutoff did not bring here: that bridge is lost (an error at the step's end).
             deleted.then_some(|tag| atoms.index(tag).is_some()),
@@ -183,7 +189,7 @@ impl WetdemFix {
             );
         }
         if advance {
-            self.finish_shared(atoms, ranks, !walls.is_empty())?;
+            self.finish_shared(atoms, ranks, !walls.is_empty(), mine)?;
         }
         self.sum_wall_bridge_shares(ranks);
         self.refresh_outputs(atoms, step);
@@ -304,15 +310,8 @@ impl WetdemFix {
         for &(tag, liquid) in removed {
             self.events.remove_particle(tag, liquid);
         }
-        // With those a setup pass leaves for the next step to book.
-        self.removed_here = (removed.iter().chain(&self.deleted)).map(|r| r.0).collect();
-        self.removed_here.sort_unstable();
-        if let Some(is_local) = left_rank {
-            // The bridges of atoms deleted here stay until their shares are booked as removed.
-            let removed_here = &self.removed_here;
-            self.liquid
-                .bridges
-                .retain_particles(|tag| is_local(tag) || removed_here.binary_search(&tag).is_ok());
+        if let Some(mine) = left_rank {
+            self.liquid.bridges.retain_particles(mine);
         }
         if let Some(exists) = deleted {
             let mut gone: Vec<Tag> = Vec::new();
@@ -335,7 +334,14 @@ impl WetdemFix {
     /// liquid this step's formations may draw and tells the ranks holding them as ghosts; walls
     /// are scaled and booked from all ranks' requests and changes, sorted so that the sums are
     /// bit for bit the same whatever the rank count.
-    fn finish_shared(&mut self, atoms: &Atoms, ranks: &Ranks, walls: bool) -> Result<(), Stop> {
+    /// `mine` tells the atoms whose part of a bridge this rank's ledger counts.
+    fn finish_shared(
+        &mut self,
+        atoms: &Atoms,
+        ranks: &Ranks,
+        walls: bool,
+        mine: impl Fn(Tag) -> bool,
+    ) -> Result<(), Stop> {
         let requests = self.events.requests();
         for i in 0..atoms.nlocal() {
             let scale = match requests.binary_search_by_key(&atoms.tag(i), |r| r.0) {
@@ -349,10 +355,7 @@ impl WetdemFix {
             let requests = gather_walls(ranks, &self.events.wall_requests());
             self.wall_scales = self.liquid.wall_scales(requests);
         }
-        let lost = self.finish_step(
-            |tag| atoms.index(tag).map_or(1.0, |i| atoms.scale(i)),
-            |tag| atoms.is_local(tag),
-        );
+        let lost = self.finish_step(|tag| atoms.index(tag).map_or(1.0, |i| atoms.scale(i)), mine);
         for change in &self.outcome.particles {
             if let Some(i) = atoms.index(change.tag).filter(|&i| i < atoms.nlocal()) {
                 atoms.set_liquid(i, change.apply(atoms.liquid(i).unwrap_or(0.0)));
@@ -375,32 +378,19 @@ impl WetdemFix {
 
     /// Applies the step with the owners' scales (`scale_of(tag)`, for every atom of this rank,
     /// ghosts included) and the wall scales; returns how many bridges no contact presented.
-    /// `is_local` tells this rank's atoms: with those deleted here they make the part of each
-    /// bridge this rank's ledger counts, as `WetdemFix::totals` does.
-    fn finish_step(
-        &mut self,
-        scale_of: impl Fn(Tag) -> f64,
-        is_local: impl Fn(Tag) -> bool,
-    ) -> usize {
+    /// A removed atom's share of a bridge is booked in the part of it `mine` makes this rank's.
+    fn finish_step(&mut self, scale_of: impl Fn(Tag) -> f64, mine: impl Fn(Tag) -> bool) -> usize {
         let events = std::mem::take(&mut self.events);
         let walls = std::mem::take(&mut self.wall_scales);
         let scale = |giver: Giver| match giver {
             Giver::Particle(tag) => Some(scale_of(tag)),
             Giver::Wall(w) => Some(walls.iter().find(|s| s.0 == w).map_or(1.0, |s| s.1)),
         };
-        let removed_here = &self.removed_here;
-        let mine = |tag: Tag| is_local(tag) || removed_here.binary_search(&tag).is_ok();
-        let accounted = |key: &BridgeKey| match *key {
-            BridgeKey::Particles(a, b) => 0.5 * (mine(a) as u8 + mine(b) as u8) as f64,
-            BridgeKey::Wall(..) => 1.0,
-        };
-        self.outcome = self.liquid.finish_step_shared(
-            events,
-            &self.transfer,
-            Unvisited::Keep,
-            scale,
-            accounted,
-        );
+        self.outcome =
+            self.liquid
+                .finish_step_shared(events, &self.transfer, Unvisited::Keep, scale, |key| {
+                    key.part_held(&mine)
+                });
         if self.outcome.out_of_fit_range && !self.outside_fit {
             self.outside_fit = true;
             eprintln!(
