@@ -577,22 +577,41 @@ mod restart_and_insertion {
     /// Four touching spheres in a row with bridges; the first is deleted after 20 steps (not the
     /// last in LIGGGHTS's atom arrays, so another atom is moved into its place).
     fn delete_script(dir: &Path, compress: &str) -> std::path::PathBuf {
+        row_script(
+            dir,
+            "",
+            "0.0003",
+            "",
+            &format!("region gone sphere -0.003003 0 0 0.0005 units box\ndelete_atoms region gone compress {compress}\n"),
+        )
+    }
+
+    /// Four spheres in a row along x, 2 um apart, with bridges from their films, run 20 steps,
+    /// then `deletion`, then 20 steps more: `setup` goes before the box, `skin` is the
+    /// neighbour skin, `more` adds atoms and settings before the fix.
+    fn row_script(
+        dir: &Path,
+        setup: &str,
+        skin: &str,
+        more: &str,
+        deletion: &str,
+    ) -> std::path::PathBuf {
         let script = dir.join("in.delete");
         std::fs::write(
             &script,
             format!("units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n\
-             region box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box\ncreate_box 1 box\nneighbor 0.0003 bin\n\
+             {setup}region box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box\ncreate_box 1 box\nneighbor {skin} bin\n\
              fix m1 all property/global kn peratomtypepair 1 2000\nfix m2 all property/global kt peratomtypepair 1 1000\n\
              fix m3 all property/global gamman peratomtypepair 1 200\nfix m4 all property/global gammat peratomtypepair 1 100\n\
              fix m5 all property/global coefficientFriction peratomtypepair 1 0.4\n\
              pair_style gran model hooke/stiffness tangential history\npair_coeff * *\ntimestep 1e-5\n\
              create_atoms 1 single -0.003003 0 0 units box\ncreate_atoms 1 single -0.001001 0 0 units box\n\
              create_atoms 1 single 0.001001 0 0 units box\ncreate_atoms 1 single 0.003003 0 0 units box\n\
-             set group all diameter 0.002 density 2500\n\
+             set group all diameter 0.002 density 2500\n{more}\
              fix integrate all nve/sphere\n\
              fix wet all liquidbridge surface_tension 0.07 contact_angle 30 film_thickness 1e-5\n\
              thermo_style custom step atoms f_wet[1] f_wet[3] f_wet[6] f_wet[7] f_wet[5]\nthermo_modify format float %.17g\nthermo 10\n\
-             run 20\nregion gone sphere -0.003003 0 0 0.0005 units box\ndelete_atoms region gone compress {compress}\nrun 20\n"),
+             run 20\n{deletion}run 20\n"),
         )
         .unwrap();
         script
@@ -646,31 +665,18 @@ mod restart_and_insertion {
     /// had booked atom 2's share of bridge 2-3 (the ledger exceeded what was put in).
     fn deleted_atoms_across_ranks_keep_the_ledger(crossing: bool) {
         let dir = tempfile::tempdir().unwrap();
-        let script = dir.path().join("in.delete2");
         let fifth = if crossing {
             "-0.0001 0.006 0"
         } else {
             "-0.006 0.006 0"
         };
-        std::fs::write(
-            &script,
-            format!("units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n\
-             processors 2 1 1\nregion box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box\ncreate_box 1 box\nneighbor 0.003 bin\n\
-             fix m1 all property/global kn peratomtypepair 1 2000\nfix m2 all property/global kt peratomtypepair 1 1000\n\
-             fix m3 all property/global gamman peratomtypepair 1 200\nfix m4 all property/global gammat peratomtypepair 1 100\n\
-             fix m5 all property/global coefficientFriction peratomtypepair 1 0.4\n\
-             pair_style gran model hooke/stiffness tangential history\npair_coeff * *\ntimestep 1e-5\n\
-             create_atoms 1 single -0.003003 0 0 units box\ncreate_atoms 1 single -0.001001 0 0 units box\n\
-             create_atoms 1 single 0.001001 0 0 units box\ncreate_atoms 1 single 0.003003 0 0 units box\n\
-             create_atoms 1 single {fifth} units box\n\
-             set group all diameter 0.002 density 2500\nset atom 5 vx 1.0\n\
-             fix integrate all nve/sphere\n\
-             fix wet all liquidbridge surface_tension 0.07 contact_angle 30 film_thickness 1e-5\n\
-             thermo_style custom step atoms f_wet[1] f_wet[3] f_wet[6] f_wet[7] f_wet[5]\nthermo_modify format float %.17g\nthermo 10\n\
-             run 20\nregion gone block -0.005 -0.00001 -0.001 0.001 INF INF units box\n\
-             delete_atoms region gone compress no\nrun 20\n"),
-        )
-        .unwrap();
+        let script = row_script(
+            dir.path(),
+            "processors 2 1 1\n",
+            "0.003",
+            &format!("create_atoms 1 single {fifth} units box\nset atom 5 diameter 0.002 density 2500 vx 1.0\n"),
+            "region gone block -0.005 -0.00001 -0.001 0.001 INF INF units box\ndelete_atoms region gone compress no\n",
+        );
         let out = run_ok(dir.path(), script.to_str().unwrap(), 2, &[]);
         let rows = thermo(&out, "Step");
         assert!(
