@@ -156,14 +156,19 @@ impl BoxGrid {
                 continue;
             }
             let (id, lo, hi) = &self.items[position as usize];
-            let outside = (lo - q).sup(&(q - hi)).sup(&Vec3::zeros());
-            if outside.norm_squared() <= reach * reach {
+            if box_distance_squared(lo, hi, q) <= reach * reach {
                 out[kept] = *id;
                 kept += 1;
             }
         }
         out.truncate(kept);
     }
+}
+
+/// The squared distance from `q` to the box from `lo` to `hi` (0 inside).
+#[inline]
+pub fn box_distance_squared(lo: &Vec3, hi: &Vec3, q: &Vec3) -> f64 {
+    (lo - q).sup(&(q - hi)).sup(&Vec3::zeros()).norm_squared()
 }
 
 /// How many cells the range from `a` to `b` spans (as a float: it may not fit an integer).

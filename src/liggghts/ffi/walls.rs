@@ -9,9 +9,8 @@ use super::WetdemFix;
 use std::ffi::{c_int, c_void};
 use wetdem_core::bridge::{CapillaryLaw, Relative, Vec3};
 use wetdem_core::geometry::closest_on_triangle;
-use wetdem_core::hashing::KeyMap;
 use wetdem_core::liquid::{Body, BridgeKey, LawSet, WallId, WallSite, WallSize};
-use wetdem_core::spatial::BoxGrid;
+use wetdem_core::spatial::{box_distance_squared, BoxGrid};
 
 /// Element `t`'s id, with its three nodes written to `out[0..9]` and its unit normal to
 /// `out[9..12]`.
@@ -197,7 +196,8 @@ impl Search<'_> {
     }
 
     /// The elements within `reach` radii (plus the skin twice) of each atom bridged with the
-    /// wall, from the wall's grid; kept per atom until the next list build.
+    /// wall, from the wall's grid, nearest first; kept per atom until the next list build. An
+    /// element whose bound lies beyond the closest found ends the search, as do all after it.
     fn bridged(
         &mut self,
         mesh: &Mesh,
@@ -210,13 +210,10 @@ impl Search<'_> {
         for &i in bridged {
             let x = atoms.position(i);
             let radius = atoms.radius(i);
-            let within = reach * radius + 2.0 * skin;
-            let near = index.near.entry(i).or_insert_with(|| {
-                let mut found = Vec::new();
-                index.grid.near(&x, within, &mut found);
-                found
-            });
-            for &t in near.iter() {
+            for &(bound, t) in index.near(i, &x, reach * radius + 2.0 * skin, skin) {
+                if self.closest[i].is_some_and(|c| bound - radius > c.gap + BOUND_MARGIN) {
+                    break;
+                }
                 let e = mesh.element(t as usize);
                 let below = e.gap_below(&x, radius);
                 self.consider(e, i, below, atoms);
@@ -231,9 +228,63 @@ impl Search<'_> {
 #[derive(Default)]
 pub(super) struct WallIndex {
     grid: BoxGrid,
-    elements: usize,
-    /// Per local atom index: its elements within reach.
-    near: KeyMap<usize, Vec<u32>>,
+    /// Per element: its box at the build.
+    boxes: Vec<(Vec3, Vec3)>,
+    /// Per local atom: its range in `near` once it has asked, [`NOT_ASKED`] before.
+    asked: Vec<(u32, u32)>,
+    /// Each asking atom's elements within reach, ascending by a lower bound of the centre's
+    /// distance to the element until the next build: (bound, element).
+    near: Vec<(f64, u32)>,
+    found: Vec<u32>,
+}
+
+const NOT_ASKED: (u32, u32) = (u32::MAX, u32::MAX);
+
+impl WallIndex {
+    /// Each element of `mesh` in a grid of `cell` by its box.
+    fn new(mesh: &Mesh, cell: f64) -> WallIndex {
+        WallIndex::of_boxes(
+            (0..mesh.len())
+                .map(|t| node_box(&mesh.element(t).nodes))
+                .collect(),
+            cell,
+        )
+    }
+
+    /// The elements of these `boxes` (element t's at index t).
+    fn of_boxes(boxes: Vec<(Vec3, Vec3)>, cell: f64) -> WallIndex {
+        WallIndex {
+            grid: BoxGrid::new(cell, boxes.iter().enumerate().map(|(t, b)| (t as u32, *b))),
+            boxes,
+            ..WallIndex::default()
+        }
+    }
+
+    fn elements(&self) -> usize {
+        self.boxes.len()
+    }
+
+    /// Atom i's elements within `within` of its centre `x` when it first asks, with their
+    /// bounds: the box's distance at the build less twice the `skin` (the atom may move half of
+    /// it before asking and half after, the wall half of it).
+    fn near(&mut self, i: usize, x: &Vec3, within: f64, skin: f64) -> &[(f64, u32)] {
+        if self.asked.len() <= i {
+            self.asked.resize(i + 1, NOT_ASKED);
+        }
+        if self.asked[i] == NOT_ASKED {
+            self.found.clear();
+            self.grid.near(x, within, &mut self.found);
+            let start = self.near.len();
+            self.near.extend(self.found.iter().map(|&t| {
+                let (lo, hi) = &self.boxes[t as usize];
+                (box_distance_squared(lo, hi, x).sqrt() - 2.0 * skin, t)
+            }));
+            self.near[start..].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            self.asked[i] = (start as u32, self.near.len() as u32);
+        }
+        let (start, end) = self.asked[i];
+        &self.near[start as usize..end as usize]
+    }
 }
 
 /// What one wall pass keeps between walls and steps.
@@ -293,8 +344,8 @@ impl WetdemFix {
             }
             let mesh = Mesh { raw };
             let index = &mut indices[w];
-            if rebuilt || index.as_ref().is_none_or(|x| x.elements != mesh.len()) {
-                *index = Some(index_wall(&mesh, cell));
+            if rebuilt || index.as_ref().is_none_or(|x| x.elements() != mesh.len()) {
+                *index = Some(WallIndex::new(&mesh, cell));
             }
             let index = index.as_mut().expect("indexed above");
             bridged[w].retain(|&i| atoms.in_group(i));
@@ -394,15 +445,61 @@ impl WetdemFix {
     }
 }
 
-/// Each element of `mesh` in a grid of `cell` by its box.
-fn index_wall(mesh: &Mesh, cell: f64) -> WallIndex {
-    let boxes = (0..mesh.len()).map(|t| {
-        let [a, b, c] = mesh.element(t).nodes;
-        (t as u32, (a.inf(&b).inf(&c), a.sup(&b).sup(&c)))
-    });
-    WallIndex {
-        grid: BoxGrid::new(cell, boxes),
-        elements: mesh.len(),
-        near: KeyMap::default(),
+/// The box of a triangle's nodes.
+fn node_box([a, b, c]: &[Vec3; 3]) -> (Vec3, Vec3) {
+    (a.inf(b).inf(c), a.sup(b).sup(c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const SKIN: f64 = 1e-3;
+
+    fn vector() -> impl Strategy<Value = Vec3> {
+        prop::array::uniform3(-1.0f64..1.0).prop_map(Vec3::from)
+    }
+
+    proptest! {
+        /// The bridged search stops at the first element whose bound lies beyond the closest
+        /// found, so a bound must never exceed the element's distance while the lists hold: the
+        /// atom anywhere within the skin of where it asked, the element within half of it.
+        /// Every element within reach is listed, nearest bound first.
+        #[test]
+        fn near_lists_every_element_within_reach_with_bounds_that_hold_until_the_next_build(
+            corners in prop::collection::vec(vector(), 3..90),
+            asking in vector(),
+        ) {
+            let scale = 0.03;
+            let triangles: Vec<[Vec3; 3]> = corners
+                .chunks_exact(3)
+                .map(|c| [c[0] * scale, c[1] * scale, c[2] * scale])
+                .collect();
+            let mut index = WallIndex::of_boxes(triangles.iter().map(node_box).collect(), 0.01);
+            let x = asking * scale;
+            let reach = 0.02;
+            let near = index.near(0, &x, reach, SKIN).to_vec();
+            prop_assert!(near.windows(2).all(|w| w[0].0 <= w[1].0));
+            let listed: Vec<u32> = near.iter().map(|&(_, t)| t).collect();
+            for (t, tri) in triangles.iter().enumerate() {
+                let (lo, hi) = node_box(tri);
+                let inside = box_distance_squared(&lo, &hi, &x) <= reach * reach;
+                prop_assert_eq!(inside, listed.contains(&(t as u32)), "element {}", t);
+            }
+            // The worst case for each element: the atom a whole skin and the element half a
+            // skin closer along the line between them.
+            for &(bound, t) in &near {
+                let tri = triangles[t as usize];
+                let (point, _) = closest_on_triangle(&x, &tri);
+                let towards = (point - x).try_normalize(0.0).unwrap_or_else(Vec3::x);
+                let now = x + towards * SKIN;
+                let tri = tri.map(|node| node - towards * (0.5 * SKIN));
+                let (point, _) = closest_on_triangle(&now, &tri);
+                prop_assert!(bound <= (now - point).norm(), "element {}: bound {} beyond it", t, bound);
+            }
+            // Asked again before the next build, the atom gets the same list.
+            prop_assert_eq!(index.near(0, &(x + Vec3::repeat(SKIN)), reach, SKIN), &near[..]);
+        }
     }
 }
