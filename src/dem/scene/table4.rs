@@ -22,6 +22,7 @@ struct Table4 {
     screen: Vec<Table4Screen>,
     sieve: Table4Sieve,
     stroke: Table4Stroke,
+    rupture: Table4Rupture,
     run: Table4Run,
     case: Vec<Table4Case>,
 }
@@ -45,6 +46,12 @@ struct Table4Sieve {
 struct Table4Stroke {
     vertical_per_set_mm: f64,
     horizontal: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Table4Rupture {
+    dynamic: bool,
 }
 
 #[derive(Deserialize)]
@@ -136,6 +143,7 @@ impl Scene {
             Setting::new("apparatus.frame_height", table.sieve.frame_height),
             Setting::new("motion.amplitude", stroke.into_iter().collect::<Array>()),
             Setting::new("moisture.percent", c.moisture_percent),
+            Setting::new("liquid.dynamic_rupture", table.rupture.dynamic),
             Setting::new("run.duration", table.run.duration),
             Setting::new("run.release", table.run.release),
             Setting::new("apparatus.feed_bin_height", table.run.feed_bin_height),
@@ -177,10 +185,13 @@ fn paper_words() -> Vec<Note> {
                 .leaf_decor(),
         )
     };
-    let screen = doc["screen"]
-        .as_array_of_tables()
-        .and_then(|list| list.get(0))
-        .expect("the screens of the Table 4 data");
+    let first = |list: &str| {
+        doc[list]
+            .as_array_of_tables()
+            .and_then(|list| list.get(0))
+            .expect("a list of the Table 4 data")
+    };
+    let (screen, case) = (first("screen"), first("case"));
     vec![
         Note::new(
             "particles",
@@ -196,6 +207,11 @@ fn paper_words() -> Vec<Note> {
             &comment_text(table(&["sieve"]).decor()),
         ),
         Note::new("motion", &comment_text(table(&["stroke"]).decor())),
+        Note::new(
+            "liquid.dynamic_rupture",
+            &comment_text(table(&["rupture"]).decor()),
+        ),
+        Note::new("moisture.percent", &comment_text(case.decor())),
         Note::new("run.release", &on_key(&["run"], "release")),
         Note::new("run.duration", &on_key(&["run"], "duration")),
         Note::new(
