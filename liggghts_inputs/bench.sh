@@ -6,13 +6,10 @@
 # viscosity only). Prints loop times and the ratios against dry; each is the best of REPEATS
 # runs (default 3: shared machines are noisy).
 # Usage: [REPEATS=N] liggghts_inputs/bench.sh [STEPS] [WETDEM]   (defaults: 20000, target/release/wetdem)
-set -euo pipefail
+source "$(dirname "$0")/bench_lib.sh"
 here="$(cd "$(dirname "$0")" && pwd)"
 steps="${1:-20000}"
-wetdem="$(realpath "${2:-$here/../target/release/wetdem}")"
-[ -x "$wetdem" ] || { echo "no wetdem binary at $wetdem (cargo build --release)" >&2; exit 1; }
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
+wetdem="$(wetdem_binary "${2:-}")"
 
 repeats="${REPEATS:-3}"
 declare -A seconds
@@ -24,7 +21,7 @@ for ((r = 0; r < repeats; r++)); do
             -var steps "$steps" -var dumpevery 100000000 -var liquid 0.4 > out.txt 2>&1) \
             || { echo "$model run failed:"; tail -20 "$work/$model/out.txt"; exit 1; }
         t="$(awk '/^Loop time of/ {t = $4} END {print t}' "$work/$model/out.txt")"
-        seconds[$model]="$(awk -v a="${seconds[$model]:-}" -v b="$t" 'BEGIN {print (a == "" || b < a) ? b : a}')"
+        seconds[$model]="$(smaller "${seconds[$model]:-}" "$t")"
     done
 done
 printf '%-16s %10s %8s\n' model seconds "x dry"

@@ -4,15 +4,11 @@
 # Prints each run's wall time, then whether the two runs' outputs (every sample and wall file the
 # case writes) are byte-identical.
 # Usage: [DURATION=S REPEATS=N NP=N] liggghts_inputs/bench_binaries.sh WETDEM_A WETDEM_B
-set -euo pipefail
+source "$(dirname "$0")/bench_lib.sh"
 [ $# -eq 2 ] || { echo "usage: $0 WETDEM_A WETDEM_B" >&2; exit 2; }
-bins=("$(realpath "$1")" "$(realpath "$2")")
-for b in "${bins[@]}"; do [ -x "$b" ] || { echo "no wetdem binary at $b" >&2; exit 1; }; done
+bins=("$(wetdem_binary "$1")" "$(wetdem_binary "$2")")
 np="${NP:-1}"
 repeats="${REPEATS:-3}"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 "${bins[0]}" screen --write-scene "$work/scene.toml" > /dev/null 2>&1
 sed -i -e "s/^duration = .*/duration = ${DURATION:-0.3}/" -e "s/^vtk = .*/vtk = false/" \

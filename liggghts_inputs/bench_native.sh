@@ -8,21 +8,16 @@
 # included), so the ratio understates the native engine's lead. CASE=N takes Table 4 case N
 # with its full charge.
 # Usage: [CASE=N DURATION=S REPEATS=N] liggghts_inputs/bench_native.sh [WETDEM]
-set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-wetdem="$(realpath "${1:-$here/../target/release/wetdem}")"
-[ -x "$wetdem" ] || { echo "no wetdem binary at $wetdem (cargo build --release)" >&2; exit 1; }
+source "$(dirname "$0")/bench_lib.sh"
+wetdem="$(wetdem_binary "${1:-}")"
 repeats="${REPEATS:-3}"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 dry=(${CASE:+--case "$CASE"} --set "run.duration=${DURATION:-0.3}" --set moisture.percent=0
     --set output.vtk=false --set output.dump_interval=0)
 "$wetdem" screen "${dry[@]}" --set apparatus.natural_geometry=false --write-case "$work/liggghts" \
     > /dev/null 2>&1
 declare -A best
-keep_best() { best[$1]="$(awk -v a="${best[$1]:-}" -v b="$2" 'BEGIN {print (a == "" || b < a) ? b : a}')"; }
+keep_best() { best[$1]="$(smaller "${best[$1]:-}" "$2")"; }
 for ((r = 0; r < repeats; r++)); do
     rm -rf "$work/liggghts/post" "$work/liggghts/dump"
     (cd "$work/liggghts" && "$wetdem" liggghts in.screen > out.txt 2>&1) \

@@ -7,23 +7,17 @@
 # With two binaries it also says whether their wet runs wrote byte-identical dumps (every atom's
 # position, velocity, spin and liquid every 250 steps).
 # Usage: [STEPS=N REPEATS=N NP="1 2"] liggghts_inputs/bench_restart.sh CASE_DIR RESTART_STEP WETDEM [WETDEM_B]
-set -euo pipefail
+source "$(dirname "$0")/bench_lib.sh"
 [ $# -ge 3 ] || { echo "usage: $0 CASE_DIR RESTART_STEP WETDEM [WETDEM_B]" >&2; exit 2; }
 case_dir="$(realpath "$1")"
 restart="$case_dir/restart/screen.$2.restart"
 [ -f "$case_dir/in.resume" ] && [ -f "$restart" ] || { echo "no $case_dir/in.resume or $restart" >&2; exit 1; }
 shift 2
 bins=()
-for b in "$@"; do
-    [ -x "$b" ] || { echo "no wetdem binary at $b" >&2; exit 1; }
-    bins+=("$(realpath "$b")")
-done
+for b in "$@"; do bins+=("$(wetdem_binary "$b")"); done
 steps="${STEPS:-3000}"
 repeats="${REPEATS:-5}"
 nps="${NP:-1 2}"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 mkdir -p "$work/case/restart"
 cp -r "$case_dir/stl" "$work/case/"
@@ -63,9 +57,9 @@ done
 atoms=$(awk '/^Loop time of/ {for (i = 2; i <= NF; i++) if ($i ~ /^atoms/) n = $(i - 1)} END {print n}' "$work/dry-np${nps%% *}/log" 2>/dev/null || true)
 echo "$steps steps from $(basename "$restart") ($atoms atoms), median of $repeats:"
 for np in $nps; do
-    dry=$(echo "${times[dry-np$np]}" | tr ' ' '\n' | sed '/^$/d' | sort -g | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}')
+    dry=$(median ${times[dry-np$np]})
     for model in "${models[@]}"; do
-        m=$(echo "${times[$model-np$np]}" | tr ' ' '\n' | sed '/^$/d' | sort -g | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}')
+        m=$(median ${times[$model-np$np]})
         label="$model"
         [ "$model" != dry ] && label="${bins[${model#wet}]}"
         awk -v l="$label" -v np="$np" -v m="$m" -v d="$dry" 'BEGIN {printf "  np %s %-50s %8.2f s %6.2fx dry\n", np, l, m, m / d}'

@@ -9,17 +9,12 @@
 # moisture, or 5 % for a dry case; easo always at 5 %), e.g. CASE=2 DURATION=0.4 BED=0.35: the charge's fall onto the
 # feed bin's plate, the release at 0.35 s and the first 0.05 s of screening.
 # Usage: [CASE=N DURATION=S BED=S REPEATS=N NP=N] liggghts_inputs/bench_screen.sh [WETDEM]
-set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-wetdem="$(realpath "${1:-$here/../target/release/wetdem}")"
-[ -x "$wetdem" ] || { echo "no wetdem binary at $wetdem (cargo build --release)" >&2; exit 1; }
+source "$(dirname "$0")/bench_lib.sh"
+wetdem="$(wetdem_binary "${1:-}")"
 seconds="${DURATION:-0.3}"
 bed="${BED:-0.2}"
 repeats="${REPEATS:-3}"
 np="${NP:-1}"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 "$wetdem" screen ${CASE:+--case "$CASE"} --write-scene "$work/scene.toml" > /dev/null 2>&1
 wet=$(awk -F' = ' '$1 == "percent" {printf "%.1f", ($2 + 0 > 0) ? $2 : 5}' "$work/scene.toml")
@@ -56,8 +51,8 @@ for ((r = 0; r < repeats; r++)); do
         read -r all bed_part < <(awk -v dt="$dt" -v bed="$bed" '
             /^Loop time of/ { step += $9; all += $4; if (step * dt > bed) part += $4 }
             END { print all, part }' "$dir/out.txt")
-        whole[$model]="$(awk -v a="${whole[$model]:-}" -v b="$all" 'BEGIN {print (a == "" || b < a) ? b : a}')"
-        settled[$model]="$(awk -v a="${settled[$model]:-}" -v b="$bed_part" 'BEGIN {print (a == "" || b < a) ? b : a}')"
+        whole[$model]="$(smaller "${whole[$model]:-}" "$all")"
+        settled[$model]="$(smaller "${settled[$model]:-}" "$bed_part")"
     done
 done
 printf 'screening scene%s, %s s, np %s, best of %s\n' "${CASE:+ (Table 4 case $CASE)}" "$seconds" "$np" "$repeats"
