@@ -6,7 +6,7 @@
 # viscosity only). Prints loop times and the ratios against dry; each is the best of REPEATS
 # runs (default 3: shared machines are noisy).
 # Usage: [REPEATS=N] liggghts_inputs/bench.sh [STEPS] [WETDEM]   (defaults: 20000, target/release/wetdem)
-source "$(dirname "$0")/bench_lib.sh"
+source "$(dirname "$0")/bench_lib.sh" || exit 1
 here="$(cd "$(dirname "$0")" && pwd)"
 steps="${1:-20000}"
 wetdem="$(wetdem_binary "${2:-}")"

@@ -4,9 +4,12 @@
 # Prints each run's wall time, then whether the two runs' outputs (every sample and wall file the
 # case writes) are byte-identical.
 # Usage: [DURATION=S REPEATS=N NP=N] liggghts_inputs/bench_binaries.sh WETDEM_A WETDEM_B
-source "$(dirname "$0")/bench_lib.sh"
+source "$(dirname "$0")/bench_lib.sh" || exit 1
 [ $# -eq 2 ] || { echo "usage: $0 WETDEM_A WETDEM_B" >&2; exit 2; }
-bins=("$(wetdem_binary "$1")" "$(wetdem_binary "$2")")
+# One at a time: an array assignment would pass on a failed check of its first binary.
+first="$(wetdem_binary "$1")"
+second="$(wetdem_binary "$2")"
+bins=("$first" "$second")
 np="${NP:-1}"
 repeats="${REPEATS:-3}"
 

@@ -8,7 +8,7 @@
 # included), so the ratio understates the native engine's lead. CASE=N takes Table 4 case N
 # with its full charge.
 # Usage: [CASE=N DURATION=S REPEATS=N] liggghts_inputs/bench_native.sh [WETDEM]
-source "$(dirname "$0")/bench_lib.sh"
+source "$(dirname "$0")/bench_lib.sh" || exit 1
 wetdem="$(wetdem_binary "${1:-}")"
 repeats="${REPEATS:-3}"
 

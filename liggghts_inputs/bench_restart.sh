@@ -7,7 +7,7 @@
 # With two binaries it also says whether their wet runs wrote byte-identical dumps (every atom's
 # position, velocity, spin and liquid every 250 steps).
 # Usage: [STEPS=N REPEATS=N NP="1 2"] liggghts_inputs/bench_restart.sh CASE_DIR RESTART_STEP WETDEM [WETDEM_B]
-source "$(dirname "$0")/bench_lib.sh"
+source "$(dirname "$0")/bench_lib.sh" || exit 1
 [ $# -ge 3 ] || { echo "usage: $0 CASE_DIR RESTART_STEP WETDEM [WETDEM_B]" >&2; exit 2; }
 case_dir="$(realpath "$1")"
 restart="$case_dir/restart/screen.$2.restart"
@@ -33,8 +33,8 @@ dump check all custom 250 check/check_*.txt id x y z vx vy vz omegax omegay omeg
 dump_modify check sort id format "%d$columns"
 run $steps
 EOF
-# Dry: no fix, no outputs of it.
-sed -e '/^fix wet all liquidbridge/,/wire_radius/d' -e 's/ f_wet\[[0-9]\]//g' -e '/^dump/d' "$work/case/in.wet" > "$work/case/in.dry"
+# Dry: no fix (its command with every continuation line), no outputs of it.
+sed -e '/^fix wet all liquidbridge/{:more' -e '/&$/{N;b more' -e '}' -e 'd' -e '}' -e 's/ f_wet\[[0-9]\]//g' -e '/^dump/d' "$work/case/in.wet" > "$work/case/in.dry"
 
 models=(dry)
 for k in "${!bins[@]}"; do models+=("wet$k"); done

@@ -9,7 +9,7 @@
 # moisture, or 5 % for a dry case; easo always at 5 %), e.g. CASE=2 DURATION=0.4 BED=0.35: the charge's fall onto the
 # feed bin's plate, the release at 0.35 s and the first 0.05 s of screening.
 # Usage: [CASE=N DURATION=S BED=S REPEATS=N NP=N] liggghts_inputs/bench_screen.sh [WETDEM]
-source "$(dirname "$0")/bench_lib.sh"
+source "$(dirname "$0")/bench_lib.sh" || exit 1
 wetdem="$(wetdem_binary "${1:-}")"
 seconds="${DURATION:-0.3}"
 bed="${BED:-0.2}"
