@@ -235,7 +235,7 @@ pub(super) struct WallIndex {
     /// Each asking atom's elements within reach, ascending by a lower bound of the centre's
     /// distance to the element until the next build: (bound, element).
     near: Vec<(f64, u32)>,
-    /// The grid's answer to the last query, kept for its allocation.
+    /// The grid's answer to the last query, kept for its allocation until the next build.
     found: Vec<u32>,
 }
 
