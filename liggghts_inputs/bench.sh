@@ -20,7 +20,7 @@ for ((r = 0; r < repeats; r++)); do
         (cd "$work/$model" && "$wetdem" liggghts "$here/wet_box.in" -var inputs "$here" -var model "$model" \
             -var steps "$steps" -var dumpevery 100000000 -var liquid 0.4 > out.txt 2>&1) \
             || { echo "$model run failed:"; tail -20 "$work/$model/out.txt"; exit 1; }
-        t="$(awk '/^Loop time of/ {t = $4} END {print t}' "$work/$model/out.txt")"
+        t="$(last_loop_time "$work/$model/out.txt")"
         seconds[$model]="$(smaller "${seconds[$model]:-}" "$t")"
     done
 done

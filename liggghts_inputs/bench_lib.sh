@@ -20,3 +20,6 @@ smaller() { awk -v a="$1" -v b="$2" 'BEGIN {print (a == "" || b < a) ? b : a}'; 
 
 # The median of the figures given as arguments.
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}'; }
+
+# The loop time of the last `run` in a LIGGGHTS log [s].
+last_loop_time() { awk '/^Loop time of/ {t = $4} END {print t}' "$1"; }

@@ -48,7 +48,7 @@ for ((r = 0; r < repeats; r++)); do
             launch=()
             [ "$np" -gt 1 ] && launch=(mpirun -np "$np")
             (cd "$run" && "${launch[@]}" "$bin" liggghts "$input" > log 2>&1) || { echo "$model np $np failed:"; tail -20 "$run/log"; exit 1; }
-            t=$(awk '/^Loop time of/ {t = $4} END {print t}' "$run/log")
+            t=$(last_loop_time "$run/log")
             times[$model-np$np]+="$t "
             echo "round $((r + 1)) $model np $np: $t s"
         done
