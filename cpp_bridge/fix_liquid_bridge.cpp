@@ -465,7 +465,7 @@ void FixLiquidBridge::restart(char *buf) {
 // the values per atom back, not the total.
 int FixLiquidBridge::forwarded(int *first) const {
   *first = forwarding == WETDEM_FORWARD_SCALES ? WETDEM_COLUMN_SCALE : WETDEM_COLUMN_LIQUID;
-  return forwarding == WETDEM_FORWARD_SCALES ? 1 : 3;
+  return forwarding == WETDEM_FORWARD_SCALES ? 1 : 2;
 }
 
 int FixLiquidBridge::pack_comm(int n, int *sendlist, double *buf, int, int *) {

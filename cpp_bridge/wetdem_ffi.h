@@ -16,14 +16,14 @@ typedef struct WetdemFix WetdemFix;
 /* The fix's per-atom array, one row of WETDEM_ATOM_COLUMNS per atom: first its outputs (liquid,
    film thickness, bridges, the liquid in them (half of each particle bridge, all of a wall
    bridge), what the atom gets back should they all rupture now), then its state: the liquid
-   (below 0: not given yet), film thickness and bridges at the start of the step, the share of
+   (below 0: not given yet) and film thickness at the start of the step, the share of
    the liquid asked of it that the atom gives this step, the tag the fix first saw it with (-1
    before). */
 #define WETDEM_OUTPUT_COLUMNS 5
 #define WETDEM_COLUMN_LIQUID 5
-#define WETDEM_COLUMN_SCALE 8
-#define WETDEM_COLUMN_OWN_TAG 9
-#define WETDEM_ATOM_COLUMNS 10
+#define WETDEM_COLUMN_SCALE 7
+#define WETDEM_COLUMN_OWN_TAG 8
+#define WETDEM_ATOM_COLUMNS 9
 
 /* The atoms of this rank, local then ghost: LIGGGHTS's arrays and the fix's. */
 typedef struct {
@@ -65,7 +65,7 @@ typedef struct {
 } WetdemWall;
 
 /* What the core asks of the other ranks; every rank makes the same calls in the same order. */
-#define WETDEM_FORWARD_LIQUID 0 /* the columns liquid, film, bridges */
+#define WETDEM_FORWARD_LIQUID 0 /* the columns liquid, film */
 #define WETDEM_FORWARD_SCALES 1 /* the column scale */
 typedef struct {
   int nprocs;

@@ -987,6 +987,98 @@ fn a_stale_bridge_hint_never_reaches_another_pairs_bridge() {
 }
 
 #[test]
+fn placing_bridges_in_key_order_keeps_every_bridge_and_every_hint_true() {
+    let laws = law_set(&laws(FormationCriterion::Film));
+    let mut rng = Rng(0x5eed_0f_b41d);
+    let mut liquid = Liquid::new();
+    let bridge = |volume: f64| Bridge {
+        volume,
+        element: 0,
+        shape: TransferShape {
+            partner: TransferPartner::Sphere,
+            ratio: 1.0,
+            theta_i: 0.3,
+            theta_j: 0.3,
+        },
+        first_share: 0.5 * volume,
+    };
+    // Formed and ruptured at random, so that places no longer follow keys and some are free.
+    for _ in 0..400 {
+        let key = BridgeKey::particles(rng.below(40) as Tag, 40 + rng.below(40) as Tag);
+        if rng.below(3) == 0 {
+            liquid.bridges.remove(&key);
+        } else {
+            liquid
+                .bridges
+                .insert(key, bridge(rng.uniform(0.5e-13, 2e-13)));
+        }
+    }
+    let some: Vec<BridgeKey> = liquid.bridges.keys().step_by(5).copied().collect();
+    for key in &some {
+        liquid.bridges.remove(key);
+    }
+    let body = |tag: Tag| Body {
+        tag,
+        radius: 1e-4,
+        theta: 0.3,
+        liquid: 1e-13,
+    };
+    let rel = Relative {
+        n: Vec3::new(0.0, 0.0, 1.0),
+        v: Vec3::new(0.0, 0.0, 1e-3),
+        w_s: Vec3::zeros(),
+    };
+    let present = |liquid: &Liquid, key: &BridgeKey, hint: &mut BridgeHint| {
+        let BridgeKey::Particles(a, b) = *key else {
+            unreachable!("particle bridges only")
+        };
+        let mut events = StepEvents::default();
+        laws.particles_hinted(liquid, &body(a), &body(b), 2e-6, &rel, hint, &mut events)
+    };
+    let before = liquid.bridges.sorted();
+    let hints: Vec<(BridgeKey, BridgeHint)> = liquid
+        .bridges
+        .hints_in_key_order()
+        .map(|(k, h)| (*k, h))
+        .collect();
+    let forces: Vec<_> = hints
+        .iter()
+        .map(|(k, h)| present(&liquid, k, &mut h.clone()))
+        .collect();
+    let generation = liquid.bridges.generation();
+
+    liquid.bridges.place_in_key_order();
+    assert_eq!(liquid.bridges.sorted(), before);
+    assert_eq!(liquid.bridges.generation(), generation);
+    for ((key, stale), force) in hints.iter().zip(&forces) {
+        assert!(force.is_some());
+        assert_eq!(
+            &present(&liquid, key, &mut stale.clone()),
+            force,
+            "{key:?}, stale hint"
+        );
+    }
+    for ((key, fresh), force) in liquid.bridges.hints_in_key_order().zip(&forces) {
+        assert_eq!(&present(&liquid, key, &mut fresh.clone()), force, "{key:?}");
+    }
+    // New bridges take places of their own: none overwrites a re-placed one.
+    let new = [BridgeKey::particles(90, 91), BridgeKey::particles(92, 93)];
+    for key in new {
+        liquid.bridges.insert(key, bridge(3e-13));
+    }
+    let mut expected = before.clone();
+    expected.extend(new.map(|key| (key, bridge(3e-13))));
+    expected.sort_by(|a, b| a.0.cmp(&b.0));
+    assert_eq!(liquid.bridges.sorted(), expected);
+    for (key, hint) in liquid.bridges.hints_in_key_order() {
+        assert!(
+            present(&liquid, key, &mut hint.clone()).is_some(),
+            "{key:?}"
+        );
+    }
+}
+
+#[test]
 fn pairs_beyond_the_formation_bound_never_form_a_bridge() {
     for formation in [FormationCriterion::Film, FormationCriterion::Contact] {
         let laws = law_set(&laws(formation));

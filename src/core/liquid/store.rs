@@ -338,6 +338,22 @@ impl BridgeStore {
         Some(bridge)
     }
 
+    /// Places every bridge anew in key order, so that a pass in key order
+    /// ([`BridgeStore::hints_in_key_order`]) reads the places one after the other instead of
+    /// wherever each bridge happened to form. Bridges and their order are unchanged; hints kept
+    /// elsewhere turn stale, and [`BridgeStore::present`] finds their bridges by key once.
+    pub fn place_in_key_order(&mut self) {
+        let mut formed_order = std::mem::take(&mut self.places);
+        self.places.reserve_exact(self.in_key_order.len());
+        for (key, (_, place)) in self.in_key_order.iter_mut() {
+            let entry = formed_order[*place as usize].take();
+            *place = self.places.len() as u32;
+            self.place_of.insert(*key, *place);
+            self.places.push(entry);
+        }
+        self.free.clear();
+    }
+
     /// Moves a wall bridge to the element it sits on now.
     pub(crate) fn move_to_element(&mut self, key: &BridgeKey, element: u64) {
         if let Some(&place) = self.place_of.get(key) {

@@ -39,8 +39,6 @@ pub enum Column {
     /// Below 0: an atom whose liquid is not given yet.
     Liquid = OUTPUT_COLUMNS as isize,
     Film,
-    /// Bridges held at the start of the step.
-    Bridges,
     /// The share of the liquid it was asked for that the atom gives this step.
     Scale,
     /// The tag the fix first saw the atom with, -1 before.
@@ -188,10 +186,6 @@ impl<'a> Atoms<'a> {
         self.put(i, Column::Film, film::thickness(self.radius(i), liquid));
     }
 
-    pub fn set_bridge_count(&self, i: usize, count: f64) {
-        self.put(i, Column::Bridges, count);
-    }
-
     pub fn scale(&self, i: usize) -> f64 {
         self.get(i, Column::Scale)
     }
@@ -208,10 +202,6 @@ impl<'a> Atoms<'a> {
 
     pub fn keep_own_tag(&self, i: usize) {
         self.put(i, Column::OwnTag, self.tag(i) as f64);
-    }
-
-    pub fn has_bridges(&self, i: usize) -> bool {
-        self.get(i, Column::Bridges) > 0.0
     }
 
     /// Whether the films of `i` and `j` reach each other (centre distance within both radii

@@ -16,6 +16,7 @@ mod boundary;
 #[cfg(wetdem_liggghts)]
 mod header;
 mod ledger;
+mod partners;
 mod ranks;
 mod step;
 mod walls;
@@ -27,6 +28,7 @@ pub use step::WetdemStep;
 use atoms::{Atoms, Neighbours};
 use boundary::guarded;
 pub use boundary::{wetdem_on_failure, FailureHandler};
+use partners::Partners;
 use ranks::Ranks;
 use std::ffi::{c_char, c_int, CStr, CString};
 use step::Stop;
@@ -103,6 +105,8 @@ pub struct WetdemFix {
     /// The store's generation when the per-atom bridge outputs were last counted.
     outputs_generation: Option<u64>,
     wall_pass: WallPass,
+    /// The particle partners the bridge pass met this step, for the formation pass.
+    partners: Partners,
     /// This step's deepest pair overlap past [`OVERLAP_LIMIT`], with the two tags.
     deepest: DeepestOverlap<(Tag, Tag)>,
     /// All the liquid put in, on every rank: the ledger's reference.
@@ -140,6 +144,7 @@ impl Default for WetdemFix {
             beyond_table: false,
             outputs_generation: None,
             wall_pass: WallPass::default(),
+            partners: Partners::default(),
             deepest: DeepestOverlap::default(),
             liquid_added: 0.0,
             atoms_last_step: 0.0,
@@ -207,19 +212,32 @@ impl WetdemFix {
         });
     }
 
-    /// What a particle pass uses at once: the store (read), the step's events, and the contact
-    /// angle of an atom type.
-    fn pass_parts(&mut self) -> (&Liquid, &mut StepEvents, impl Fn(c_int) -> f64 + '_) {
+    /// What a particle pass uses at once: the store (read), the step's events, the partners
+    /// met, and the contact angle of an atom type.
+    fn pass_parts(
+        &mut self,
+    ) -> (
+        &Liquid,
+        &mut StepEvents,
+        &mut Partners,
+        impl Fn(c_int) -> f64 + '_,
+    ) {
         let theta = &self.theta;
-        (&self.liquid, &mut self.events, move |t| theta_of(theta, t))
+        (
+            &self.liquid,
+            &mut self.events,
+            &mut self.partners,
+            move |t| theta_of(theta, t),
+        )
     }
 
     /// Every particle bridge of this rank, in key order: held (its forces added to the local
     /// atoms of the pair) or ruptured. A bridge whose partner is not on this rank is left
     /// unpresented: [`WetdemFix::finish_step`] counts it as lost.
     fn pair_bridges<C: CapillaryLaw>(&mut self, laws: &LawSet<C>, atoms: &Atoms) {
-        let (liquid, events, theta) = self.pass_parts();
+        let (liquid, events, partners, theta) = self.pass_parts();
         let nlocal = atoms.nlocal();
+        partners.clear(nlocal);
         for (key, mut hint) in liquid.bridges.hints_in_key_order() {
             // Particle pairs come first in key order.
             let BridgeKey::Particles(tag_a, tag_b) = *key else {
@@ -228,6 +246,13 @@ impl WetdemFix {
             let (Some(mut a), Some(mut b)) = (atoms.index(tag_a), atoms.index(tag_b)) else {
                 continue;
             };
+            // The map's index of a local atom is its own, not a ghost image's.
+            if a < nlocal {
+                partners.meet(a, tag_b);
+            }
+            if b < nlocal {
+                partners.meet(b, tag_a);
+            }
             if a < nlocal {
                 b = atoms.closest_image(a, b);
             } else {
@@ -257,7 +282,7 @@ impl WetdemFix {
         neighbours: &Neighbours,
     ) -> DeepestOverlap<(Tag, Tag)> {
         let mut deepest = DeepestOverlap::default();
-        let (liquid, events, theta) = self.pass_parts();
+        let (liquid, events, partners, theta) = self.pass_parts();
         for (i, j) in neighbours.pairs() {
             if !atoms.in_group(i) || !atoms.in_group(j) || !atoms.films_touch(i, j) {
                 continue;
@@ -265,14 +290,15 @@ impl WetdemFix {
             if let Some((depth, smaller)) = atoms.overlap(i, j) {
                 deepest.see(depth, smaller, (atoms.tag(i), atoms.tag(j)));
             }
-            // Most touching pairs are bridged already.
-            if atoms.has_bridges(i)
-                && atoms.has_bridges(j)
-                && liquid
+            // Most touching pairs are bridged already; i is local (a half list's first atom).
+            let (tag_i, tag_j) = (atoms.tag(i), atoms.tag(j));
+            let bridged = partners.hold(i, tag_j).unwrap_or_else(|| {
+                liquid
                     .bridges
-                    .get(&BridgeKey::particles(atoms.tag(i), atoms.tag(j)))
+                    .get(&BridgeKey::particles(tag_i, tag_j))
                     .is_some()
-            {
+            });
+            if bridged {
                 continue;
             }
             let c = atoms.contact(i, j, &theta);
@@ -533,7 +559,6 @@ pub unsafe extern "C" fn wetdem_fix_unpack_atom(
             return -1;
         }
         atoms.set_liquid(i, *buf);
-        atoms.set_bridge_count(i, fix.liquid.bridges.count_of(atoms.tag(i)) as f64);
         atoms.keep_own_tag(i);
         n as c_int
     })

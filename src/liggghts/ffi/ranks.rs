@@ -12,7 +12,7 @@ const MAX: c_int = 1;
 #[repr(i32)]
 #[derive(Clone, Copy)]
 pub enum Forward {
-    /// Liquid, film thickness and bridge count.
+    /// Liquid and film thickness.
     Liquid = 0,
     /// The formation scales the owners decided.
     Scales = 1,

@@ -117,7 +117,6 @@ impl WetdemFix {
                 0.0
             };
             atoms.set_liquid(i, liquid);
-            atoms.set_bridge_count(i, 0.0);
             atoms.keep_own_tag(i);
             added += liquid;
         }
@@ -165,6 +164,11 @@ impl WetdemFix {
         // Atoms and the timestep change only at these steps.
         if !advance || step.recount != 0 || step.rebuilt != 0 {
             self.check_lubrication_step(atoms, step)?;
+        }
+        if step.rebuilt != 0 {
+            // The bridge pass walks the store in key order: its memory follows, read in turn
+            // rather than wherever each bridge formed (bridges form and rupture between builds).
+            self.liquid.bridges.place_in_key_order();
         }
         self.run(atoms, Pass::PairBridges);
         // SAFETY: the shim passes LIGGGHTS's current list for this fix (wetdem_ffi.h).
@@ -428,9 +432,9 @@ impl WetdemFix {
         self.outcome.unvisited
     }
 
-    /// The local atoms' outputs: liquid and film thickness, and the bridge columns (2 to 4) with
-    /// the bridge counts, recounted when the store changed since the last count or when the
-    /// atoms moved in LIGGGHTS's arrays.
+    /// The local atoms' outputs: liquid and film thickness, and the bridge columns (2 to 4),
+    /// recounted when the store changed since the last count or when the atoms moved in
+    /// LIGGGHTS's arrays.
     fn refresh_outputs(&mut self, atoms: &Atoms, step: &WetdemStep) {
         let n = atoms.nlocal();
         // SAFETY: one reference per row, and nothing else reads or writes the outputs meanwhile.
@@ -447,9 +451,6 @@ impl WetdemFix {
                     rows[i][3] += part.held;
                     rows[i][4] += part.share;
                 }
-            }
-            for (i, row) in rows.iter().enumerate() {
-                atoms.set_bridge_count(i, row[2]);
             }
             self.outputs_generation = Some(generation);
         }
