@@ -109,7 +109,7 @@ FixLiquidBridge::FixLiquidBridge(LAMMPS *lmp, int narg, char **arg)
   restart_global = 1;
   restart_peratom = 1;
   create_attribute = 1;
-  comm_forward = 3;
+  comm_forward = 2;
 
   grow_arrays(atom->nmax);
   atom->add_callback(0);

@@ -140,8 +140,8 @@ double wetdem_fix_wall_film(const WetdemFix *fix, int wall);
 double wetdem_fix_wall_liquid_per_area(const WetdemFix *fix, int wall);
 /* An atom's record for exchange and restart: its liquid, then its bridges (count first); the
    store keeps them. record_size: the doubles of a record of that many bridges; pack returns the
-   doubles written, or -1 past cap; unpack gives atom i its liquid, film, bridges and their count
-   and returns the doubles read, or -1 with a message. */
+   doubles written, or -1 past cap; unpack gives atom i its liquid, film and bridges and returns
+   the doubles read, or -1 with a message. */
 int wetdem_fix_most_bridges_per_atom(const WetdemFix *fix);
 int wetdem_fix_atom_record_size(int bridges);
 int wetdem_fix_atom_record_size_of(const WetdemFix *fix, int tag);

@@ -347,6 +347,7 @@ impl BridgeStore {
         self.places.reserve_exact(self.in_key_order.len());
         for (key, (_, place)) in self.in_key_order.iter_mut() {
             let entry = formed_order[*place as usize].take();
+            debug_assert!(entry.is_some(), "{key:?} has no entry at its place");
             *place = self.places.len() as u32;
             self.place_of.insert(*key, *place);
             self.places.push(entry);

@@ -290,14 +290,13 @@ impl WetdemFix {
             if let Some((depth, smaller)) = atoms.overlap(i, j) {
                 deepest.see(depth, smaller, (atoms.tag(i), atoms.tag(j)));
             }
-            // Most touching pairs are bridged already; i is local (a half list's first atom).
-            let (tag_i, tag_j) = (atoms.tag(i), atoms.tag(j));
-            let bridged = partners.hold(i, tag_j).unwrap_or_else(|| {
-                liquid
-                    .bridges
-                    .get(&BridgeKey::particles(tag_i, tag_j))
-                    .is_some()
-            });
+            // Most touching pairs are bridged already; i is local (a half list's first atom),
+            // and this step's bridge pass, which ran before, met its partners.
+            let key = BridgeKey::particles(atoms.tag(i), atoms.tag(j));
+            let bridged = partners
+                .hold(i, atoms.tag(j))
+                .unwrap_or_else(|| liquid.bridges.get(&key).is_some());
+            debug_assert_eq!(bridged, liquid.bridges.get(&key).is_some(), "{key:?}");
             if bridged {
                 continue;
             }
@@ -532,7 +531,7 @@ pub unsafe extern "C" fn wetdem_fix_pack_atom(
 }
 
 /// Atom `i` arrived with its record (exchange, restart): its liquid and film, its bridges into
-/// the store, their count. Returns the doubles read, or -1 with a message in `msg`.
+/// the store. Returns the doubles read, or -1 with a message in `msg`.
 ///
 /// # Safety
 /// As [`wetdem_fix_pack_atom`]; `buf` holds a record it wrote; `msg` holds `len` bytes.

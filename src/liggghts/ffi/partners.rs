@@ -37,9 +37,9 @@ impl Partners {
     }
 
     /// Whether local atom `i` holds a bridge with `partner`, `None` when it holds more than
-    /// a row keeps.
+    /// a row keeps (or is no local atom of this step).
     pub fn hold(&self, i: usize, partner: Tag) -> Option<bool> {
-        let met = self.met[i] as usize;
+        let met = *self.met.get(i)? as usize;
         (met <= KEPT).then(|| self.tags[i][..met].contains(&partner))
     }
 }
