@@ -13,20 +13,16 @@ bins=("$first" "$second")
 np="${NP:-1}"
 repeats="${REPEATS:-3}"
 
-"${bins[0]}" screen --write-scene "$work/scene.toml" > /dev/null 2>&1
+quietly "${bins[0]}" screen --write-scene "$work/scene.toml"
 sed -i -e "s/^duration = .*/duration = ${DURATION:-0.3}/" -e "s/^vtk = .*/vtk = false/" \
     -e "s/^dump_interval = .*/dump_interval = 0.0/" "$work/scene.toml"
-"${bins[0]}" screen "$work/scene.toml" --write-case "$work/case" > /dev/null 2>&1
+quietly "${bins[0]}" screen "$work/scene.toml" --write-case "$work/case"
 for ((r = 0; r < repeats; r++)); do
     for k in 0 1; do
         run="$work/run$k"
         rm -rf "$run" && cp -r "$work/case" "$run"
         start=$(date +%s.%N)
-        if [ "$np" -gt 1 ]; then
-            (cd "$run" && mpirun --oversubscribe -np "$np" "${bins[$k]}" liggghts in.screen > log 2>&1)
-        else
-            (cd "$run" && "${bins[$k]}" liggghts in.screen > log 2>&1)
-        fi
+        (cd "$run" && run_liggghts "${bins[$k]}" in.screen "$np" log)
         end=$(date +%s.%N)
         printf 'round %d  %s  np %d  %.2f s\n' "$r" "${bins[$k]}" "$np" "$(echo "$end - $start" | bc)"
     done

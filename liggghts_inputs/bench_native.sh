@@ -14,21 +14,20 @@ repeats="${REPEATS:-3}"
 
 dry=(${CASE:+--case "$CASE"} --set "run.duration=${DURATION:-0.3}" --set moisture.percent=0
     --set output.vtk=false --set output.dump_interval=0)
-"$wetdem" screen "${dry[@]}" --set apparatus.natural_geometry=false --write-case "$work/liggghts" \
-    > /dev/null 2>&1
+quietly "$wetdem" screen "${dry[@]}" --set apparatus.natural_geometry=false --write-case "$work/liggghts"
 declare -A best
 keep_best() { best[$1]="$(smaller "${best[$1]:-}" "$2")"; }
 for ((r = 0; r < repeats; r++)); do
     rm -rf "$work/liggghts/post" "$work/liggghts/dump"
-    (cd "$work/liggghts" && "$wetdem" liggghts in.screen > out.txt 2>&1) \
+    (cd "$work/liggghts" && run_liggghts "$wetdem" in.screen 1 out.txt) \
         || { echo "LIGGGHTS run failed:"; tail -20 "$work/liggghts/out.txt"; exit 1; }
     keep_best liggghts "$(awk '/^Loop time of/ {t += $4} END {print t}' "$work/liggghts/out.txt")"
     for geometry in mesh natural; do
         natural=$([ "$geometry" = natural ] && echo true || echo false)
         rm -rf "$work/native_$geometry"
         start=$(date +%s.%N)
-        "$wetdem" screen "${dry[@]}" --set "apparatus.natural_geometry=$natural" --threads 1 \
-            --out "$work/native_$geometry" > /dev/null 2>&1
+        quietly "$wetdem" screen "${dry[@]}" --set "apparatus.natural_geometry=$natural" --threads 1 \
+            --out "$work/native_$geometry"
         keep_best "native_$geometry" "$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {print b - a}')"
     done
 done

@@ -45,9 +45,7 @@ for ((r = 0; r < repeats; r++)); do
             run="$work/$model-np$np"
             rm -rf "$run" && cp -r "$work/case" "$run" && mkdir "$run/check"
             if [ "$model" = dry ]; then bin="${bins[0]}" input=in.dry; else bin="${bins[${model#wet}]}" input=in.wet; fi
-            launch=()
-            [ "$np" -gt 1 ] && launch=(mpirun -np "$np")
-            (cd "$run" && "${launch[@]}" "$bin" liggghts "$input" > log 2>&1) || { echo "$model np $np failed:"; tail -20 "$run/log"; exit 1; }
+            (cd "$run" && run_liggghts "$bin" "$input" "$np" log) || { echo "$model np $np failed:"; tail -20 "$run/log"; exit 1; }
             t=$(last_loop_time "$run/log")
             times[$model-np$np]+="$t "
             echo "round $((r + 1)) $model np $np: $t s"

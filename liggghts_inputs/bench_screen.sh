@@ -16,13 +16,13 @@ bed="${BED:-0.2}"
 repeats="${REPEATS:-3}"
 np="${NP:-1}"
 
-"$wetdem" screen ${CASE:+--case "$CASE"} --write-scene "$work/scene.toml" > /dev/null 2>&1
+quietly "$wetdem" screen ${CASE:+--case "$CASE"} --write-scene "$work/scene.toml"
 wet=$(awk -F' = ' '$1 == "percent" {printf "%.1f", ($2 + 0 > 0) ? $2 : 5}' "$work/scene.toml")
 for moisture in $wet 0.0; do
     sed -e "s/^duration = .*/duration = $seconds/" -e "s/^natural_geometry = .*/natural_geometry = false/" \
         -e "s/^vtk = .*/vtk = false/" -e "s/^dump_interval = .*/dump_interval = 0.0/" \
         -e "s/^percent = .*/percent = $moisture/" "$work/scene.toml" > "$work/m$moisture.toml"
-    "$wetdem" screen "$work/m$moisture.toml" --write-case "$work/case_m$moisture" > /dev/null 2>&1
+    quietly "$wetdem" screen "$work/m$moisture.toml" --write-case "$work/case_m$moisture"
 done
 cp -r "$work/case_m0.0" "$work/case_dry"
 cp -r "$work/case_m$wet" "$work/case_wetdem"
@@ -44,9 +44,7 @@ for ((r = 0; r < repeats; r++)); do
     for model in $models; do
         dir="$work/case_$model"
         rm -rf "$dir/post" "$dir/dump"
-        args=(liggghts in.screen)
-        [ "$np" -gt 1 ] && args+=(--np "$np")
-        (cd "$dir" && "$wetdem" "${args[@]}" > out.txt 2>&1) || { echo "$model run failed:"; tail -20 "$dir/out.txt"; exit 1; }
+        (cd "$dir" && run_liggghts "$wetdem" in.screen "$np" out.txt) || { echo "$model run failed:"; tail -20 "$dir/out.txt"; exit 1; }
         dt=$(awk '$1 == "timestep" {print $2}' "$dir/in.screen")
         read -r all bed_part < <(awk -v dt="$dt" -v bed="$bed" '
             /^Loop time of/ { step += $9; all += $4; if (step * dt > bed) part += $4 }

@@ -459,6 +459,32 @@ pub fn run(scene: &Scene, opts: &Options) -> Result<Outcome, RunError> {
     Ok(outcome)
 }
 
+/// What the run in `run_dir`, stopped or under way, has recorded up to its last checkpoint,
+/// written as the run writes it at its end (fraction retained, counts, liquid, their plots and
+/// summary) into `into`, which it replaces whole; the run's own directory stays as it is.
+/// Returns the simulated time reached, `None` for a run without a checkpoint yet.
+pub fn write_so_far(scene: &Scene, run_dir: &Path, into: &Path) -> Result<Option<f64>, RunError> {
+    let Some((_, rec)) =
+        checkpoint::load::<Record>(&run_dir.join(checkpoint::FILE), &scene.source)?
+    else {
+        return Ok(None);
+    };
+    let settings = post_settings(scene);
+    // Written beside, then put in place: a call stopped half way leaves the earlier outputs.
+    let name = into.file_name().unwrap_or_default().to_string_lossy();
+    let partial = into.with_file_name(format!("{name}.partial"));
+    if partial.exists() {
+        std::fs::remove_dir_all(&partial)?;
+    }
+    std::fs::create_dir_all(&partial)?;
+    report::write(&partial, &settings, &rec.post)?;
+    if into.exists() {
+        std::fs::remove_dir_all(into)?;
+    }
+    std::fs::rename(&partial, into)?;
+    Ok(rec.post.retained(&settings).last().map(|&(time, _)| time))
+}
+
 /// The run's record: from the checkpoint when resuming from one (the engine restored to it,
 /// any half-written files of the stopped sitting removed), or new, with the scene, the meshes
 /// and the first sample and snapshot written.

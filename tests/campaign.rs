@@ -233,6 +233,24 @@ fn a_reduced_campaign_runs_every_case_resumes_a_killed_run_and_runs_at_once_bit_
     }
     child.kill().unwrap();
     child.wait().unwrap();
+    // A look at the stopped campaign: the run under way as far as its checkpoint, the finished
+    // one left alone, neither changed.
+    let log = ok(campaign(&stopped, &["--so-far"]).output().unwrap());
+    assert!(
+        log.contains("case 1 seed 1: finished") && log.contains("case 2 seed 1: to t ="),
+        "{log}"
+    );
+    let so_far = stopped.join("so-far/native/case02-s1/fraction_retained.csv");
+    let so_far = std::fs::read_to_string(so_far).unwrap();
+    assert!(second.join("checkpoint.bin").exists() && !second.join("summary.json").exists());
+    let whole_rows =
+        std::fs::read_to_string(whole.join("native/case02-s1/fraction_retained.csv")).unwrap();
+    let rows = so_far.lines().count();
+    assert!(rows > 2, "{so_far}");
+    assert!(
+        rows < whole_rows.lines().count() && whole_rows.lines().take(rows).eq(so_far.lines()),
+        "so far, the rows of the whole run: {so_far}"
+    );
     let log = ok(campaign(&stopped, &[]).output().unwrap());
     assert!(
         log.contains("1 finished before") && log.contains("resuming at t ="),

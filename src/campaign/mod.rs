@@ -187,6 +187,11 @@ impl Plan {
         self.out.join(format!("summary-{}.csv", self.engine))
     }
 
+    /// Where `--so-far` writes the runs not finished, as far as their last checkpoints.
+    pub fn so_far_dir(&self) -> PathBuf {
+        self.out.join("so-far").join(&self.engine)
+    }
+
     /// Where the figures go.
     pub fn figures_dir(&self) -> PathBuf {
         self.out.join(format!("figures-{}", self.engine))

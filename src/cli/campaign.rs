@@ -8,7 +8,9 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use wetdem::campaign::{parse_cases, Plan, RunSpec, TIMING};
 use wetdem::output::write_atomic;
-use wetdem::screening::{memory_growth, run as run_native, Options, Outcome, Progress};
+use wetdem::screening::{
+    memory_growth, run as run_native, write_so_far, Options, Outcome, Progress,
+};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -51,6 +53,11 @@ pub struct Args {
     /// `liquid.capillary=young-laplace` (a sensitivity campaign: give it an --out of its own).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     settings: Vec<wetdem::dem::scene::Setting>,
+    /// Run nothing: write what each native run not finished has recorded up to its last
+    /// checkpoint (fraction retained, counts, liquid, their plots) into OUT/so-far/, run by run,
+    /// for a look at a campaign under way; its runs stay as they are.
+    #[arg(long)]
+    so_far: bool,
 }
 
 fn positive(text: &str) -> Result<f64, String> {
@@ -75,6 +82,9 @@ pub fn run(args: Args) -> CliResult {
         out: args.out.clone(),
     };
     let runs = plan.runs()?;
+    if args.so_far {
+        return so_far(&plan, &runs, args.engine);
+    }
     std::fs::create_dir_all(&plan.out).map_err(|e| format!("{}: {e}", plan.out.display()))?;
     let finished = runs.iter().filter(|r| r.is_finished()).count();
     eprintln!(
@@ -140,6 +150,27 @@ pub fn run(args: Args) -> CliResult {
         plan.figures_dir().display(),
         plan.checks_file().display()
     );
+    Ok(())
+}
+
+/// `--so-far`: each native run not finished, as far as its last checkpoint.
+fn so_far(plan: &Plan, runs: &[RunSpec], engine: Engine) -> CliResult {
+    if !matches!(engine, Engine::Native) {
+        return Err("--so-far reads native checkpoints; a LIGGGHTS run's dumps so far are read by `wetdem post RUN/post`".into());
+    }
+    for spec in runs {
+        let into = plan
+            .so_far_dir()
+            .join(spec.dir.file_name().expect("a run's directory has a name"));
+        if spec.is_finished() {
+            eprintln!("{}: finished, in {}", spec.label(), spec.dir.display());
+            continue;
+        }
+        match write_so_far(&spec.scene, &spec.dir, &into)? {
+            Some(t) => eprintln!("{}: to t = {t:.4} s, in {}", spec.label(), into.display()),
+            None => eprintln!("{}: no checkpoint yet", spec.label()),
+        }
+    }
     Ok(())
 }
 

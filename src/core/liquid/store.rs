@@ -341,7 +341,7 @@ impl BridgeStore {
     /// Places every bridge anew in key order, so that a pass in key order
     /// ([`BridgeStore::hints_in_key_order`]) reads the places one after the other instead of
     /// wherever each bridge happened to form. Bridges and their order are unchanged; hints kept
-    /// elsewhere turn stale, and [`BridgeStore::present`] finds their bridges by key once.
+    /// elsewhere turn stale, and a pair call given one finds its bridge by key once.
     pub fn place_in_key_order(&mut self) {
         let mut formed_order = std::mem::take(&mut self.places);
         self.places.reserve_exact(self.in_key_order.len());
