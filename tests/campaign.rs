@@ -233,24 +233,6 @@ fn a_reduced_campaign_runs_every_case_resumes_a_killed_run_and_runs_at_once_bit_
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    // A look at the stopped campaign: the run under way as far as its checkpoint, the finished
-    // one left alone, neither changed.
-    let log = ok(campaign(&stopped, &["--so-far"]).output().unwrap());
-    assert!(
-        log.contains("case 1 seed 1: finished") && log.contains("case 2 seed 1: to t ="),
-        "{log}"
-    );
-    let so_far = stopped.join("so-far/native/case02-s1/fraction_retained.csv");
-    let so_far = std::fs::read_to_string(so_far).unwrap();
-    assert!(second.join("checkpoint.bin").exists() && !second.join("summary.json").exists());
-    let whole_rows =
-        std::fs::read_to_string(whole.join("native/case02-s1/fraction_retained.csv")).unwrap();
-    let rows = so_far.lines().count();
-    assert!(rows > 2, "{so_far}");
-    assert!(
-        rows < whole_rows.lines().count() && whole_rows.lines().take(rows).eq(so_far.lines()),
-        "so far, the rows of the whole run: {so_far}"
-    );
     let log = ok(campaign(&stopped, &[]).output().unwrap());
     assert!(
         log.contains("1 finished before") && log.contains("resuming at t ="),
@@ -329,6 +311,70 @@ fn a_reduced_campaign_runs_every_case_resumes_a_killed_run_and_runs_at_once_bit_
     assert_eq!(
         std::fs::read(whole.join("summary-native.csv")).unwrap(),
         before
+    );
+}
+
+/// `--so-far` on a campaign under way: the run as far as its last checkpoint, whose rows are
+/// those the run writes at its end; the finished run left alone, and the runs go on unchanged.
+#[test]
+fn so_far_shows_a_run_under_way_as_far_as_its_checkpoint() {
+    let work = tempfile::tempdir().unwrap();
+    let out = work.path().join("c");
+    let args = [
+        "--cases",
+        "1,2",
+        "--seeds",
+        "1",
+        "--duration",
+        "0.6",
+        "--scale",
+        "0.02",
+        "--threads",
+        "1",
+    ];
+    let run = |extra: &[&str]| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_wetdem"));
+        c.arg("campaign")
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .args(extra);
+        c
+    };
+    let mut child = run(&["--checkpoint-every", "0.05"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let second = out.join("native").join("case02-s1");
+    let so_far_file = out.join("so-far/native/case02-s1/fraction_retained.csv");
+    let deadline = Instant::now() + Duration::from_secs(600);
+    let (log, so_far) = loop {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the campaign ended before --so-far saw its second run under way"
+        );
+        assert!(Instant::now() < deadline);
+        if second.join("checkpoint.bin").exists() {
+            let log = ok(run(&["--so-far"]).output().unwrap());
+            let so_far = std::fs::read_to_string(&so_far_file).unwrap_or_default();
+            if so_far.lines().count() > 3 {
+                break (log, so_far);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(
+        log.contains("case 1 seed 1: finished") && log.contains("case 2 seed 1: to t ="),
+        "{log}"
+    );
+    assert!(!out.join("so-far/native/case01-s1").exists());
+    assert!(!second.join("summary.json").exists());
+    ok(child.wait_with_output().unwrap());
+    let whole = std::fs::read_to_string(second.join("fraction_retained.csv")).unwrap();
+    let rows = so_far.lines().count();
+    assert!(
+        rows < whole.lines().count() && whole.lines().take(rows).eq(so_far.lines()),
+        "so far, the first rows of the whole run: {so_far}"
     );
 }
 
