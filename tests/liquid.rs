@@ -1078,6 +1078,67 @@ fn placing_bridges_in_key_order_keeps_every_bridge_and_every_hint_true() {
     }
 }
 
+/// Pitois' dynamic criterion in the kernel: a bridge parting fast holds past its static gap up
+/// to `S_rup (1 + sqrt(Ca))`, one at rest ruptures past `S_rup` (Willett's, eqs. 31 to 33).
+#[test]
+fn a_moving_bridge_holds_to_its_dynamic_gap_and_one_at_rest_to_its_static_gap() {
+    let mut dynamic = laws(FormationCriterion::Film);
+    dynamic.rupture.dynamic = true;
+    let (kernel, eta, sigma) = (law_set(&dynamic), dynamic.viscous.eta, dynamic.sigma);
+    let (r, theta, volume) = (1e-3, 0.3, 1e-10);
+    let body = |tag: Tag| Body {
+        tag,
+        radius: r,
+        theta,
+        liquid: volume,
+    };
+    let (a, b) = (body(1), body(2));
+    let s_rup = Rupture::default().gap(&Pair::spheres(r, r, theta, theta), volume, 0.0);
+    let speed = 1.0;
+    let factor = 1.0 + wetdem::bridge::rupture::capillary_number(eta, speed, sigma).sqrt();
+    assert!(
+        factor > 1.1,
+        "the test needs a factor well above 1: {factor}"
+    );
+    let parting = |v: f64| Relative {
+        n: Vec3::new(0.0, 0.0, 1.0),
+        v: Vec3::new(0.0, 0.0, -v),
+        w_s: Vec3::zeros(),
+    };
+    let key = BridgeKey::particles(1, 2);
+    let outcome = |gap: f64, v: f64| {
+        let mut liquid = Liquid::new();
+        liquid.bridges.insert(
+            key,
+            Bridge {
+                volume,
+                element: 0,
+                shape: TransferShape {
+                    partner: TransferPartner::Sphere,
+                    ratio: 1.0,
+                    theta_i: theta,
+                    theta_j: theta,
+                },
+                first_share: 0.5 * volume,
+            },
+        );
+        let mut events = StepEvents::default();
+        let force = kernel.particles(&liquid, &a, &b, gap, &parting(v), &mut events);
+        let out = liquid.finish_step(events, &transfer, Unvisited::Keep);
+        (
+            force.is_some(),
+            out.ruptured == 1 && liquid.bridges.is_empty(),
+        )
+    };
+    let held = (true, false);
+    let ruptured = (false, true);
+    assert_eq!(outcome(0.99 * s_rup, 0.0), held);
+    assert_eq!(outcome(1.01 * s_rup, 0.0), ruptured);
+    assert_eq!(outcome(1.01 * s_rup, speed), held);
+    assert_eq!(outcome(0.99 * factor * s_rup, speed), held);
+    assert_eq!(outcome(1.01 * factor * s_rup, speed), ruptured);
+}
+
 #[test]
 fn pairs_beyond_the_formation_bound_never_form_a_bridge() {
     for formation in [FormationCriterion::Film, FormationCriterion::Contact] {
