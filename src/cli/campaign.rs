@@ -156,13 +156,17 @@ pub fn run(args: Args) -> CliResult {
 /// `--so-far`: each native run not finished, as far as its last checkpoint.
 fn so_far(plan: &Plan, runs: &[RunSpec], engine: Engine) -> CliResult {
     if !matches!(engine, Engine::Native) {
-        return Err("--so-far reads native checkpoints; a LIGGGHTS run's dumps so far are read by `wetdem post RUN/post`".into());
+        return Err("--so-far reads native checkpoints; a LIGGGHTS run's dumps so far are read by `wetdem post`".into());
     }
     for spec in runs {
         let into = plan
             .so_far_dir()
             .join(spec.dir.file_name().expect("a run's directory has a name"));
         if spec.is_finished() {
+            // What an earlier look wrote of it is superseded by its own outputs.
+            if into.exists() {
+                std::fs::remove_dir_all(&into)?;
+            }
             eprintln!("{}: finished, in {}", spec.label(), spec.dir.display());
             continue;
         }
