@@ -165,7 +165,7 @@ fn so_far(plan: &Plan, runs: &[RunSpec], engine: Engine) -> CliResult {
         if spec.is_finished() {
             // What an earlier look wrote of it is superseded by its own outputs.
             if into.exists() {
-                std::fs::remove_dir_all(&into)?;
+                std::fs::remove_dir_all(&into).map_err(|e| format!("{}: {e}", into.display()))?;
             }
             eprintln!("{}: finished, in {}", spec.label(), spec.dir.display());
             continue;
