@@ -17,10 +17,16 @@ const REDUCED: [&str; 8] = [
     "0.02",
 ];
 
+/// The reduced campaign into `out`, with `extra` arguments.
 fn campaign(out: &Path, extra: &[&str]) -> Command {
+    campaign_of(&REDUCED, out, extra)
+}
+
+/// `wetdem campaign` with these arguments into `out`.
+fn campaign_of(args: &[&str], out: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_wetdem"));
     c.arg("campaign")
-        .args(REDUCED)
+        .args(args)
         .arg("--out")
         .arg(out)
         .args(extra);
@@ -93,9 +99,7 @@ fn the_liquid_of_the_collected_spheres_counts_with_the_fines() {
         "--scale",
         "0.02",
     ];
-    let mut c = Command::new(env!("CARGO_BIN_EXE_wetdem"));
-    c.arg("campaign").args(args).arg("--out").arg(out.path());
-    ok(c.output().unwrap());
+    ok(campaign_of(&args, out.path(), &[]).output().unwrap());
     let row = &summary(out.path())[0];
     let groups: Vec<f64> = [
         "liquid_feed_side_outlet",
@@ -332,15 +336,7 @@ fn so_far_shows_a_run_under_way_as_far_as_its_checkpoint() {
         "--threads",
         "1",
     ];
-    let run = |extra: &[&str]| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_wetdem"));
-        c.arg("campaign")
-            .args(args)
-            .arg("--out")
-            .arg(&out)
-            .args(extra);
-        c
-    };
+    let run = |extra: &[&str]| campaign_of(&args, &out, extra);
     let mut child = run(&["--checkpoint-every", "0.05"])
         .stderr(std::process::Stdio::null())
         .spawn()

@@ -50,6 +50,30 @@ fn law_set(laws: &Laws) -> LawSet<Rabinovich> {
     LawSet::new(Rabinovich { small_gap: false }, laws)
 }
 
+/// A bridge of `volume` between two equal spheres of contact angle `theta`, shared equally.
+fn equal_spheres_bridge(volume: f64, theta: f64) -> Bridge {
+    Bridge {
+        volume,
+        element: 0,
+        shape: TransferShape {
+            partner: TransferPartner::Sphere,
+            ratio: 1.0,
+            theta_i: theta,
+            theta_j: theta,
+        },
+        first_share: 0.5 * volume,
+    }
+}
+
+/// Partners on the z axis, the second moving at `v_z` relative to the first, neither spinning.
+fn along_z(v_z: f64) -> Relative {
+    Relative {
+        n: Vec3::new(0.0, 0.0, 1.0),
+        v: Vec3::new(0.0, 0.0, v_z),
+        w_s: Vec3::zeros(),
+    }
+}
+
 #[derive(Clone)]
 struct Scene {
     bodies: Vec<Body>,
@@ -876,18 +900,7 @@ fn newton_off_ranks_sharing_walls_match_one_store() {
 /// `Unvisited::Keep` counts the bridges no pair presented instead of rupturing them.
 #[test]
 fn retain_drops_foreign_bridges_and_keep_counts_unvisited() {
-    let shape = TransferShape {
-        partner: TransferPartner::Sphere,
-        ratio: 1.0,
-        theta_i: 0.0,
-        theta_j: 0.0,
-    };
-    let bridge = Bridge {
-        volume: 1e-12,
-        element: 0,
-        shape,
-        first_share: 0.5e-12,
-    };
+    let bridge = equal_spheres_bridge(1e-12, 0.0);
     let mut liquid = Liquid::new();
     liquid.add_wall(1.0, 0.0);
     for key in [
@@ -943,22 +956,8 @@ fn a_stale_bridge_hint_never_reaches_another_pairs_bridge() {
         theta: 0.3,
         liquid: 1e-13,
     };
-    let rel = Relative {
-        n: Vec3::new(0.0, 0.0, 1.0),
-        v: Vec3::new(0.0, 0.0, 1e-3),
-        w_s: Vec3::zeros(),
-    };
-    let bridge = Bridge {
-        volume: 1e-13,
-        element: 0,
-        shape: TransferShape {
-            partner: TransferPartner::Sphere,
-            ratio: 1.0,
-            theta_i: 0.3,
-            theta_j: 0.3,
-        },
-        first_share: 0.5e-13,
-    };
+    let rel = along_z(1e-3);
+    let bridge = equal_spheres_bridge(1e-13, 0.3);
     let gap = 2e-6;
     let mut liquid = Liquid::new();
     liquid.bridges.insert(BridgeKey::particles(1, 2), bridge);
@@ -991,17 +990,7 @@ fn placing_bridges_in_key_order_keeps_every_bridge_and_every_hint_true() {
     let laws = law_set(&laws(FormationCriterion::Film));
     let mut rng = Rng(0x5eed_0f_b41d);
     let mut liquid = Liquid::new();
-    let bridge = |volume: f64| Bridge {
-        volume,
-        element: 0,
-        shape: TransferShape {
-            partner: TransferPartner::Sphere,
-            ratio: 1.0,
-            theta_i: 0.3,
-            theta_j: 0.3,
-        },
-        first_share: 0.5 * volume,
-    };
+    let bridge = |volume: f64| equal_spheres_bridge(volume, 0.3);
     // Formed and ruptured at random, so that places no longer follow keys and some are free.
     for _ in 0..400 {
         let key = BridgeKey::particles(rng.below(40) as Tag, 40 + rng.below(40) as Tag);
@@ -1023,11 +1012,7 @@ fn placing_bridges_in_key_order_keeps_every_bridge_and_every_hint_true() {
         theta: 0.3,
         liquid: 1e-13,
     };
-    let rel = Relative {
-        n: Vec3::new(0.0, 0.0, 1.0),
-        v: Vec3::new(0.0, 0.0, 1e-3),
-        w_s: Vec3::zeros(),
-    };
+    let rel = along_z(1e-3);
     let present = |liquid: &Liquid, key: &BridgeKey, hint: &mut BridgeHint| {
         let BridgeKey::Particles(a, b) = *key else {
             unreachable!("particle bridges only")
@@ -1100,30 +1085,14 @@ fn a_moving_bridge_holds_to_its_dynamic_gap_and_one_at_rest_to_its_static_gap() 
         factor > 1.1,
         "the test needs a factor well above 1: {factor}"
     );
-    let parting = |v: f64| Relative {
-        n: Vec3::new(0.0, 0.0, 1.0),
-        v: Vec3::new(0.0, 0.0, -v),
-        w_s: Vec3::zeros(),
-    };
     let key = BridgeKey::particles(1, 2);
     let outcome = |gap: f64, v: f64| {
         let mut liquid = Liquid::new();
-        liquid.bridges.insert(
-            key,
-            Bridge {
-                volume,
-                element: 0,
-                shape: TransferShape {
-                    partner: TransferPartner::Sphere,
-                    ratio: 1.0,
-                    theta_i: theta,
-                    theta_j: theta,
-                },
-                first_share: 0.5 * volume,
-            },
-        );
+        liquid
+            .bridges
+            .insert(key, equal_spheres_bridge(volume, theta));
         let mut events = StepEvents::default();
-        let force = kernel.particles(&liquid, &a, &b, gap, &parting(v), &mut events);
+        let force = kernel.particles(&liquid, &a, &b, gap, &along_z(-v), &mut events);
         let out = liquid.finish_step(events, &transfer, Unvisited::Keep);
         (
             force.is_some(),
@@ -1158,11 +1127,7 @@ fn pairs_beyond_the_formation_bound_never_form_a_bridge() {
                     let gap = rng.uniform(-0.2, 2.5) * reach;
                     let radsum = a.radius + b.radius;
                     let r2 = (radsum + gap) * (radsum + gap);
-                    let rel = Relative {
-                        n: Vec3::new(0.0, 0.0, 1.0),
-                        v: Vec3::new(0.0, 0.0, rng.uniform(-1e-2, 1e-2)),
-                        w_s: Vec3::zeros(),
-                    };
+                    let rel = along_z(rng.uniform(-1e-2, 1e-2));
                     let mut events = StepEvents::default();
                     let formed = laws.form_particles(a, b, gap, &rel, &mut events);
                     if bound.excludes(r2, radsum) {
@@ -1192,11 +1157,7 @@ fn a_pair_the_laws_cannot_evaluate_never_forms_a_bridge() {
         liquid: 1e-10,
     };
     let good = body(1, 1e-3, 0.5);
-    let rel = Relative {
-        n: Vec3::new(0.0, 0.0, 1.0),
-        v: Vec3::zeros(),
-        w_s: Vec3::zeros(),
-    };
+    let rel = along_z(0.0);
     let liquid = Liquid::new();
     // The good pair forms: the sweep below tests the bodies, not the setting.
     let mut events = StepEvents::default();
