@@ -16,7 +16,7 @@ use crate::dem::engine::Particles;
 use crate::dem::scene::Scene;
 use crate::dem::start;
 use crate::dem::Vec3;
-use crate::output::write_atomic;
+use crate::output::{write_atomic, write_dir_atomic};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -813,14 +813,7 @@ impl Case {
                 )));
             }
         }
-        let name = dir
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp: PathBuf = dir.with_file_name(format!(".partial-{}-{name}", std::process::id()));
-        let result = (|| {
-            let _ = std::fs::remove_dir_all(&tmp);
-            std::fs::create_dir_all(&tmp)?;
+        write_dir_atomic(dir, |tmp| {
             write_atomic(&tmp.join(SCRIPT), |w| w.write_all(self.script.as_bytes()))?;
             if let Some(resume) = &self.resume {
                 write_atomic(&tmp.join(RESUME_SCRIPT), |w| w.write_all(resume.as_bytes()))?;
@@ -832,16 +825,8 @@ impl Case {
                 .write_stl(&tmp.join("stl"))?;
             let types = self.scene.particle_types().len() + 1;
             let title = self.scene.file.title.as_deref().unwrap_or("wetdem scene");
-            start::write(&tmp.join(START), title, &self.start, types, self.bounds)?;
-            if dir.exists() {
-                std::fs::remove_dir_all(dir)?;
-            }
-            std::fs::rename(&tmp, dir)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_dir_all(&tmp);
-        }
-        result.map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", dir.display())))
+            start::write(&tmp.join(START), title, &self.start, types, self.bounds)
+        })
     }
 }
 

@@ -8,7 +8,7 @@ use crate::dem::engine::{Engine, EngineError, Timings};
 use crate::dem::scene::Scene;
 use crate::dem::Vec3;
 use crate::liquid::BridgeKey;
-use crate::output::{remove_partials, write_atomic, write_csv};
+use crate::output::{remove_partials, write_atomic, write_csv, write_dir_atomic};
 use crate::plot::{line_chart, Chart, Series};
 use crate::post::analysis::{self, Bin, Classes, LiquidColumns, Mass, Run as PostRun, Settings};
 use crate::post::report;
@@ -470,18 +470,9 @@ pub fn write_so_far(scene: &Scene, run_dir: &Path, into: &Path) -> Result<Option
         return Ok(None);
     };
     let settings = post_settings(scene);
-    // Written beside, then put in place: a call stopped half way leaves the earlier outputs.
-    let name = into.file_name().unwrap_or_default().to_string_lossy();
-    let partial = into.with_file_name(format!("{name}.partial"));
-    if partial.exists() {
-        std::fs::remove_dir_all(&partial)?;
-    }
-    std::fs::create_dir_all(&partial)?;
-    report::write(&partial, &settings, &rec.post)?;
-    if into.exists() {
-        std::fs::remove_dir_all(into)?;
-    }
-    std::fs::rename(&partial, into)?;
+    write_dir_atomic(into, |dir| {
+        report::write(dir, &settings, &rec.post).map(|_| ())
+    })?;
     Ok(rec.post.retained(&settings).last().map(|&(time, _)| time))
 }
 

@@ -69,6 +69,28 @@ where
     }
 }
 
+/// Writes directory `dir` through `fill`, which fills a temporary sibling directory that then
+/// replaces `dir` whole; on any error `dir` is untouched and the sibling removed.
+pub fn write_dir_atomic<F>(dir: &Path, fill: F) -> io::Result<()>
+where
+    F: FnOnce(&Path) -> io::Result<()>,
+{
+    let tmp = temp_sibling(dir);
+    let result = (|| {
+        let _ = fs::remove_dir_all(&tmp);
+        fs::create_dir_all(&tmp)?;
+        fill(&tmp)?;
+        if dir.exists() {
+            fs::remove_dir_all(dir)?;
+        }
+        fs::rename(&tmp, dir)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_dir_all(&tmp);
+    }
+    result.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))
+}
+
 /// Writes a CSV file atomically: `header` then one row per record.
 pub fn write_csv<I, R>(path: &Path, header: &[&str], rows: I) -> io::Result<()>
 where
